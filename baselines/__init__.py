@@ -1,0 +1,1 @@
+"""Policies compared by the benchmark (imported as crane_rl.baselines)."""

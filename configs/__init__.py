@@ -1,0 +1,1 @@
+"""Configuration files (YAML) shipped with crane-rl: DPF gains, hyperparameters, suites."""

@@ -1,0 +1,1 @@
+"""PyBullet crane scenes: the ship-mounted boom crane and the tower crane."""

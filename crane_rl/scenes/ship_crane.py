@@ -1,0 +1,202 @@
+"""Ship-mounted boom crane (the thesis's T-ACS crane, location 2) on a six-DOF motion platform.
+
+Geometry from the seed's Table 4.1 converted to metres (DESIGN section 3). The ship is a chain of
+driven joints from a fixed world base: sway (x), surge (y), heave (z), yaw (z), pitch (x), roll
+(y) — so the ship attitude is ``Rz(yaw) Rx(pitch) Ry(roll)``, the thesis's eq. (3.19) sequence.
+On the ship body (origin O at its centre of gravity) the slew ring turns about the ship's z axis
+at the boom base R; the boom luffs about the slew frame's -y axis (positive luff raises the tip),
+with its foot on the slew axis as in eqs. (3.20)-(3.21). The cable hangs from the boom tip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+
+from crane_rl.actuators import DriveLimits, RateLimitedDrives
+from crane_rl.kinematics import boom_tip_inertial
+from crane_rl.motion import MotionRecord
+from crane_rl.scenes.base import CraneScene, LinkSpec, SceneState
+from crane_rl.validation import from_mapping, require_divides, require_range
+
+# Record channel order (sway, surge, heave, roll, pitch, yaw) -> platform joint order
+# (sway, surge, heave, yaw, pitch, roll).
+_PLATFORM_ORDER = np.array([0, 1, 2, 5, 4, 3])
+_PLATFORM_LINKS = ("sway", "surge", "heave", "yaw", "pitch", "ship")
+
+
+@dataclass(frozen=True)
+class ShipCraneConfig:
+    """Parameters of the ship crane scene. Angles in degrees here (it is a user-facing config).
+
+    Drive limits are not in the thesis; the defaults (luff 2 deg/s, slew 3 deg/s, 1 deg/s^2) are
+    typical of large ship cranes and leave the thesis's reported controller rates (< 1 deg/s luff,
+    < 0.5 deg/s slew, section 4.2) well inside them.
+    """
+
+    boom_base: tuple[float, float, float] = (8.281, 18.136, 14.636)
+    boom_length: float = 36.881
+    cable_length: float = 27.1
+    payload_mass: float = 20000.0
+    payload_size: tuple[float, float, float] = (2.438, 6.096, 2.438)
+    damping: float = 0.002
+    luff_min_deg: float = 5.0
+    luff_max_deg: float = 80.0
+    slew_min_deg: float = -180.0
+    slew_max_deg: float = 180.0
+    luff_rate_max_deg: float = 2.0
+    slew_rate_max_deg: float = 3.0
+    luff_accel_max_deg: float = 1.0
+    slew_accel_max_deg: float = 1.0
+    hoist_rate_max: float = 1.0
+    cable_length_min: float = 1.0
+    cable_length_max: float = 60.0
+    physics_hz: float = 240.0
+    control_hz: float = 20.0
+    solver_iterations: int = 50
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        require_range("boom_length", self.boom_length, 0.0, None, low_inclusive=False)
+        require_range("cable_length_min", self.cable_length_min, 0.0, None, low_inclusive=False)
+        require_range("cable_length_max", self.cable_length_max, self.cable_length_min, None)
+        require_range("cable_length", self.cable_length, self.cable_length_min, self.cable_length_max)
+        require_range("payload_mass", self.payload_mass, 0.0, None, low_inclusive=False)
+        require_range("damping", self.damping, 0.0, None)
+        require_range("luff_min_deg", self.luff_min_deg, 0.0, 89.0)
+        require_range("luff_max_deg", self.luff_max_deg, self.luff_min_deg, 89.0)
+        require_range("slew_max_deg", self.slew_max_deg, self.slew_min_deg, None)
+        for name in ("luff_rate_max_deg", "slew_rate_max_deg", "luff_accel_max_deg", "slew_accel_max_deg",
+                     "hoist_rate_max", "gravity"):
+            require_range(name, getattr(self, name), 0.0, None, low_inclusive=False)
+        require_range("solver_iterations", self.solver_iterations, 1, 1000)
+        if len(self.boom_base) != 3 or len(self.payload_size) != 3:
+            raise ValueError("boom_base and payload_size must have three components (x, y, z)")
+        require_divides(self.physics_hz, self.control_hz)
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "ShipCraneConfig":
+        values = dict(values or {})
+        for key in ("boom_base", "payload_size"):
+            if key in values:
+                values[key] = tuple(values[key])
+        return from_mapping(cls, values, "ship crane config")
+
+    @property
+    def natural_period(self) -> float:
+        return 2.0 * np.pi * np.sqrt(self.cable_length / self.gravity)
+
+
+class ShipCraneScene(CraneScene):
+    """PyBullet scene of the ship crane. Drives: (luff, slew) in rad; hoist sets the cable length."""
+
+    cable_parent = "boom"
+
+    def __init__(self, config: ShipCraneConfig | None = None, gui: bool = False):
+        self.config = config or ShipCraneConfig()
+        cfg = self.config
+        drives = RateLimitedDrives(
+            DriveLimits(
+                rate_max=np.radians([cfg.luff_rate_max_deg, cfg.slew_rate_max_deg]),
+                accel_max=np.radians([cfg.luff_accel_max_deg, cfg.slew_accel_max_deg]),
+                position_min=np.radians([cfg.luff_min_deg, cfg.slew_min_deg]),
+                position_max=np.radians([cfg.luff_max_deg, cfg.slew_max_deg]),
+            ),
+            1.0 / cfg.control_hz,
+        )
+        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass,
+                         (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max), drives,
+                         cfg.solver_iterations, cfg.gravity, gui)
+        li = self.link_index
+        self._platform_ids = [li[name] for name in _PLATFORM_LINKS]
+        self._drive_ids = [li["boom"], li["slew"]]
+        self._driven_ids = self._platform_ids + self._drive_ids + [self.payload]
+        self.motion: MotionRecord | None = None
+
+    # -- construction -------------------------------------------------------------------------
+    def _link_specs(self) -> list[LinkSpec]:
+        cfg = self.config
+        v = self.client.createVisualShape
+        hull = v(pybullet.GEOM_BOX, halfExtents=[11.58, 96.47, 6.0], rgbaColor=[0.35, 0.4, 0.45, 1],
+                 visualFramePosition=[0, 0, -6.648 + 6.0 - 2.0])
+        house = v(pybullet.GEOM_CYLINDER, radius=2.5, length=4.0, rgbaColor=[0.9, 0.7, 0.1, 1],
+                  visualFramePosition=[0, 0, -2.0])
+        boom = v(pybullet.GEOM_BOX, halfExtents=[cfg.boom_length / 2, 0.5, 0.5], rgbaColor=[0.9, 0.6, 0.1, 1],
+                 visualFramePosition=[cfg.boom_length / 2, 0, 0])
+        box = v(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in cfg.payload_size], rgbaColor=[0.7, 0.1, 0.1, 1])
+        heavy, heavy_i = 1e5, (1e7, 1e7, 1e7)
+        P, R = pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE
+        zero = (0.0, 0.0, 0.0)
+        return [
+            LinkSpec("sway", None, P, (1, 0, 0), zero, heavy, heavy_i),
+            LinkSpec("surge", "sway", P, (0, 1, 0), zero, heavy, heavy_i),
+            LinkSpec("heave", "surge", P, (0, 0, 1), zero, heavy, heavy_i),
+            LinkSpec("yaw", "heave", R, (0, 0, 1), zero, heavy, heavy_i),
+            LinkSpec("pitch", "yaw", R, (1, 0, 0), zero, heavy, heavy_i),
+            LinkSpec("ship", "pitch", R, (0, 1, 0), zero, heavy, heavy_i, hull),
+            LinkSpec("slew", "ship", R, (0, 0, 1), tuple(cfg.boom_base), 1e4, (1e5, 1e5, 1e5), house),
+            LinkSpec("boom", "slew", R, (0, -1, 0), zero, 1e4, (1e5, 1e6, 1e6), boom),
+            LinkSpec("cable_in", "boom", R, (0, -1, 0), (cfg.boom_length, 0.0, 0.0), 50.0, (1.0, 1.0, 1.0)),
+            LinkSpec("cable_out", "cable_in", R, (1, 0, 0), zero, 50.0, (1.0, 1.0, 1.0)),
+            LinkSpec("payload", "cable_out", P, (0, 0, -1), zero, cfg.payload_mass,
+                     self._payload_inertia(cfg.payload_mass), box),
+        ]
+
+    # -- episode -------------------------------------------------------------------------------
+    def reset(self, motion: MotionRecord, luff: float, slew: float, cable_length: float | None = None,
+              sway_in: float = 0.0, sway_out: float = 0.0, payload_mass: float | None = None) -> SceneState:
+        """Place the crane at t = motion.t0 with the payload at the given inertial sway angles (rad).
+
+        Raises ValueError naming the field for a luff or slew outside the drive's range, a cable
+        length outside [cable_length_min, cable_length_max] or sway angles beyond +-89 deg.
+        """
+        cfg = self.config
+        require_range("luff (deg)", np.degrees(luff), cfg.luff_min_deg, cfg.luff_max_deg)
+        require_range("slew (deg)", np.degrees(slew), cfg.slew_min_deg, cfg.slew_max_deg)
+        length = cfg.cable_length if cable_length is None else float(cable_length)
+        self.motion = motion
+        self.t = motion.t0
+        c = self.client
+        pose, rate, _ = motion.evaluate(np.array([motion.t0]))
+        for joint, channel in zip(self._platform_ids, _PLATFORM_ORDER):
+            c.resetJointState(self.body, joint, pose[0, channel], rate[0, channel])
+        c.resetJointState(self.body, self.link_index["boom"], luff, 0.0)
+        c.resetJointState(self.body, self.link_index["slew"], slew, 0.0)
+        self.drives.reset(np.array([luff, slew]))
+        self._reset_cable(length, sway_in, sway_out, payload_mass)
+        self.state = self.measure()
+        return self.state
+
+    def _driven_targets(self) -> tuple[list[int], list, list]:
+        times = self.t + self.control_dt * self._substep_fractions
+        if times[-1] > self.motion.t_end + 1e-9:
+            raise ValueError(f"the ship-motion record ends at {self.motion.t_end:.2f} s; "
+                             f"the simulation reached {times[-1]:.2f} s")
+        pose, rate, _ = self.motion.evaluate(times)
+        drive_pos, drive_rate = self.drives.advance(self.drive_command, self._substep_fractions)
+        lengths, hoist_rates = self._hoist_targets()
+        positions = np.column_stack([pose[:, _PLATFORM_ORDER], drive_pos, lengths])
+        velocities = np.column_stack([rate[:, _PLATFORM_ORDER], drive_rate, hoist_rates])
+        return self._driven_ids, positions.tolist(), velocities.tolist()
+
+    def _drive_joint_ids(self) -> list[int]:
+        return self._drive_ids
+
+    def _heading(self, joint_positions: list[float]) -> float:
+        # Thesis eqs. (3.24)-(3.25): the in-plane axis is the slew heading in the horizontal plane.
+        return joint_positions[self.link_index["yaw"]] + joint_positions[self.link_index["slew"]]
+
+    def _platform_pose(self, joint_positions: list[float]) -> np.ndarray:
+        joint_pose = np.array([joint_positions[j] for j in self._platform_ids])
+        pose = np.empty(6)
+        pose[_PLATFORM_ORDER] = joint_pose
+        return pose
+
+    def _camera(self):
+        cfg = self.config
+        focus = boom_tip_inertial(*self.drives.position, self.state.platform_pose if self.state else np.zeros(6),
+                                  np.array(cfg.boom_base), cfg.boom_length)
+        focus = focus - np.array([0.0, 0.0, 0.5 * self.cable_length])
+        return (focus + np.array([70.0, -70.0, 30.0])).tolist(), focus.tolist(), [0.0, 0.0, 1.0]

@@ -1,0 +1,53 @@
+"""Small helpers that turn bad input into errors naming the field and the allowed range."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Mapping, TypeVar
+
+T = TypeVar("T")
+
+
+def require_range(name: str, value: float, low: float | None = None, high: float | None = None,
+                  low_inclusive: bool = True, high_inclusive: bool = True) -> None:
+    """Raise ValueError naming ``name`` and the allowed interval if ``value`` is outside it or not finite."""
+    lo_br, hi_br = ("[" if low_inclusive else "("), ("]" if high_inclusive else ")")
+    allowed = f"{lo_br}{'-inf' if low is None else low}, {'inf' if high is None else high}{hi_br}"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in {allowed}, got {value!r}") from None
+    bad = not math.isfinite(v)
+    if low is not None:
+        bad |= v < low if low_inclusive else v <= low
+    if high is not None:
+        bad |= v > high if high_inclusive else v >= high
+    if bad:
+        raise ValueError(f"{name} must be in {allowed}, got {value!r}")
+
+
+def from_mapping(cls: type[T], values: Mapping[str, Any] | None, what: str | None = None) -> T:
+    """Build dataclass ``cls`` from a mapping, refusing unknown keys with the list of valid ones."""
+    values = dict(values or {})
+    fields = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - fields)
+    if unknown:
+        raise ValueError(
+            f"unknown {what or cls.__name__} key(s) {unknown}; valid keys are {sorted(fields)}"
+        )
+    return cls(**values)
+
+
+def require_divides(physics_hz: float, control_hz: float) -> int:
+    """Physics and control rates must divide: return the number of physics substeps per control step."""
+    require_range("physics_hz", physics_hz, 0.0, None, low_inclusive=False)
+    require_range("control_hz", control_hz, 0.0, physics_hz, low_inclusive=False)
+    ratio = physics_hz / control_hz
+    substeps = int(round(ratio))
+    if abs(ratio - substeps) > 1e-9 * ratio:
+        raise ValueError(
+            f"physics_hz ({physics_hz}) must be an integer multiple of control_hz ({control_hz}); "
+            f"their ratio is {ratio:.6g}"
+        )
+    return substeps
