@@ -264,7 +264,7 @@ class CraneScene:
         return SceneState(
             t=self.t, sway_in=mu_in, sway_out=mu_out, sway_in_rate=rate_in, sway_out_rate=rate_out,
             drive_position=np.array([joints[i][0] for i in drive_ids]),
-            drive_rate=np.array([joints[i][1] for i in drive_ids]),
+            drive_rate=self.drives.rate.copy(),  # the drive model's rate; joint rates carry solver noise
             drive_saturated=self.drives.saturated.copy(),
             cable_length=float(cable_length), suspension_point=tip, payload_position=pos,
             payload_velocity=vel, platform_pose=self._platform_pose(joint_positions), diverged=bool(diverged),

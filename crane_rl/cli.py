@@ -1,0 +1,74 @@
+"""Command-line interface: ``crane-rl <command>``; with no command it runs the main job (``verify``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from crane_rl.verification import write_verification
+
+    summary = write_verification(Path(args.out), worst_case_s=args.worst_case_s, section_2_2_s=args.section_2_2_s)
+    w = summary["worst_case"]
+    print(f"worst case, uncontrolled: peak in-plane {w['peak_in_deg']:.1f} deg (thesis ~70), "
+          f"out-of-plane {w['peak_out_deg']:.1f} deg (thesis ~65)")
+    print(f"wrote {args.out}/REPORT.md")
+    return 0
+
+
+def _benchmark(args: argparse.Namespace) -> int:
+    from crane_rl.benchmark import write_perf
+
+    data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats)
+    print(json.dumps(data["scenes"], indent=2))
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from crane_rl.reproduce import run_reproduction
+
+    run_reproduction(Path(args.out), quick=args.quick)
+    print(f"wrote {args.out}/REPORT.md")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="crane-rl", description=__doc__)
+    sub = parser.add_subparsers(dest="command")
+
+    p = sub.add_parser("verify", help="physics verification: thesis section 2.2 and chapter 4 worst case")
+    p.add_argument("--out", default="results/verification")
+    p.add_argument("--worst-case-s", type=float, default=300.0)
+    p.add_argument("--section-2-2-s", type=float, default=600.0)
+    p.set_defaults(func=_verify)
+
+    p = sub.add_parser("benchmark", help="simulated seconds per wall second and step/raw-stepping ratio")
+    p.add_argument("--out", default="results")
+    p.add_argument("--duration-s", type=float, default=60.0)
+    p.add_argument("--repeats", type=int, default=5)
+    p.set_defaults(func=_benchmark)
+
+    p = sub.add_parser("reproduce", help="the thesis's DPF simulations and experiments, controlled vs uncontrolled")
+    p.add_argument("--out", default="results/reproduction")
+    p.add_argument("--quick", action="store_true", help="shortened runs")
+    p.set_defaults(func=_reproduce)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        args = parser.parse_args(["verify"])
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"crane-rl: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+"""Scenarios: declarative, serialisable descriptions of one episode (sea, load, task, disturbances).
+
+A scenario pins everything random about an episode, so an evaluation suite is a list of
+scenarios and every policy meets exactly the same seas (a paired design). ``sample_*`` draw
+from the training distribution with the env's ``np_random``; ``*.from_dict`` refuses unknown
+keys with the list of valid ones. Angles are in degrees here (user-facing), SI otherwise.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from crane_rl.motion import MotionRecord, worst_case_motion
+from crane_rl.operator import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
+from crane_rl.sea import ShipHull, irregular_ship_motion, sample_sea
+from crane_rl.validation import from_mapping, require_range
+
+SEA_KINDS = ("worst_case", "irregular", "still", "csv")
+SHIP_TASKS = ("hold", "slew", "luff")
+TOWER_TASKS = ("hold", "rotate", "trolley", "rotate_trolley")
+#: Motion records start with this smooth ramp so the platform does not kick the pendulum.
+RAMP_S = 10.0
+
+
+@dataclass(frozen=True)
+class ShipScenario:
+    """One ship-crane episode. ``sea`` is one of SEA_KINDS, ``task`` one of SHIP_TASKS."""
+
+    scenario_id: str = "custom"
+    duration_s: float = 120.0
+    sea: str = "irregular"
+    sea_state: int | None = None
+    hs: float = 2.0
+    tp: float = 8.0
+    heading_deg: float = 90.0
+    gamma: float = 3.3
+    sea_seed: int = 0
+    roll_amp_deg: float = 2.0
+    pitch_amp_deg: float = 1.0
+    heave_amp_m: float = 0.305
+    motion_csv: str | None = None
+    cable_length: float = 27.1
+    payload_mass: float = 20000.0
+    luff0_deg: float = 45.0
+    slew0_deg: float = 0.0
+    task: str = "hold"
+    task_amplitude_deg: float = 0.0
+    task_period_s: float = 40.0
+    sway_in0_deg: float = 0.0
+    sway_out0_deg: float = 0.0
+    sensor_noise_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.sea not in SEA_KINDS:
+            raise ValueError(f"scenario sea must be one of {SEA_KINDS}, got {self.sea!r}")
+        if self.task not in SHIP_TASKS:
+            raise ValueError(f"scenario task must be one of {SHIP_TASKS}, got {self.task!r}")
+        if self.sea == "csv" and not self.motion_csv:
+            raise ValueError("scenario sea 'csv' needs motion_csv (a path to a ship-motion CSV)")
+        require_range("duration_s", self.duration_s, 0.0, None, low_inclusive=False)
+        require_range("hs", self.hs, 0.0, None, low_inclusive=False)
+        require_range("tp", self.tp, 0.0, None, low_inclusive=False)
+        require_range("task_period_s", self.task_period_s, 0.0, None, low_inclusive=False)
+        require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "ShipScenario":
+        return from_mapping(cls, values, "ship scenario")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def motion(self, gravity: float = 9.81, margin_s: float = 5.0) -> MotionRecord:
+        """The ship-motion record of this scenario (its own time grid, ramped in)."""
+        duration = self.duration_s + margin_s
+        if self.sea == "worst_case":
+            omega = np.sqrt(gravity / self.cable_length)
+            return worst_case_motion(omega, self.roll_amp_deg, self.pitch_amp_deg, self.heave_amp_m,
+                                     duration_s=duration, ramp_s=RAMP_S)
+        if self.sea == "irregular":
+            return irregular_ship_motion(self.hs, self.tp, np.radians(self.heading_deg), ShipHull(), self.gamma,
+                                         duration_s=duration, dt=0.05, rng=np.random.default_rng(self.sea_seed),
+                                         ramp_s=RAMP_S)
+        if self.sea == "csv":
+            record = MotionRecord.from_csv(Path(self.motion_csv))
+            if record.duration < self.duration_s:
+                raise ValueError(f"motion CSV {self.motion_csv} lasts {record.duration:.1f} s, shorter than the "
+                                 f"scenario's duration_s = {self.duration_s} s")
+            return record
+        return MotionRecord(np.linspace(0.0, duration, 8), np.zeros((8, 6)))
+
+    def operator(self) -> OperatorProfile:
+        """Operator luff and slew commands (rad) for this scenario's task."""
+        luff0, slew0 = np.radians(self.luff0_deg), np.radians(self.slew0_deg)
+        amp = np.radians(self.task_amplitude_deg)
+        if self.task == "slew":
+            return OperatorProfile(Hold(luff0), SinusoidalSweep(slew0, amp, self.task_period_s, t_start=RAMP_S))
+        if self.task == "luff":
+            return OperatorProfile(SinusoidalSweep(luff0, amp, self.task_period_s, t_start=RAMP_S), Hold(slew0))
+        return OperatorProfile.hold(luff0, slew0)
+
+
+def sample_ship_scenario(rng: np.random.Generator, duration_s: float = 120.0, sea_states=(3, 4, 5, 6),
+                         scenario_id: str = "sampled") -> ShipScenario:
+    """Training distribution of ``ShipCrane-v0`` (documented in the README's env card)."""
+    code = int(rng.choice(sea_states))
+    hs, tp = sample_sea(code, rng)
+    task = str(rng.choice(SHIP_TASKS, p=[0.5, 0.3, 0.2]))
+    if task == "slew":
+        amplitude = float(rng.uniform(30.0, 90.0) * rng.choice([-1.0, 1.0]))
+        period = float(rng.uniform(40.0, 80.0))
+    elif task == "luff":
+        amplitude, period = float(rng.uniform(-15.0, 15.0)), float(rng.uniform(40.0, 80.0))
+    else:
+        amplitude, period = 0.0, 40.0
+    return ShipScenario(
+        scenario_id=scenario_id, duration_s=duration_s, sea="irregular", sea_state=code, hs=float(hs), tp=float(tp),
+        heading_deg=float(rng.uniform(0.0, 360.0)), sea_seed=int(rng.integers(0, 2**31 - 1)),
+        cable_length=float(rng.uniform(15.0, 35.0)), payload_mass=float(rng.uniform(5000.0, 30000.0)),
+        luff0_deg=float(rng.uniform(30.0, 60.0)), slew0_deg=float(rng.uniform(-45.0, 45.0)),
+        task=task, task_amplitude_deg=amplitude, task_period_s=period,
+        sway_in0_deg=float(rng.uniform(-5.0, 5.0)), sway_out0_deg=float(rng.uniform(-5.0, 5.0)),
+        sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
+    )
+
+
+@dataclass(frozen=True)
+class TowerScenario:
+    """One tower-crane episode. ``task`` is one of TOWER_TASKS; gusts are a constant horizontal
+    force on the payload (N) from ``gust_start_s`` for ``gust_duration_s``, at ``gust_heading_deg``."""
+
+    scenario_id: str = "custom"
+    duration_s: float = 20.0
+    task: str = "hold"
+    jib0_deg: float = 0.0
+    trolley0: float = 1.016
+    rotation_deg: float = 90.0
+    trolley_target: float = 1.016
+    cable_length: float = 1.0
+    payload_mass: float = 1.45
+    sway_in0_deg: float = 0.0
+    sway_out0_deg: float = 0.0
+    gust_force: float = 0.0
+    gust_heading_deg: float = 0.0
+    gust_start_s: float = 5.0
+    gust_duration_s: float = 2.0
+    sensor_noise_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.task not in TOWER_TASKS:
+            raise ValueError(f"scenario task must be one of {TOWER_TASKS}, got {self.task!r}")
+        require_range("duration_s", self.duration_s, 0.0, None, low_inclusive=False)
+        require_range("gust_duration_s", self.gust_duration_s, 0.0, None)
+        require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "TowerScenario":
+        return from_mapping(cls, values, "tower scenario")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def operator(self, slew_rate: float, slew_accel: float, trolley_rate: float, trolley_accel: float,
+                 t_start: float = 1.0) -> OperatorProfile:
+        """Trapezoidal jib rotation and/or trolley travel (thesis 5.4) at 60% of the drive limits."""
+        jib0 = np.radians(self.jib0_deg)
+        jib = Hold(jib0)
+        trolley = Hold(self.trolley0)
+        if self.task in ("rotate", "rotate_trolley"):
+            jib = Trapezoid(jib0, np.radians(self.rotation_deg), 0.6 * slew_rate, 0.6 * slew_accel, t_start)
+        if self.task in ("trolley", "rotate_trolley"):
+            trolley = Trapezoid(self.trolley0, self.trolley_target - self.trolley0, 0.6 * trolley_rate,
+                                0.6 * trolley_accel, t_start)
+        return OperatorProfile(jib, trolley)
+
+    def gust(self, t: float) -> np.ndarray:
+        if self.gust_force and self.gust_start_s <= t < self.gust_start_s + self.gust_duration_s:
+            h = np.radians(self.gust_heading_deg)
+            return self.gust_force * np.array([np.cos(h), np.sin(h), 0.0])
+        return np.zeros(3)
+
+
+def sample_tower_scenario(rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.254, 1.016),
+                          scenario_id: str = "sampled") -> TowerScenario:
+    """Training distribution of ``TowerCrane-v0`` (documented in the README's env card)."""
+    task = str(rng.choice(TOWER_TASKS))
+    lo, hi = trolley_range
+    trolley0 = float(rng.uniform(lo, hi))
+    gust = bool(rng.random() < 0.5)
+    return TowerScenario(
+        scenario_id=scenario_id, duration_s=duration_s, task=task, jib0_deg=float(rng.uniform(-180.0, 180.0)),
+        trolley0=trolley0, rotation_deg=float(rng.uniform(30.0, 120.0) * rng.choice([-1.0, 1.0])),
+        trolley_target=float(rng.uniform(lo, hi)), cable_length=float(rng.uniform(0.6, 1.2)),
+        payload_mass=float(rng.uniform(1.0, 2.0)),
+        sway_in0_deg=float(rng.uniform(-10.0, 10.0)), sway_out0_deg=float(rng.uniform(-10.0, 10.0)),
+        gust_force=float(rng.uniform(0.5, 3.0)) if gust else 0.0, gust_heading_deg=float(rng.uniform(0.0, 360.0)),
+        gust_start_s=float(rng.uniform(2.0, duration_s - 4.0)), gust_duration_s=float(rng.uniform(0.5, 2.0)),
+        sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
+    )

@@ -1,0 +1,207 @@
+"""Common machinery of the crane environments (Gymnasium >= 1.0 API, DESIGN section 6).
+
+Action: Box [-1, 1]^2, a rate correction superimposed on the operator's command (the thesis's
+"transparent" superposition): drive rate command = operator rate + action * drive rate limit.
+A zero action is the uncontrolled, operator-only crane.
+
+Observation: a flat float32 vector of what a real crane measures; ``obs_index`` names every
+slice (``env.unwrapped.obs_index["sway_in_history"]`` etc.). It ends with a history window of
+the measured sway angles, oldest first, long enough to hold the DPF delay, so that DPF is a
+pure function of the observation.
+
+Reward (per control step, integrated over time so it does not depend on the control rate):
+``r = -dt * (sway_cost + tracking_cost + effort_cost)`` with
+``sway_cost = (mu_in^2 + mu_out^2) / sway_ref^2``, ``tracking_cost = w_track (e / e_ref)^2``
+(e = horizontal distance of the suspension point from the operator's inertial target) and
+``effort_cost = w_effort |a|^2``. Each term is in ``info``.
+
+Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
+(``info["sway_limit"]``) terminates; the scenario's duration truncates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from crane_rl.scenes.base import SceneState
+
+
+#: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
+OBS_BOUNDS = {"sway": np.pi, "sway_rate": 50.0, "drive_position": 100.0, "drive_rate": 10.0,
+              "operator_position": 100.0, "operator_rate": 10.0, "ship_pose": 100.0, "cable_length": 100.0}
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    sway_ref_deg: float = 5.0
+    tracking_ref: float = 1.0
+    w_track: float = 0.1
+    w_effort: float = 0.01
+
+
+class CraneEnv(gym.Env):
+    """Base class; subclasses set up the scene, the scenario and the operator."""
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+    #: names and sizes of the observation's leading (non-history) fields
+    obs_fields: tuple[tuple[str, int], ...] = ()
+    #: keyword arguments every env accepts; subclasses extend
+    env_kwargs: tuple[str, ...] = ("render_mode", "history_s", "reward", "sway_limit_deg", "scenario",
+                                   "randomize", "physics_hz", "control_hz", "scene")
+
+    def __init__(self, history_s: float, control_hz: float, reward: RewardWeights,
+                 sway_limit_deg: float = 80.0, render_mode: str | None = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = dict(self.metadata, render_fps=int(control_hz))
+        self.control_dt = 1.0 / control_hz
+        self.history_len = int(np.ceil(history_s / self.control_dt - 1e-9))
+        self.reward_weights = reward
+        self.sway_limit = np.radians(sway_limit_deg)
+        self.obs_index: dict[str, slice] = {}
+        bounds = []
+        start = 0
+        fields = self.obs_fields + (("sway_in_history", self.history_len), ("sway_out_history", self.history_len))
+        for name, size in fields:
+            self.obs_index[name] = slice(start, start + size)
+            bounds += [OBS_BOUNDS[name.replace("_in_history", "").replace("_out_history", "")]] * size
+            start += size
+        high = np.array(bounds, dtype=np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self._history = np.zeros((2, self.history_len))
+        self._last_obs: np.ndarray | None = None
+        self.t = 0.0
+        self.scene = None
+
+    # -- hooks ------------------------------------------------------------------------------
+    def _rate_limits(self) -> np.ndarray:
+        return self.scene.drives.limits.rate_max
+
+    def _operator_command(self, t: float):
+        return self.operator(t)
+
+    def _tracking_error(self, state: SceneState, command) -> float:
+        raise NotImplementedError
+
+    def _fields(self, state: SceneState, command) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _begin_episode(self, options: dict) -> SceneState:
+        raise NotImplementedError
+
+    def _before_step(self) -> None:
+        """Per-step disturbances (wind gusts)."""
+
+    # -- Gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"scenario"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; valid options are ['scenario']")
+        state = self._begin_episode(options)
+        self.t = 0.0
+        measured = self._measure(state)
+        self._history[:] = measured[:, None]
+        command = self._operator_command(self.t)
+        obs = self._observation(state, command, measured)
+        info = self._info(state, command, np.zeros(2), {})
+        return obs, info
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or inf: {a.tolist()}")
+        a = np.clip(a, -1.0, 1.0)
+        command = self._operator_command(self.t)
+        self._before_step()
+        rate_command = command.rate + a * self._rate_limits()
+        state = self.scene.step(rate_command, 0.0)
+        self.t += self.control_dt
+        next_command = self._operator_command(self.t)
+        diverged = bool(state.diverged)
+        if diverged:
+            measured = self._history[:, -1]
+        else:
+            measured = self._measure(state)
+            self._history = np.roll(self._history, -1, axis=1)
+            self._history[:, -1] = measured
+        w = self.reward_weights
+        sway_ref = np.radians(w.sway_ref_deg)
+        if diverged:
+            costs = {"sway_cost": 0.0, "tracking_cost": 0.0, "effort_cost": 0.0}
+        else:
+            costs = {
+                "sway_cost": float((state.sway_in**2 + state.sway_out**2) / sway_ref**2),
+                "tracking_cost": float(w.w_track * (self._tracking_error(state, next_command) / w.tracking_ref) ** 2),
+                "effort_cost": float(w.w_effort * a @ a),
+            }
+        reward = -self.control_dt * sum(costs.values())
+        sway_limit = (not diverged) and max(abs(state.sway_in), abs(state.sway_out)) > self.sway_limit
+        terminated = diverged or sway_limit
+        truncated = (not terminated) and self.t >= self.duration_s - 1e-9
+        obs = self._last_obs if diverged else self._observation(state, next_command, measured)
+        info = self._info(state, next_command, a, costs)
+        info.update(diverged=diverged, sway_limit=bool(sway_limit))
+        return obs, float(reward), terminated, truncated, info
+
+    def _measure(self, state: SceneState) -> np.ndarray:
+        """Sway angles as the encoders give them: true angles plus the scenario's sensor noise."""
+        noise = self.sensor_noise * self.np_random.standard_normal(2) if self.sensor_noise > 0 else 0.0
+        return np.array([state.sway_in, state.sway_out]) + noise
+
+    def _observation(self, state: SceneState, command, measured: np.ndarray) -> np.ndarray:
+        fields = self._fields(state, command)
+        fields["sway"] = measured
+        # Encoders give angles; rates are their backward difference, noise included.
+        fields["sway_rate"] = (self._history[:, -1] - self._history[:, -2]) / self.control_dt
+        obs = np.empty(self.observation_space.shape, dtype=np.float32)
+        for name, _ in self.obs_fields:
+            obs[self.obs_index[name]] = fields[name]
+        np.clip(obs, self.observation_space.low, self.observation_space.high, out=obs)
+        obs[self.obs_index["sway_in_history"]] = self._history[0]
+        obs[self.obs_index["sway_out_history"]] = self._history[1]
+        self._last_obs = obs
+        return obs
+
+    def _info(self, state: SceneState, command, action: np.ndarray, costs: dict) -> dict:
+        info = {
+            "t": self.t,
+            "sway_in_deg": float(np.degrees(state.sway_in)),
+            "sway_out_deg": float(np.degrees(state.sway_out)),
+            "drive_position": state.drive_position.copy(),
+            "drive_rate": state.drive_rate.copy(),
+            "drive_saturated": state.drive_saturated.copy(),
+            "operator_position": command.position.copy(),
+            "operator_rate": command.rate.copy(),
+            "tracking_error": float(self._tracking_error(state, command)) if not state.diverged else float("nan"),
+            "action": np.asarray(action, dtype=float).copy(),
+            "scenario_id": self.scenario.scenario_id,
+        }
+        info.update(costs)
+        return info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.scene.render_rgb()
+        return None
+
+    def close(self):
+        if self.scene is not None:
+            self.scene.close()
+            self.scene = None
+
+
+def check_kwargs(cls: type, kwargs: dict) -> None:
+    unknown = sorted(set(kwargs) - set(cls.env_kwargs))
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} option(s) {unknown}; valid options are {sorted(cls.env_kwargs)}")

@@ -1,0 +1,146 @@
+"""PyBullet scenes verified against the analytic pendulum and first principles (issue 2)."""
+
+import numpy as np
+import pytest
+
+from crane_rl.motion import MotionRecord
+from crane_rl.pendulum import harmonic_path, simulate_pendulum
+from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
+from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl import verification as v
+
+
+def test_energy_conserved_with_damping_off():
+    # Measured 9e-4 of the swing energy over 100 s at 240 Hz.
+    assert abs(v.free_swing_energy_drift(duration_s=100.0)) < 5e-3
+
+
+def test_small_angle_period_matches_theory():
+    for name, (measured, theory) in v.small_angle_periods(duration_s=40.0).items():
+        assert measured == pytest.approx(theory, rel=2e-4), name
+
+
+def test_pybullet_matches_analytic_section_2_2():
+    cfg = v.section_2_2_config()
+    motion = v.section_2_2_motion(61.0)
+    pyb = v.run_ship_scene(cfg, motion, 60.0)
+    ana = v.analytic_ship(cfg, motion, pyb.t)
+    assert v.max_abs_deg(pyb.sway_in) > 10.0  # the resonance really grows
+    assert v.max_abs_deg(pyb.sway_in - ana.sway_in) < 0.02
+    assert v.max_abs_deg(pyb.sway_out - ana.sway_out) < 0.02
+
+
+def test_pybullet_matches_analytic_worst_case_first_60s():
+    cfg, motion = v.worst_case(duration_s=61.0)
+    pyb = v.run_ship_scene(cfg, motion, 60.0)
+    ana = v.analytic_ship(cfg, motion, pyb.t)
+    assert v.max_abs_deg(pyb.sway_in) > 15.0
+    # Measured 0.001 deg over 30 s and 0.02 deg over 60 s.
+    assert v.max_abs_deg((pyb.sway_in - ana.sway_in)[pyb.t <= 30]) < 0.01
+    assert v.max_abs_deg(pyb.sway_in - ana.sway_in) < 0.1
+    assert v.max_abs_deg(pyb.sway_out - ana.sway_out) < 0.1
+
+
+def test_two_analytic_formulations_agree():
+    """Eqs. (2.2)-(2.3) (re-derived signs) against a Cartesian constrained-particle model."""
+    length, omega = 24.849, np.sqrt(9.81 / 24.849)
+    path = harmonic_path((0.5, 0.25, 0.125), (omega, omega, 2 * omega))
+    t = np.linspace(0.0, 100.0, 2001)
+    a = simulate_pendulum(path, length, 0.007, t, sway0=(0.2, -0.1), form="angles")
+    b = simulate_pendulum(path, length, 0.007, t, sway0=(0.2, -0.1), form="cartesian")
+    assert np.degrees(np.abs(a.sway_in - b.sway_in)).max() < 1e-3
+    assert np.degrees(np.abs(a.sway_out - b.sway_out)).max() < 1e-3
+
+
+def test_analytic_energy_conserved_for_still_base():
+    path = harmonic_path((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    t = np.linspace(0.0, 100.0, 1001)
+    sol = simulate_pendulum(path, 10.0, 0.0, t, sway0=(0.6, 0.3), sway_rate0=(0.0, 0.4))
+    assert np.ptp(sol.energy) / abs(sol.energy[0]) < 1e-8
+
+
+@pytest.mark.slow
+def test_physics_step_convergence_worst_case():
+    """Halving the physics step changes the worst-case peak sway by < 1% (first 200 s, see REPORT)."""
+    cfg, motion = v.worst_case(duration_s=201.0)
+    base = v.run_ship_scene(cfg, motion, 200.0)
+    fine = v.run_ship_scene(ShipCraneConfig(physics_hz=480.0), motion, 200.0)
+    for plane in ("sway_in", "sway_out"):
+        a, b = v.max_abs_deg(getattr(base, plane)), v.max_abs_deg(getattr(fine, plane))
+        assert abs(a - b) / b < 0.01, plane
+
+
+def test_same_inputs_give_identical_trajectories():
+    cfg, motion = v.worst_case(duration_s=21.0)
+    a = v.run_ship_scene(cfg, motion, 20.0)
+    b = v.run_ship_scene(cfg, motion, 20.0)
+    assert np.array_equal(a.sway_in, b.sway_in) and np.array_equal(a.sway_out, b.sway_out)
+
+
+def test_drives_respect_rate_and_acceleration_limits():
+    cfg = ShipCraneConfig()
+    scene = ShipCraneScene(cfg)
+    still = MotionRecord(np.linspace(0, 20, 5), np.zeros((5, 6)))
+    scene.reset(still, np.radians(45), 0.0)
+    s = scene.step(np.array([1.0, -1.0]))  # far above the limits
+    assert s.drive_saturated.all()
+    assert abs(s.drive_rate[0]) <= np.radians(cfg.luff_accel_max_deg) * scene.control_dt * 1.01
+    for _ in range(100):
+        s = scene.step(np.array([1.0, -1.0]))
+    assert np.degrees(s.drive_rate[0]) == pytest.approx(cfg.luff_rate_max_deg, rel=1e-3)
+    assert np.degrees(s.drive_rate[1]) == pytest.approx(-cfg.slew_rate_max_deg, rel=1e-3)
+    scene.close()
+
+
+def test_tower_trolley_move_matches_analytic():
+    """Prescribed trolley motion: the pendulum with a moving suspension point, both models."""
+    cfg = TowerCraneConfig()
+    scene = TowerCraneScene(cfg)
+    scene.reset(jib_angle=0.0, trolley=0.3)
+    rows = []
+    for k in range(600):  # 10 s: accelerate, cruise, brake
+        t = k * scene.control_dt
+        rate = 0.2 if t < 3.0 else 0.0
+        s = scene.step(np.array([0.0, rate]))
+        rows.append((s.t, *s.suspension_point, s.sway_in, s.sway_out))
+    scene.close()
+    rows = np.array(rows)
+    from crane_rl.pendulum import spline_path
+    times = np.concatenate([[0.0], rows[:, 0]])
+    points = np.vstack([[0.3, 0.0, cfg.tower_height], rows[:, 1:4]])
+    sol = simulate_pendulum(spline_path(times, points), cfg.cable_length, cfg.damping, times)
+    assert v.max_abs_deg(rows[:, 4]) > 1.0
+    assert v.max_abs_deg(rows[:, 4] - sol.sway_in[1:]) < 0.05
+
+
+@pytest.mark.parametrize("bad, field", [
+    ({"cable_length": 0.0}, "cable_length"),
+    ({"cable_length": -3.0}, "cable_length"),
+    ({"luff_min_deg": 50.0, "luff_max_deg": 40.0}, "luff_max_deg"),
+    ({"physics_hz": 240.0, "control_hz": 7.0}, "control_hz"),
+    ({"boom_length": 0.0}, "boom_length"),
+])
+def test_bad_ship_config_names_the_field(bad, field):
+    with pytest.raises(ValueError, match=field):
+        ShipCraneConfig(**bad)
+
+
+def test_unknown_config_key_lists_valid_keys():
+    with pytest.raises(ValueError, match="valid keys"):
+        ShipCraneConfig.from_dict({"boom_lenght": 30.0})
+    with pytest.raises(ValueError, match="valid keys"):
+        TowerCraneConfig.from_dict({"trolly_max": 1.0})
+
+
+def test_reset_rejects_impossible_geometry():
+    scene = ShipCraneScene()
+    still = MotionRecord(np.linspace(0, 20, 5), np.zeros((5, 6)))
+    with pytest.raises(ValueError, match="luff"):
+        scene.reset(still, np.radians(85.0), 0.0)
+    with pytest.raises(ValueError, match="cable_length"):
+        scene.reset(still, np.radians(45.0), 0.0, cable_length=0.0)
+    scene.close()
+    tower = TowerCraneScene()
+    with pytest.raises(ValueError, match="trolley"):
+        tower.reset(trolley=2.0)
+    tower.close()
