@@ -184,7 +184,7 @@ class TowerScenario:
         return np.zeros(3)
 
 
-def sample_tower_scenario(rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.254, 1.016),
+def sample_tower_scenario(rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.4, 1.016),
                           scenario_id: str = "sampled") -> TowerScenario:
     """Training distribution of ``TowerCrane-v0`` (documented in the README's env card)."""
     task = str(rng.choice(TOWER_TASKS))
@@ -198,6 +198,6 @@ def sample_tower_scenario(rng: np.random.Generator, duration_s: float = 20.0, tr
         payload_mass=float(rng.uniform(1.0, 2.0)),
         sway_in0_deg=float(rng.uniform(-10.0, 10.0)), sway_out0_deg=float(rng.uniform(-10.0, 10.0)),
         gust_force=float(rng.uniform(0.5, 3.0)) if gust else 0.0, gust_heading_deg=float(rng.uniform(0.0, 360.0)),
-        gust_start_s=float(rng.uniform(2.0, duration_s - 4.0)), gust_duration_s=float(rng.uniform(0.5, 2.0)),
+        gust_start_s=float(rng.uniform(0.1, 0.7) * duration_s), gust_duration_s=float(rng.uniform(0.5, 2.0)),
         sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
     )

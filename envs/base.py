@@ -147,9 +147,9 @@ class CraneEnv(gym.Env):
             }
         reward = -self.control_dt * sum(costs.values())
         sway_limit = (not diverged) and max(abs(state.sway_in), abs(state.sway_out)) > self.sway_limit
-        terminated = diverged or sway_limit
-        truncated = (not terminated) and self.t >= self.duration_s - 1e-9
-        obs = self._last_obs if diverged else self._observation(state, next_command, measured)
+        terminated = bool(diverged or sway_limit)
+        truncated = bool((not terminated) and self.t >= self.duration_s - 1e-9)
+        obs = self._last_obs.copy() if diverged else self._observation(state, next_command, measured)
         info = self._info(state, next_command, a, costs)
         info.update(diverged=diverged, sway_limit=bool(sway_limit))
         return obs, float(reward), terminated, truncated, info

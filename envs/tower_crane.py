@@ -49,7 +49,7 @@ class TowerCraneEnv(CraneEnv):
         elif self.randomize:
             cfg = self.config
             scenario = sample_tower_scenario(self.np_random, duration_s=self.episode_s,
-                                             trolley_range=(max(0.254, cfg.trolley_min), min(1.016, cfg.trolley_max)))
+                                             trolley_range=(max(0.4, cfg.trolley_min), min(1.016, cfg.trolley_max)))
         else:
             scenario = self.default_scenario
         self.scenario = scenario

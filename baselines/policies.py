@@ -1,0 +1,105 @@
+"""The reference policies and ``make_policy``: every policy answers SB3's ``predict`` signature.
+
+``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)`` accepts
+one raw observation (shape (D,)) or a batch (N, D), so one evaluator serves classical and
+learned policies alike (DESIGN section 7).
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from crane_rl.dpf import DPFMeasurement, ShipCraneDPF, TowerCraneDPF, load_dpf_settings
+
+POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
+
+
+class _BatchPolicy:
+    """Applies ``_act`` row by row so single observations and batches both work."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.ndim == 1:
+            return self._act(obs).astype(np.float32), state
+        return np.stack([self._act(o) for o in obs]).astype(np.float32), state
+
+    def _act(self, obs: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+
+class ZeroPolicy(_BatchPolicy):
+    """The uncontrolled, operator-only crane: the lower reference (score 0)."""
+
+    def _act(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros(2)
+
+
+class DPFPolicy(_BatchPolicy):
+    """Delayed-position feedback (seed ch. 3) as a pure function of the env's observation.
+
+    Reads the named observation slices (``env.unwrapped.obs_index``), runs the DPF law on the
+    sway history window and returns the rate correction relative to the operator, normalised by
+    the drive rate limits and clipped to [-1, 1] (the env's action convention).
+    """
+
+    def __init__(self, env, gains_name: str | None = None, gains_file: str | Path | None = None):
+        base = env.unwrapped
+        self.index = base.obs_index
+        self.rate_max = np.asarray(base.scene.drives.limits.rate_max, dtype=float)
+        self.is_ship = "ship_pose" in self.index
+        name = gains_name or ("ship_crane" if self.is_ship else "tower_crane")
+        gains, tracking = load_dpf_settings(name, gains_file)
+        law_cls = ShipCraneDPF if self.is_ship else TowerCraneDPF
+        self.law = law_cls(gains, base.config, tracking, history_dt=base.control_dt)
+        if self.law.history_samples > base.history_len:
+            raise ValueError(f"the DPF delays need {self.law.history_samples} history samples but the env's "
+                             f"observation holds {base.history_len}; raise the env's history_s")
+
+    def _act(self, obs: np.ndarray) -> np.ndarray:
+        ix = self.index
+        operator_rate = obs[ix["operator_rate"]]
+        measurement = DPFMeasurement(
+            operator_position=obs[ix["operator_position"]], operator_rate=operator_rate,
+            drive_position=obs[ix["drive_position"]], drive_rate=obs[ix["drive_rate"]],
+            cable_length=float(obs[ix["cable_length"]][0]),
+            platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
+        )
+        history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
+        rate = self.law.command(measurement, history)
+        return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
+
+
+def make_policy(name: str, env, **kwargs: Any):
+    """Build a policy by name: ``"zero"``, ``"dpf"`` (the thesis's gains for this env),
+    ``"dpf-tuned"`` (gains tuned on the train and val suites, ``configs/dpf_tuned.yaml``), a path
+    to a saved SB3 model (``model.zip`` or its run folder), or ``"module:factory"`` (an importable
+    callable ``factory(env, **kwargs)``).
+    """
+    if name == "zero":
+        return ZeroPolicy()
+    if name == "dpf":
+        return DPFPolicy(env, **kwargs)
+    if name == "dpf-tuned":
+        base = env.unwrapped
+        tuned = "ship_crane" if "ship_pose" in base.obs_index else "tower_crane"
+        from importlib.resources import files
+
+        return DPFPolicy(env, gains_name=tuned, gains_file=files("crane_rl.configs") / "dpf_tuned.yaml", **kwargs)
+    if ":" in name and not Path(name).exists():
+        module_name, _, attr = name.partition(":")
+        try:
+            factory = getattr(importlib.import_module(module_name), attr)
+        except (ImportError, AttributeError) as exc:
+            raise ValueError(f"cannot import policy factory {name!r}: {exc}") from exc
+        return factory(env, **kwargs)
+    path = Path(name)
+    if path.exists():
+        from crane_rl.baselines.train import load_trained
+
+        return load_trained(path, env, **kwargs)
+    raise ValueError(f"unknown policy {name!r}: use one of {list(POLICY_NAMES)}, a path to a saved model, "
+                     f"or 'module:factory'")

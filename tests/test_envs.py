@@ -1,0 +1,162 @@
+"""Environment contract (DESIGN section 6): API checks, determinism, bad input, reference policies."""
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import crane_rl
+from crane_rl.baselines import make_policy
+from crane_rl.envs.tower_crane import INITIAL_SWING_SCENARIO
+
+SHORT = {"crane_rl/ShipCrane-v0": {"episode_s": 5.0}, "crane_rl/TowerCrane-v0": {"episode_s": 3.0}}
+
+
+@pytest.mark.parametrize("env_id", crane_rl.ENV_IDS)
+def test_gymnasium_checker(env_id):
+    env = gym.make(env_id, **SHORT.get(env_id, {}))
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", ["crane_rl/TowerCrane-v0", "crane_rl/ShipCrane-v0"])
+def test_sb3_checker(env_id):
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    env = gym.make(env_id, **SHORT[env_id])
+    sb3_check(env.unwrapped, warn=True)
+    env.close()
+
+
+def test_rgb_array_render_headless():
+    env = gym.make("crane_rl/TowerCrane-v0", render_mode="rgb_array", episode_s=1.0)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+
+
+def _rollout(env_id, seed, steps=40, **kwargs):
+    env = gym.make(env_id, **kwargs)
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(steps):
+        obs, *_ = env.step(rng.uniform(-1, 1, 2))
+        out.append(obs)
+    env.close()
+    return np.array(out)
+
+
+def test_same_seed_same_trajectory_different_seed_differs():
+    a = _rollout("crane_rl/TowerCrane-v0", 7)
+    b = _rollout("crane_rl/TowerCrane-v0", 7)
+    c = _rollout("crane_rl/TowerCrane-v0", 8)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_determinism_across_processes():
+    code = ("import numpy as np, gymnasium as gym, crane_rl, sys;"
+            "env = gym.make('crane_rl/ShipCrane-v0'); obs, _ = env.reset(seed=11);"
+            "[env.step(np.array([0.3, -0.2])) for _ in range(20)];"
+            "obs = env.step(np.array([0.3, -0.2]))[0]; sys.stdout.write(obs.tobytes().hex())")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)]
+    assert runs[0] == runs[1] and len(runs[0]) > 0
+
+
+@pytest.mark.parametrize("action, match", [
+    (np.zeros(3), "shape"),
+    (np.array([np.nan, 0.0]), "NaN"),
+    (np.zeros((1, 2)), "shape"),
+])
+def test_bad_action_raises_value_error(action, match):
+    env = gym.make("crane_rl/TowerCrane-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(action)
+    env.close()
+
+
+def test_unknown_option_and_kwarg_list_valid_ones():
+    env = gym.make("crane_rl/TowerCrane-v0")
+    with pytest.raises(ValueError, match="valid options"):
+        env.reset(seed=0, options={"scenaro": {}})
+    with pytest.raises(ValueError, match="valid keys"):
+        env.reset(seed=0, options={"scenario": {"trolly0": 0.5}})
+    env.close()
+    with pytest.raises(ValueError, match="valid options"):
+        gym.make("crane_rl/TowerCrane-v0", episode_seconds=3.0)
+
+
+def test_pinned_scenario_is_replayed_and_info_has_contract_keys():
+    env = gym.make("crane_rl/TowerCrane-v0")
+    _, info = env.reset(seed=0, options={"scenario": INITIAL_SWING_SCENARIO.to_dict()})
+    assert info["sway_in_deg"] == pytest.approx(10.0, abs=1e-4)
+    _, _, _, _, info = env.step(np.zeros(2))
+    for key in ("sway_in_deg", "sway_out_deg", "t", "sway_cost", "tracking_cost", "effort_cost", "diverged"):
+        assert key in info
+    assert info["t"] == pytest.approx(env.unwrapped.control_dt)
+    env.close()
+
+
+def test_zero_policy_is_the_operator_only_crane():
+    """A zero action leaves the drives exactly on the operator's command."""
+    env = gym.make("crane_rl/TowerCrane-v0")
+    obs, _ = env.reset(seed=0, options={"scenario": {"task": "rotate", "rotation_deg": 90.0, "trolley0": 1.0}})
+    pol = make_policy("zero", env)
+    for _ in range(100):
+        obs, _, _, _, info = env.step(pol.predict(obs)[0])
+    assert np.allclose(info["drive_position"], info["operator_position"], atol=1e-6)
+    env.close()
+
+
+def test_dpf_policy_damps_tower_initial_swing():
+    """Thesis Fig. 5.11 through the env interface: DPF decays a 10 deg swing, zero does not."""
+    peaks = {}
+    for name in ("zero", "dpf"):
+        env = gym.make("crane_rl/TowerCrane-v0")
+        pol = make_policy(name, env)
+        obs, _ = env.reset(seed=0, options={"scenario": INITIAL_SWING_SCENARIO.to_dict()})
+        late = []
+        while True:
+            obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+            if info["t"] > 5.0:
+                late.append(max(abs(info["sway_in_deg"]), abs(info["sway_out_deg"])))
+            if term or trunc:
+                break
+        peaks[name] = max(late)
+        env.close()
+    assert peaks["dpf"] < 0.5 < 5.0 < peaks["zero"]
+
+
+def test_policies_accept_batches():
+    env = gym.make("crane_rl/TowerCrane-v0")
+    obs, _ = env.reset(seed=0)
+    for name in ("zero", "dpf"):
+        actions, _ = make_policy(name, env).predict(np.stack([obs, obs]))
+        assert actions.shape == (2, 2) and np.all(np.abs(actions) <= 1)
+    with pytest.raises(ValueError, match="unknown policy"):
+        make_policy("pid", env)
+    env.close()
+
+
+def test_physics_blow_up_terminates_with_flag(monkeypatch):
+    env = gym.make("crane_rl/TowerCrane-v0")
+    env.reset(seed=0)
+    scene = env.unwrapped.scene
+    original = scene.measure
+
+    def broken():
+        state = original()
+        state.diverged = True
+        return state
+
+    monkeypatch.setattr(scene, "measure", broken)
+    _, reward, terminated, truncated, info = env.step(np.zeros(2))
+    assert terminated and not truncated and info["diverged"] and np.isfinite(reward)
+    env.close()
