@@ -1,0 +1,30 @@
+# Delayed-position feedback gains (seed thesis, chapters 4-5). Loaded by crane_rl.dpf.load_dpf_gains.
+# Each entry: k_in, k_out (gains, |k| < 1), tau_in, tau_out (delays, s), optional tracking
+# (PD tracking of the reference drive positions: kp in 1/s per drive, feedforward, brake_fraction).
+
+ship_crane:
+  description: "Full-scale T-ACS crane, 27.1 m cable (T = 10.44 s); seed 4.1: k = 0.1, tau = 2.5 s (about T/4)"
+  k_in: 0.1
+  k_out: 0.1
+  tau_in: 2.5
+  tau_out: 2.5
+  tracking:
+    kp: [2.0, 2.0]
+
+ship_scale_model:
+  description: "1:24 scale model of the T-ACS crane, 1 m cable (T = 2.01 s); seed 5.2: k = 0.1, tau = 0.5 s"
+  k_in: 0.1
+  k_out: 0.1
+  tau_in: 0.5
+  tau_out: 0.5
+  tracking:
+    kp: [10.0, 10.0]
+
+tower_crane:
+  description: "Scale-model tower crane, 1 m cable (T = 2.01 s); seed 5.4: k = 0.4, tau = 0.56 s (0.28 T)"
+  k_in: 0.4
+  k_out: 0.4
+  tau_in: 0.56
+  tau_out: 0.56
+  tracking:
+    kp: [10.0, 10.0]
