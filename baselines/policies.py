@@ -67,6 +67,7 @@ class DPFPolicy(_BatchPolicy):
             drive_position=obs[ix["drive_position"]], drive_rate=obs[ix["drive_rate"]],
             cable_length=float(obs[ix["cable_length"]][0]),
             platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
+            platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
         )
         history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
         rate = self.law.command(measurement, history)

@@ -23,17 +23,17 @@ class ShipCraneEnv(CraneEnv):
     """
 
     obs_fields = (("sway", 2), ("sway_rate", 2), ("drive_position", 2), ("drive_rate", 2),
-                  ("operator_position", 2), ("operator_rate", 2), ("ship_pose", 6), ("cable_length", 1))
+                  ("operator_position", 2), ("operator_rate", 2), ("ship_pose", 6), ("ship_rate", 6), ("cable_length", 1))
     env_kwargs = CraneEnv.env_kwargs + ("episode_s",)
 
     def __init__(self, **kwargs):
         check_kwargs(type(self), kwargs)
         scene_cfg = dict(kwargs.get("scene") or {})
-        scene_cfg.setdefault("control_hz", kwargs.get("control_hz", 10.0))
+        scene_cfg.setdefault("control_hz", kwargs.get("control_hz", 20.0))
         scene_cfg.setdefault("physics_hz", kwargs.get("physics_hz", 240.0))
         self.config = ShipCraneConfig.from_dict(scene_cfg)
         reward = kwargs.get("reward") or {}
-        super().__init__(history_s=kwargs.get("history_s", 6.0), control_hz=self.config.control_hz,
+        super().__init__(history_s=kwargs.get("history_s", 5.0), control_hz=self.config.control_hz,
                          reward=RewardWeights(**reward) if isinstance(reward, dict) else reward,
                          sway_limit_deg=kwargs.get("sway_limit_deg", 80.0), render_mode=kwargs.get("render_mode"))
         self.randomize = bool(kwargs.get("randomize", True))
@@ -74,4 +74,5 @@ class ShipCraneEnv(CraneEnv):
     def _fields(self, state, command) -> dict:
         return {"drive_position": state.drive_position, "drive_rate": state.drive_rate,
                 "operator_position": command.position, "operator_rate": command.rate,
-                "ship_pose": state.platform_pose, "cable_length": state.cable_length}
+                "ship_pose": state.platform_pose, "ship_rate": state.platform_rate,
+                "cable_length": state.cable_length}

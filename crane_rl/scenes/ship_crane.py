@@ -31,9 +31,13 @@ _PLATFORM_LINKS = ("sway", "surge", "heave", "yaw", "pitch", "ship")
 class ShipCraneConfig:
     """Parameters of the ship crane scene. Angles in degrees here (it is a user-facing config).
 
-    Drive limits are not in the thesis; the defaults (luff 2 deg/s, slew 3 deg/s, 1 deg/s^2) are
-    typical of large ship cranes and leave the thesis's reported controller rates (< 1 deg/s luff,
-    < 0.5 deg/s slew, section 4.2) well inside them.
+    Drive limits are not in the thesis, which assumes drives strong enough to follow the controller
+    (section 3.3). Ours: luff 3 deg/s, slew 3 deg/s, both 2 deg/s^2. Holding the boom tip against
+    the chapter 4 worst case (2 deg roll at 0.096 Hz moves the 40.7 m high tip by 1.4 m) alone
+    needs about 1.9 deg/s and 1.1 deg/s^2 of luff with this geometry, so the DESIGN's example of
+    2 deg/s and 1 deg/s^2 saturates the thesis's own design point (measured: 48% of the time,
+    peak sway 2.5 deg instead of 1.0 deg). The thesis reports < 1 deg/s luff, which its stated
+    geometry does not seem to allow; see results/reproduction.
     """
 
     boom_base: tuple[float, float, float] = (8.281, 18.136, 14.636)
@@ -46,10 +50,10 @@ class ShipCraneConfig:
     luff_max_deg: float = 80.0
     slew_min_deg: float = -180.0
     slew_max_deg: float = 180.0
-    luff_rate_max_deg: float = 2.0
+    luff_rate_max_deg: float = 3.0
     slew_rate_max_deg: float = 3.0
-    luff_accel_max_deg: float = 1.0
-    slew_accel_max_deg: float = 1.0
+    luff_accel_max_deg: float = 2.0
+    slew_accel_max_deg: float = 2.0
     hoist_rate_max: float = 1.0
     cable_length_min: float = 1.0
     cable_length_max: float = 60.0
@@ -188,11 +192,11 @@ class ShipCraneScene(CraneScene):
         # Thesis eqs. (3.24)-(3.25): the in-plane axis is the slew heading in the horizontal plane.
         return joint_positions[self.link_index["yaw"]] + joint_positions[self.link_index["slew"]]
 
-    def _platform_pose(self, joint_positions: list[float]) -> np.ndarray:
-        joint_pose = np.array([joint_positions[j] for j in self._platform_ids])
-        pose = np.empty(6)
-        pose[_PLATFORM_ORDER] = joint_pose
-        return pose
+    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray]:
+        pose, rate = np.empty(6), np.empty(6)
+        pose[_PLATFORM_ORDER] = [joints[j][0] for j in self._platform_ids]
+        rate[_PLATFORM_ORDER] = [joints[j][1] for j in self._platform_ids]
+        return pose, rate
 
     def _camera(self):
         cfg = self.config
