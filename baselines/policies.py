@@ -68,6 +68,7 @@ class DPFPolicy(_BatchPolicy):
             cable_length=float(obs[ix["cable_length"]][0]),
             platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
             platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
+            platform_accel=obs[ix["ship_accel"]] if self.is_ship else None,
         )
         history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
         rate = self.law.command(measurement, history)

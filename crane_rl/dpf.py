@@ -25,12 +25,15 @@ sway angles in rad, sampled every ``history_dt`` seconds, the LAST row the newes
 current measurement) -- with at least ``law.history_samples`` rows. An environment can therefore
 hand a policy an observation holding that window and evaluate DPF from the observation alone.
 :class:`DPFController` is the stateful wrapper used for simulations: it keeps the window in a
-:class:`DelayLine` and estimates the ship-pose rate from past pose samples.
+:class:`DelayLine` and estimates the ship-pose rate and acceleration from the last three poses.
 
 Sensors: the law reads only what a real crane measures (seed 3.3: cable angles, luff and slew
 angles and rates, ship motion sensors, cable length). It never reads the payload position or
-velocity. The ship-pose *rate* (an MRU output) is optional: without it the feedforward of the
-ship-motion part of the reference rate is dropped and only the proportional term tracks it.
+velocity. The ship-pose *rate* and *acceleration* (MRU outputs) are optional inputs: without the
+rate, the feedforward of the ship-motion part of the reference rate is dropped and only the
+proportional term tracks it, which on the worst case leaves the tip ~4 cm (no acceleration) or
+~1.5 m (no rate; uncompensated: 1.6 m) off its target, so an observation for DPF should carry them (or the last three
+poses, from which :meth:`DPFController.pose_derivatives` estimates them).
 
 PD tracking
 -----------
@@ -41,12 +44,25 @@ feedforward of the reference rate is the "D" part and makes tracking exact for a
 ``q_ref' = J_q^{-1} (target' - d tip/d pose . pose')``, where ``target'`` holds the operator rates
 and the rate of the delayed offset (sway rates at t - tau by central differences of the window,
 plus the turning of e_r, e_t with the slew heading). Cable-length changes are not fed forward.
+Look-ahead: a drive reaches a commanded rate by a linear ramp over one control period, so its
+position lags a rate command by about one period. The law therefore evaluates the reference for
+t + lead (lead = one control period by default): the delayed part exactly, by reading the window
+at tau - lead; the operator target and the ship pose by extrapolation with their rates (and the
+ship's acceleration, if measured or estimated). The proportional term compares that reference with
+the drive position extrapolated by its measured rate. Without it, the achieved delay is tau plus
+one period and the zero-gain boom tip misses its inertial target by ~4 cm in the worst case; with
+it, by < 5 mm, and the tower crane's measured decay rate agrees with eq. 3.10 to ~1 %
+(tests/test_dpf.py).
 The proportional term is limited by a braking curve ``|p| <= sqrt(2 b a_max |e|)`` (b = 0.5 by
 default) so a large error is closed without the rate overshooting what the drive's acceleration
-limit ``a_max`` can take back. Default gains (``configs/dpf_gains.yaml``): Kp = 2 1/s for the
-full-scale ship crane (time constant 0.5 s against the 10.4 s pendulation period), Kp = 10 1/s for
-the scale models (Froude scaling by sqrt(24) ~ 5). The command is not clipped here: the scene's
-drives clip rates, accelerations and travel and report saturation.
+limit ``a_max`` can take back. Default gains (``configs/dpf_gains.yaml``): Kp = 0.2 1/s for the
+full-scale ship crane and 1 1/s for its scale model (about a third of the pendulation frequency;
+with the exact feedforward the P term only corrects drift, and a stiffer loop runs away when a
+drive saturates in acceleration: with 1 deg/s^2 ship drives the worst-case peak sway is 2.2 deg at
+Kp = 0.2 1/s, 14 deg at 0.5 and 62 deg at 1.0), Kp = 2 1/s for the tower crane's unsaturated lab
+drives.
+The command is not clipped here: the scene's drives clip rates, accelerations and travel and
+report saturation.
 """
 
 from __future__ import annotations
@@ -287,12 +303,14 @@ class TrackingGains:
 
     ``kp``: proportional gains (1/s) for the two drives; ``feedforward``: add the exact reference
     rate (the PD's derivative part); ``brake_fraction``: fraction b of each drive's acceleration
-    limit used by the braking curve |p| <= sqrt(2 b a_max |e|) (0 disables it).
+    limit used by the braking curve |p| <= sqrt(2 b a_max |e|) (0 disables it); ``lead_s``: look-ahead
+    (s) compensating the drives' response, None = one control period (see the module docstring).
     """
 
     kp: tuple[float, float] = (2.0, 2.0)
     feedforward: bool = True
     brake_fraction: float = 0.5
+    lead_s: float | None = None
 
     def __post_init__(self) -> None:
         kp = tuple(float(v) for v in np.broadcast_to(np.asarray(self.kp, dtype=float), (2,)))
@@ -301,6 +319,8 @@ class TrackingGains:
             raise ValueError(f"TrackingGains.kp must be two finite numbers >= 0 (1/s), got {self.kp}")
         if not (math.isfinite(self.brake_fraction) and 0.0 <= self.brake_fraction <= 1.0):
             raise ValueError(f"TrackingGains.brake_fraction must be in [0, 1], got {self.brake_fraction}")
+        if self.lead_s is not None and not (math.isfinite(self.lead_s) and self.lead_s >= 0):
+            raise ValueError(f"TrackingGains.lead_s must be None or a finite number >= 0 s, got {self.lead_s}")
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "TrackingGains":
@@ -333,8 +353,9 @@ class DPFMeasurement:
     ``operator_position``/``operator_rate``: the operator's integrated command and rate,
     (luff, slew) in rad for the ship crane, (jib angle rad, trolley radius m) for the tower crane.
     ``drive_position``/``drive_rate``: the drive encoders, same order. ``platform_pose``: ship
-    (sway, surge, heave, roll, pitch, yaw), zero for a land crane; ``platform_rate``: its rate
-    (MRU), or None if not measured.
+    (sway, surge, heave, roll, pitch, yaw), zero for a land crane; ``platform_rate`` and
+    ``platform_accel``: its first and second time derivatives (an MRU measures both), or None if not
+    measured (the acceleration only refines the look-ahead of the ship-motion feedforward).
     """
 
     operator_position: np.ndarray
@@ -344,6 +365,7 @@ class DPFMeasurement:
     cable_length: float
     platform_pose: np.ndarray = field(default_factory=lambda: np.zeros(6))
     platform_rate: np.ndarray | None = None
+    platform_accel: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("operator_position", "operator_rate", "drive_position", "drive_rate"):
@@ -351,22 +373,25 @@ class DPFMeasurement:
         object.__setattr__(self, "platform_pose", _vec(self.platform_pose, 6, "platform_pose"))
         if self.platform_rate is not None:
             object.__setattr__(self, "platform_rate", _vec(self.platform_rate, 6, "platform_rate"))
+        if self.platform_accel is not None:
+            object.__setattr__(self, "platform_accel", _vec(self.platform_accel, 6, "platform_accel"))
         if not (math.isfinite(self.cable_length) and self.cable_length > 0):
             raise ValueError(f"cable_length must be a positive number, got {self.cable_length}")
 
     @classmethod
-    def from_state(cls, state, operator: OperatorCommand, platform_rate: np.ndarray | None = None
-                   ) -> "DPFMeasurement":
+    def from_state(cls, state, operator: OperatorCommand, platform_rate: np.ndarray | None = None,
+                   platform_accel: np.ndarray | None = None                   ) -> "DPFMeasurement":
         """From a scene's ``SceneState`` (its sensor fields only) and the operator command."""
         return cls(operator_position=operator.position, operator_rate=operator.rate,
                    drive_position=state.drive_position, drive_rate=state.drive_rate,
                    cable_length=float(state.cable_length), platform_pose=state.platform_pose,
-                   platform_rate=platform_rate)
+                   platform_rate=platform_rate, platform_accel=platform_accel)
 
 
 @dataclass(frozen=True)
 class DPFOutput:
-    """Everything one evaluation of the law produced (SI; inertial xy)."""
+    """Everything one evaluation of the law produced (SI; inertial xy; references and targets are for
+    t + lead, see the module docstring)."""
 
     rate_command: np.ndarray        # drive rate commands (rad/s, or m/s for the trolley)
     reference_position: np.ndarray  # reference drive positions from the inverse kinematics
@@ -381,6 +406,18 @@ class DPFOutput:
 # --------------------------------------------------------------------------------------------
 # the laws
 # --------------------------------------------------------------------------------------------
+def _braked_p(err: np.ndarray, tracking: TrackingGains, accel_max: np.ndarray) -> np.ndarray:
+    """Proportional term Kp e, limited by the braking curve sqrt(2 b a_max |e|) (a_max may be inf)."""
+    p = np.asarray(tracking.kp) * err
+    if tracking.brake_fraction > 0:
+        a = np.asarray(accel_max, dtype=float)
+        finite = np.isfinite(a)
+        limit = np.full_like(p, np.inf)
+        limit[finite] = np.sqrt(2.0 * tracking.brake_fraction * a[finite] * np.abs(err[finite]))
+        p = np.sign(p) * np.minimum(np.abs(p), limit)
+    return p
+
+
 class _DPFLaw:
     """Shared parts: history handling, delayed offset, PD tracking."""
 
@@ -396,6 +433,7 @@ class _DPFLaw:
         self.accel_max = np.asarray(accel_max, dtype=float)
         self.omega_n = float(omega_n)
         self.damping = float(damping)
+        self.lead = self.history_dt if self.tracking.lead_s is None else float(self.tracking.lead_s)
         # window: the longest delay plus half a sample for the central-difference rate
         self.history_samples = int(math.ceil(gains.max_delay / self.history_dt + 0.5 - _INDEX_EPS)) + 1
         self.predicted_decay_rate = (
@@ -423,10 +461,13 @@ class _DPFLaw:
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gain x delayed payload offset (eqs. 3.24-3.25), its rate, and the delayed angles."""
         g, dt = self.gains, self.history_dt
-        mi, mo = delayed_value(h, dt, g.tau_in)
-        mi_r, mo_r = delayed_rate(h, dt, g.tau_in)
-        mo2 = float(delayed_value(h[:, 1], dt, g.tau_out))
-        mo2_r = float(delayed_rate(h[:, 1], dt, g.tau_out))
+        # evaluated for t + lead: the delayed part is read exactly from the window at tau - lead
+        t_in, t_out = max(g.tau_in - self.lead, 0.0), max(g.tau_out - self.lead, 0.0)
+        heading = heading + self.lead * heading_rate
+        mi, mo = delayed_value(h, dt, t_in)
+        mi_r, mo_r = delayed_rate(h, dt, t_in)
+        mo2 = float(delayed_value(h[:, 1], dt, t_out))
+        mo2_r = float(delayed_rate(h[:, 1], dt, t_out))
         a_in = math.sin(mi) * math.cos(mo)
         a_in_r = math.cos(mi) * math.cos(mo) * mi_r - math.sin(mi) * math.sin(mo) * mo_r
         a_out = math.sin(mo2)
@@ -439,14 +480,11 @@ class _DPFLaw:
                 + heading_rate * (radial * e_t - tangential * e_r))
         return offset, rate, np.array([mi, mo, mo2])
 
-    def _pd(self, ref: np.ndarray, ref_rate: np.ndarray, position: np.ndarray) -> np.ndarray:
+    def _pd(self, ref: np.ndarray, ref_rate: np.ndarray, position: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """PD tracking; ``ref``/``ref_rate`` are for t + lead, compared with the drive extrapolated to then."""
         tr = self.tracking
-        err = ref - position
-        p = np.asarray(tr.kp) * err
-        if tr.brake_fraction > 0:
-            limit = np.sqrt(2.0 * tr.brake_fraction * self.accel_max * np.abs(err))
-            p = np.sign(p) * np.minimum(np.abs(p), limit)
-        return (ref_rate if tr.feedforward else 0.0) + p
+        err = ref - (position + self.lead * rate)
+        return (ref_rate if tr.feedforward else 0.0) + _braked_p(err, tr, self.accel_max)
 
     def command(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> np.ndarray:
         """Drive rate commands (pure function of the measurement and the sway window)."""
@@ -485,9 +523,16 @@ class ShipCraneDPF(_DPFLaw):
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
         m = measurement
         h = self._history(sway_history)
-        pose = m.platform_pose
-        x_i, x_i_rate = self.operator_target(*m.operator_position, *m.operator_rate)
-        heading = pose[5] + m.drive_position[1]
+        lead = self.lead
+        # ship pose and its rate extrapolated to t + lead
+        pose, pose_rate = m.platform_pose, m.platform_rate
+        if pose_rate is not None:
+            accel = m.platform_accel if m.platform_accel is not None else np.zeros(6)
+            pose = pose + lead * pose_rate + 0.5 * lead**2 * accel
+            pose_rate = pose_rate + lead * accel
+        op = m.operator_position + lead * m.operator_rate
+        x_i, x_i_rate = self.operator_target(*op, *m.operator_rate)
+        heading = m.platform_pose[5] + m.drive_position[1]
         heading_rate = m.drive_rate[1] + (m.platform_rate[5] if m.platform_rate is not None else 0.0)
         offset, offset_rate, delayed = self._offset(h, m.cable_length, heading, heading_rate)
         target = x_i + offset
@@ -504,12 +549,13 @@ class ShipCraneDPF(_DPFLaw):
         jac = np.column_stack([(self._tip_xy(q_ref + d, pose) - self._tip_xy(q_ref - d, pose)) / (2 * eps)
                                for d in (np.array([eps, 0.0]), np.array([0.0, eps]))])
         target_rate = x_i_rate + offset_rate
-        if m.platform_rate is not None and np.any(m.platform_rate):
-            ship_rate = (self._tip_xy(q_ref, pose + eps * m.platform_rate)
-                         - self._tip_xy(q_ref, pose - eps * m.platform_rate)) / (2 * eps)
+        if pose_rate is not None and np.any(pose_rate):
+            ship_rate = (self._tip_xy(q_ref, pose + eps * pose_rate)
+                         - self._tip_xy(q_ref, pose - eps * pose_rate)) / (2 * eps)
             target_rate = target_rate - ship_rate
         q_ref_rate = np.linalg.solve(jac, target_rate)
-        return DPFOutput(rate_command=self._pd(q_ref, q_ref_rate, m.drive_position), reference_position=q_ref,
+        return DPFOutput(rate_command=self._pd(q_ref, q_ref_rate, m.drive_position, m.drive_rate),
+                         reference_position=q_ref,
                          reference_rate=q_ref_rate, operator_target=x_i, offset=offset, target=target,
                          delayed_sway=delayed)
 
@@ -531,7 +577,7 @@ class TowerCraneDPF(_DPFLaw):
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
         m, cfg = measurement, self.config
         h = self._history(sway_history)
-        theta_i, r_i = m.operator_position
+        theta_i, r_i = m.operator_position + self.lead * m.operator_rate
         theta_i_rate, r_i_rate = m.operator_rate
         x_i = polar_target(r_i, theta_i)
         e_r_i = np.array([math.cos(theta_i), math.sin(theta_i)])
@@ -551,7 +597,7 @@ class TowerCraneDPF(_DPFLaw):
             radius = min(max(radius, cfg.trolley_min), cfg.trolley_max)
             ref_rate[1] = 0.0
         ref = np.array([angle, radius])
-        return DPFOutput(rate_command=self._pd(ref, ref_rate, m.drive_position), reference_position=ref,
+        return DPFOutput(rate_command=self._pd(ref, ref_rate, m.drive_position, m.drive_rate), reference_position=ref,
                          reference_rate=ref_rate, operator_target=x_i, offset=offset, target=target,
                          delayed_sway=delayed, clipped=clipped)
 
@@ -570,6 +616,7 @@ class OperatorOnly:
         self.tracking = tracking or TrackingGains()
         self.accel_max = np.full(2, np.inf) if accel_max is None else np.asarray(accel_max, dtype=float)
         self.history_dt = float(history_dt)
+        self.lead = self.history_dt if self.tracking.lead_s is None else float(self.tracking.lead_s)
 
     @classmethod
     def for_law(cls, law: _DPFLaw) -> "OperatorOnly":
@@ -578,11 +625,8 @@ class OperatorOnly:
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray | None = None) -> DPFOutput:
         m = measurement
-        err = m.operator_position - m.drive_position
-        p = np.asarray(self.tracking.kp) * err
-        if self.tracking.brake_fraction > 0:
-            p = np.sign(p) * np.minimum(np.abs(p), np.sqrt(2 * self.tracking.brake_fraction * self.accel_max
-                                                             * np.abs(err)))
+        err = m.operator_position + self.lead * m.operator_rate - (m.drive_position + self.lead * m.drive_rate)
+        p = _braked_p(err, self.tracking, self.accel_max)
         z = np.zeros(2)
         return DPFOutput(rate_command=m.operator_rate + p, reference_position=m.operator_position,
                          reference_rate=m.operator_rate, operator_target=z, offset=z, target=z,
@@ -597,8 +641,9 @@ class DPFController:
 
     ``reset(state)`` fills the window with the initial sway angles (constant pre-history);
     ``controller(state, operator)`` pushes the newest angles and returns the law's rate command.
-    The ship-pose rate, when not given, is estimated from the last measured poses by a
-    second-order backward difference (first order on the second step, zero on the first).
+    The ship-pose rate and acceleration, when not given, are estimated from the last three measured
+    poses: the derivatives at the newest sample of the quadratic through them (a second-order
+    backward difference for the rate; first order on the second step, zero on the first).
     """
 
     def __init__(self, law: _DPFLaw | OperatorOnly, estimate_platform_rate: bool = True):
@@ -614,23 +659,25 @@ class DPFController:
         self._poses = [np.asarray(state.platform_pose, dtype=float).copy()]
         self.last_output = None
 
-    def _pose_rate(self) -> np.ndarray | None:
-        p = self._poses
+    def pose_derivatives(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Estimated (rate, acceleration) of the ship pose at the newest sample."""
+        p, dt = self._poses, self.dt
         if not self.estimate_platform_rate:
-            return None
+            return None, None
         if len(p) >= 3:
-            return (3 * p[-1] - 4 * p[-2] + p[-3]) / (2 * self.dt)
+            return (3 * p[-1] - 4 * p[-2] + p[-3]) / (2 * dt), (p[-1] - 2 * p[-2] + p[-3]) / dt**2
         if len(p) == 2:
-            return (p[-1] - p[-2]) / self.dt
-        return np.zeros(6)
+            return (p[-1] - p[-2]) / dt, np.zeros(6)
+        return np.zeros(6), np.zeros(6)
 
     def __call__(self, state, operator: OperatorCommand, platform_rate: np.ndarray | None = None,
-                 push: bool = True) -> np.ndarray:
+                 platform_accel: np.ndarray | None = None, push: bool = True) -> np.ndarray:
         if push:
-            self.line.push(np.array([state.sway_in, state.sway_out]))
-            self._poses = (self._poses + [np.asarray(state.platform_pose, dtype=float).copy()])[-3:]
-        rate = platform_rate if platform_rate is not None else self._pose_rate()
-        measurement = DPFMeasurement.from_state(state, operator, rate)
+            self.observe(state)
+        if platform_rate is None:
+            platform_rate, est_accel = self.pose_derivatives()
+            platform_accel = est_accel if platform_accel is None else platform_accel
+        measurement = DPFMeasurement.from_state(state, operator, platform_rate, platform_accel)
         self.last_output = self.law.evaluate(measurement, self.line.window())
         return self.last_output.rate_command
 

@@ -33,7 +33,7 @@ from crane_rl.scenes.base import SceneState
 
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
 OBS_BOUNDS = {"sway": np.pi, "sway_rate": 50.0, "drive_position": 100.0, "drive_rate": 10.0,
-              "operator_position": 100.0, "operator_rate": 10.0, "ship_pose": 100.0, "ship_rate": 10.0,
+              "operator_position": 100.0, "operator_rate": 10.0, "ship_pose": 100.0, "ship_rate": 10.0, "ship_accel": 100.0,
               "cable_length": 100.0}
 
 

@@ -23,7 +23,8 @@ class ShipCraneEnv(CraneEnv):
     """
 
     obs_fields = (("sway", 2), ("sway_rate", 2), ("drive_position", 2), ("drive_rate", 2),
-                  ("operator_position", 2), ("operator_rate", 2), ("ship_pose", 6), ("ship_rate", 6), ("cable_length", 1))
+                  ("operator_position", 2), ("operator_rate", 2), ("ship_pose", 6), ("ship_rate", 6), ("ship_accel", 6),
+                  ("cable_length", 1))
     env_kwargs = CraneEnv.env_kwargs + ("episode_s",)
 
     def __init__(self, **kwargs):
@@ -75,4 +76,5 @@ class ShipCraneEnv(CraneEnv):
         return {"drive_position": state.drive_position, "drive_rate": state.drive_rate,
                 "operator_position": command.position, "operator_rate": command.rate,
                 "ship_pose": state.platform_pose, "ship_rate": state.platform_rate,
+                "ship_accel": state.platform_accel,
                 "cable_length": state.cable_length}

@@ -67,6 +67,7 @@ class SceneState:
     payload_velocity: np.ndarray
     platform_pose: np.ndarray = field(default_factory=lambda: np.zeros(6))
     platform_rate: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    platform_accel: np.ndarray = field(default_factory=lambda: np.zeros(6))
     diverged: bool = False
 
 
@@ -155,9 +156,10 @@ class CraneScene:
         """Joint ids and per-substep (position, velocity) targets for the coming control step."""
         raise NotImplementedError
 
-    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray]:
-        """Ship (sway, surge, heave, roll, pitch, yaw) and its rate, as the motion sensors read them."""
-        return np.zeros(6), np.zeros(6)
+    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ship (sway, surge, heave, roll, pitch, yaw), its rate and acceleration, as a motion
+        reference unit reads them."""
+        return np.zeros(6), np.zeros(6), np.zeros(6)
 
     def _heading(self, joint_positions: list[float]) -> float:
         """Inertial heading (rad, from x towards y) of the vertical plane that defines "in-plane"."""
@@ -263,14 +265,15 @@ class CraneScene:
         cable_length = joints[self.payload][0]
         diverged |= not np.isfinite(cable_length) or np.linalg.norm(offset) > 1.5 * max(cable_length, 1e-6)
         drive_ids = self._drive_joint_ids()
-        platform_pose, platform_rate = self._platform_state(joints)
+        platform_pose, platform_rate, platform_accel = self._platform_state(joints)
         return SceneState(
             t=self.t, sway_in=mu_in, sway_out=mu_out, sway_in_rate=rate_in, sway_out_rate=rate_out,
             drive_position=np.array([joints[i][0] for i in drive_ids]),
             drive_rate=self.drives.rate.copy(),  # the drive model's rate; joint rates carry solver noise
             drive_saturated=self.drives.saturated.copy(),
             cable_length=float(cable_length), suspension_point=tip, payload_position=pos,
-            payload_velocity=vel, platform_pose=platform_pose, platform_rate=platform_rate, diverged=bool(diverged),
+            payload_velocity=vel, platform_pose=platform_pose, platform_rate=platform_rate,
+            platform_accel=platform_accel, diverged=bool(diverged),
         )
 
     def _drive_joint_ids(self) -> list[int]:

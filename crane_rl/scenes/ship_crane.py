@@ -131,6 +131,10 @@ class ShipCraneScene(CraneScene):
                  visualFramePosition=[cfg.boom_length / 2, 0, 0])
         box = v(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in cfg.payload_size], rgbaColor=[0.7, 0.1, 0.1, 1])
         heavy, heavy_i = 1e5, (1e7, 1e7, 1e7)
+        # Cable joint links sit at the pivot: their mass does not swing, but their inertia adds to
+        # the pendulum's (m L^2), so both scale with the payload (a 1:24 model must not see 50 kg).
+        cable_mass = 2.5e-3 * cfg.payload_mass
+        cable = (cable_mass, (cable_mass * 1e-4 * cfg.cable_length**2,) * 3)
         P, R = pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE
         zero = (0.0, 0.0, 0.0)
         return [
@@ -142,8 +146,8 @@ class ShipCraneScene(CraneScene):
             LinkSpec("ship", "pitch", R, (0, 1, 0), zero, heavy, heavy_i, hull),
             LinkSpec("slew", "ship", R, (0, 0, 1), tuple(cfg.boom_base), 1e4, (1e5, 1e5, 1e5), house),
             LinkSpec("boom", "slew", R, (0, -1, 0), zero, 1e4, (1e5, 1e6, 1e6), boom),
-            LinkSpec("cable_in", "boom", R, (0, -1, 0), (cfg.boom_length, 0.0, 0.0), 50.0, (1.0, 1.0, 1.0)),
-            LinkSpec("cable_out", "cable_in", R, (1, 0, 0), zero, 50.0, (1.0, 1.0, 1.0)),
+            LinkSpec("cable_in", "boom", R, (0, -1, 0), (cfg.boom_length, 0.0, 0.0), *cable),
+            LinkSpec("cable_out", "cable_in", R, (1, 0, 0), zero, *cable),
             LinkSpec("payload", "cable_out", P, (0, 0, -1), zero, cfg.payload_mass,
                      self._payload_inertia(cfg.payload_mass), box),
         ]
@@ -192,11 +196,14 @@ class ShipCraneScene(CraneScene):
         # Thesis eqs. (3.24)-(3.25): the in-plane axis is the slew heading in the horizontal plane.
         return joint_positions[self.link_index["yaw"]] + joint_positions[self.link_index["slew"]]
 
-    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray]:
+    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # Pose and rate from the platform joints; the acceleration from the record (Bullet does not
+        # report joint accelerations, and the platform follows the record exactly).
         pose, rate = np.empty(6), np.empty(6)
         pose[_PLATFORM_ORDER] = [joints[j][0] for j in self._platform_ids]
         rate[_PLATFORM_ORDER] = [joints[j][1] for j in self._platform_ids]
-        return pose, rate
+        accel = self.motion.acceleration(min(self.t, self.motion.t_end)) if self.motion is not None else np.zeros(6)
+        return pose, rate, np.asarray(accel, dtype=float)
 
     def _camera(self):
         cfg = self.config
