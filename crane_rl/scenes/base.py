@@ -86,7 +86,7 @@ class CraneScene:
 
     def __init__(self, physics_hz: float, control_hz: float, damping: float, payload_mass: float,
                  hoist_limits: tuple[float, float, float], drives: RateLimitedDrives | None = None,
-                 solver_iterations: int = 50, gravity: float = 9.81, gui: bool = False):
+                 solver_iterations: int = 10, gravity: float = 9.81, gui: bool = False):
         self.substeps = require_divides(physics_hz, control_hz)
         self.physics_dt = 1.0 / physics_hz
         self.control_dt = 1.0 / control_hz

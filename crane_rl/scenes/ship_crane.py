@@ -38,6 +38,10 @@ class ShipCraneConfig:
     2 deg/s and 1 deg/s^2 saturates the thesis's own design point (measured: 48% of the time,
     peak sway 2.5 deg instead of 1.0 deg). The thesis reports < 1 deg/s luff, which its stated
     geometry does not seem to allow; see results/reproduction.
+
+    ``solver_iterations`` = 10: against 50 it moves the worst-case sway by 0.0006 deg over the
+    first 30 s and the 200 s peak by 0.01%, and makes a step about 30% cheaper (the driven joints'
+    motor constraints dominate Bullet's cost).
     """
 
     boom_base: tuple[float, float, float] = (8.281, 18.136, 14.636)
@@ -59,7 +63,7 @@ class ShipCraneConfig:
     cable_length_max: float = 60.0
     physics_hz: float = 240.0
     control_hz: float = 20.0
-    solver_iterations: int = 50
+    solver_iterations: int = 10
     gravity: float = 9.81
 
     def __post_init__(self) -> None:
@@ -166,10 +170,16 @@ class ShipCraneScene(CraneScene):
         length = cfg.cable_length if cable_length is None else float(cable_length)
         self.motion = motion
         self.t = motion.t0
+        # Evaluate the record once on the whole substep grid: stepping then only slices arrays.
+        n_substeps = int(np.floor((motion.t_end - motion.t0) / self.physics_dt + 1e-9))
+        grid = motion.t0 + self.physics_dt * np.arange(n_substeps + 1)
+        pose, rate, accel = motion.evaluate(grid)
+        self._record_pose, self._record_rate = pose[:, _PLATFORM_ORDER], rate[:, _PLATFORM_ORDER]
+        self._record_accel = accel
+        self._substep_index = 0
         c = self.client
-        pose, rate, _ = motion.evaluate(np.array([motion.t0]))
-        for joint, channel in zip(self._platform_ids, _PLATFORM_ORDER):
-            c.resetJointState(self.body, joint, pose[0, channel], rate[0, channel])
+        for j, joint in enumerate(self._platform_ids):
+            c.resetJointState(self.body, joint, self._record_pose[0, j], self._record_rate[0, j])
         c.resetJointState(self.body, self.link_index["boom"], luff, 0.0)
         c.resetJointState(self.body, self.link_index["slew"], slew, 0.0)
         self.drives.reset(np.array([luff, slew]))
@@ -178,15 +188,16 @@ class ShipCraneScene(CraneScene):
         return self.state
 
     def _driven_targets(self) -> tuple[list[int], list, list]:
-        times = self.t + self.control_dt * self._substep_fractions
-        if times[-1] > self.motion.t_end + 1e-9:
+        start = self._substep_index + 1
+        stop = start + self.substeps
+        if stop > len(self._record_pose):
             raise ValueError(f"the ship-motion record ends at {self.motion.t_end:.2f} s; "
-                             f"the simulation reached {times[-1]:.2f} s")
-        pose, rate, _ = self.motion.evaluate(times)
+                             f"the simulation reached {self.t + self.control_dt:.2f} s")
+        self._substep_index = stop - 1
         drive_pos, drive_rate = self.drives.advance(self.drive_command, self._substep_fractions)
         lengths, hoist_rates = self._hoist_targets()
-        positions = np.column_stack([pose[:, _PLATFORM_ORDER], drive_pos, lengths])
-        velocities = np.column_stack([rate[:, _PLATFORM_ORDER], drive_rate, hoist_rates])
+        positions = np.column_stack([self._record_pose[start:stop], drive_pos, lengths])
+        velocities = np.column_stack([self._record_rate[start:stop], drive_rate, hoist_rates])
         return self._driven_ids, positions.tolist(), velocities.tolist()
 
     def _drive_joint_ids(self) -> list[int]:
@@ -202,8 +213,7 @@ class ShipCraneScene(CraneScene):
         pose, rate = np.empty(6), np.empty(6)
         pose[_PLATFORM_ORDER] = [joints[j][0] for j in self._platform_ids]
         rate[_PLATFORM_ORDER] = [joints[j][1] for j in self._platform_ids]
-        accel = self.motion.acceleration(min(self.t, self.motion.t_end)) if self.motion is not None else np.zeros(6)
-        return pose, rate, np.asarray(accel, dtype=float)
+        return pose, rate, self._record_accel[self._substep_index].copy()
 
     def _camera(self):
         cfg = self.config

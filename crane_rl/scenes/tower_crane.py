@@ -46,7 +46,7 @@ class TowerCraneConfig:
     cable_length_max: float = 1.5
     physics_hz: float = 240.0
     control_hz: float = 60.0
-    solver_iterations: int = 50
+    solver_iterations: int = 10
     gravity: float = 9.81
 
     def __post_init__(self) -> None:
