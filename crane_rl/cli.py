@@ -55,6 +55,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/reproduction")
     p.add_argument("--quick", action="store_true", help="shortened runs")
     p.set_defaults(func=_reproduce)
+
+    from crane_rl.baselines.train import add_train_parser
+
+    add_train_parser(sub)
     return parser
 
 
