@@ -7,13 +7,14 @@ learned policies alike (DESIGN section 7).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from crane_rl.dpf import DPFMeasurement, ShipCraneDPF, TowerCraneDPF, load_dpf_settings
+from crane_rl.dpf import DPFGains, DPFMeasurement, ShipCraneDPF, TowerCraneDPF, TrackingGains, load_dpf_entry
 
 POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
 
@@ -46,18 +47,40 @@ class DPFPolicy(_BatchPolicy):
     the drive rate limits and clipped to [-1, 1] (the env's action convention).
     """
 
-    def __init__(self, env, gains_name: str | None = None, gains_file: str | Path | None = None):
+    def __init__(self, env, gains_name: str | None = None, gains_file: str | Path | None = None,
+                 gains: DPFGains | None = None, tracking: TrackingGains | None = None,
+                 delay_fraction: float | None = None):
         base = env.unwrapped
         self.index = base.obs_index
         self.rate_max = np.asarray(base.scene.drives.limits.rate_max, dtype=float)
         self.is_ship = "ship_pose" in self.index
         name = gains_name or ("ship_crane" if self.is_ship else "tower_crane")
-        gains, tracking = load_dpf_settings(name, gains_file)
-        law_cls = ShipCraneDPF if self.is_ship else TowerCraneDPF
-        self.law = law_cls(gains, base.config, tracking, history_dt=base.control_dt)
-        if self.law.history_samples > base.history_len:
-            raise ValueError(f"the DPF delays need {self.law.history_samples} history samples but the env's "
-                             f"observation holds {base.history_len}; raise the env's history_s")
+        file_gains, file_tracking, file_fraction = load_dpf_entry(name, gains_file)
+        self.gains = gains or file_gains
+        self.tracking = tracking or file_tracking
+        self.delay_fraction = file_fraction if delay_fraction is None else delay_fraction
+        self._law_cls = ShipCraneDPF if self.is_ship else TowerCraneDPF
+        self._config, self._dt, self._history_len = base.config, base.control_dt, base.history_len
+        self._gravity = base.config.gravity
+        self._laws: dict[float, object] = {}
+        self.law = self._law(base.config.cable_length)
+
+    def _law(self, cable_length: float):
+        """The DPF law for this cable (one law when the delays are fixed; cached per 1 cm otherwise)."""
+        key = 0.0 if self.delay_fraction is None else round(float(cable_length), 2)
+        law = self._laws.get(key)
+        if law is None:
+            gains = self.gains
+            if self.delay_fraction is not None:
+                tau = self.delay_fraction * 2.0 * np.pi * np.sqrt(max(key, 1e-3) / self._gravity)
+                gains = dataclasses.replace(gains, tau_in=tau, tau_out=tau)
+            law = self._law_cls(gains, self._config, self.tracking, history_dt=self._dt,
+                                check_stability=self.delay_fraction is None)
+            if law.history_samples > self._history_len:
+                raise ValueError(f"the DPF delays need {law.history_samples} history samples but the env's "
+                                 f"observation holds {self._history_len}; raise the env's history_s")
+            self._laws[key] = law
+        return law
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         ix = self.index
@@ -71,7 +94,7 @@ class DPFPolicy(_BatchPolicy):
             platform_accel=obs[ix["ship_accel"]] if self.is_ship else None,
         )
         history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
-        rate = self.law.command(measurement, history)
+        rate = self._law(measurement.cable_length).command(measurement, history)
         return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
 
 

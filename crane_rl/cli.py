@@ -59,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     from crane_rl.baselines.train import add_train_parser
 
     add_train_parser(sub)
+    from crane_rl.baselines.tune_dpf import add_tune_parser
+
+    add_tune_parser(sub)
     return parser
 
 

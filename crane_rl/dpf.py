@@ -719,15 +719,28 @@ def _load_yaml(path: str | Path | None) -> dict:
     return data
 
 
-def load_dpf_settings(name: str, path: str | Path | None = None) -> tuple[DPFGains, TrackingGains]:
-    """Gains and tracking gains of one crane (``ship_crane``, ``ship_scale_model``, ``tower_crane``)."""
+def load_dpf_entry(name: str, path: str | Path | None = None) -> tuple[DPFGains, TrackingGains, float | None]:
+    """Gains, tracking gains and optional ``delay_fraction`` of one crane's entry.
+
+    ``delay_fraction`` (tuned entries only): the delays become that fraction of the measured
+    cable's natural period 2 pi sqrt(L/g) instead of fixed seconds, so one setting serves every
+    cable length (the best delay is a fixed fraction of T, Fig. 3.2).
+    """
     data = _load_yaml(path)
     if name not in data:
         raise ValueError(f"unknown DPF gain set '{name}'; available: {sorted(data)}")
     entry = dict(data[name])
     entry.pop("description", None)
+    entry.pop("tuning", None)
+    fraction = entry.pop("delay_fraction", None)
     tracking = TrackingGains.from_dict(entry.pop("tracking", None))
-    return DPFGains.from_dict(entry), tracking
+    return DPFGains.from_dict(entry), tracking, None if fraction is None else float(fraction)
+
+
+def load_dpf_settings(name: str, path: str | Path | None = None) -> tuple[DPFGains, TrackingGains]:
+    """Gains and tracking gains of one crane (``ship_crane``, ``ship_scale_model``, ``tower_crane``)."""
+    gains, tracking, _ = load_dpf_entry(name, path)
+    return gains, tracking
 
 
 def load_dpf_gains(name: str, path: str | Path | None = None) -> DPFGains:

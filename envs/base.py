@@ -46,25 +46,46 @@ class RewardWeights:
 
 
 class CraneEnv(gym.Env):
-    """Base class; subclasses set up the scene, the scenario and the operator."""
+    """Base class; subclasses name their scene, config and scenario classes and defaults, and
+    implement how a scenario starts the scene (``_start``) and is sampled (``_sample_scenario``)."""
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
     #: names and sizes of the observation's leading (non-history) fields
     obs_fields: tuple[tuple[str, int], ...] = ()
-    #: keyword arguments every env accepts; subclasses extend
+    #: keyword arguments every env accepts
     env_kwargs: tuple[str, ...] = ("render_mode", "history_s", "reward", "sway_limit_deg", "scenario",
-                                   "randomize", "physics_hz", "control_hz", "scene")
+                                   "randomize", "physics_hz", "control_hz", "scene", "episode_s")
+    config_cls: type
+    scene_cls: type
+    scenario_cls: type
+    default_scenario: Any
+    defaults: dict[str, Any] = {}
 
-    def __init__(self, history_s: float, control_hz: float, reward: RewardWeights,
-                 sway_limit_deg: float = 80.0, render_mode: str | None = None):
+    def __init__(self, **kwargs):
+        unknown = sorted(set(kwargs) - set(self.env_kwargs))
+        if unknown:
+            raise ValueError(f"unknown {type(self).__name__} option(s) {unknown}; "
+                             f"valid options are {sorted(self.env_kwargs)}")
+        options = {**self.defaults, **kwargs}
+        scene_cfg = dict(options.get("scene") or {})
+        scene_cfg.setdefault("control_hz", options["control_hz"])
+        scene_cfg.setdefault("physics_hz", options.get("physics_hz", 240.0))
+        self.config = self.config_cls.from_dict(scene_cfg)
+        render_mode = options.get("render_mode")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
+        control_hz = self.config.control_hz
         self.metadata = dict(self.metadata, render_fps=int(control_hz))
         self.control_dt = 1.0 / control_hz
-        self.history_len = int(np.ceil(history_s / self.control_dt - 1e-9))
-        self.reward_weights = reward
-        self.sway_limit = np.radians(sway_limit_deg)
+        self.history_len = int(np.ceil(options["history_s"] / self.control_dt - 1e-9))
+        reward = options.get("reward") or {}
+        self.reward_weights = RewardWeights(**reward) if isinstance(reward, dict) else reward
+        self.sway_limit = np.radians(options.get("sway_limit_deg", 80.0))
+        self.randomize = bool(options.get("randomize", True))
+        self.episode_s = float(options["episode_s"])
+        self.default_scenario = self._as_scenario(options.get("scenario") or self.default_scenario)
+        self.scenario = self.default_scenario
         self.obs_index: dict[str, slice] = {}
         bounds = []
         start = 0
@@ -79,7 +100,24 @@ class CraneEnv(gym.Env):
         self._history = np.zeros((2, self.history_len))
         self._last_obs: np.ndarray | None = None
         self.t = 0.0
-        self.scene = None
+        self.scene = self.scene_cls(self.config, gui=self.render_mode == "human")
+
+    def _as_scenario(self, scenario):
+        return scenario if isinstance(scenario, self.scenario_cls) else self.scenario_cls.from_dict(scenario)
+
+    def _begin_episode(self, options: dict) -> SceneState:
+        """Pick the episode's scenario (pinned, sampled or the default) and start the scene."""
+        pinned = options.get("scenario")
+        if pinned is not None:
+            scenario = self._as_scenario(pinned)
+        elif self.randomize:
+            scenario = self._sample_scenario()
+        else:
+            scenario = self.default_scenario
+        self.scenario = scenario
+        self.duration_s = scenario.duration_s
+        self.sensor_noise = np.radians(scenario.sensor_noise_deg)
+        return self._start(scenario)
 
     # -- hooks ------------------------------------------------------------------------------
     def _rate_limits(self) -> np.ndarray:
@@ -94,7 +132,11 @@ class CraneEnv(gym.Env):
     def _fields(self, state: SceneState, command) -> dict[str, Any]:
         raise NotImplementedError
 
-    def _begin_episode(self, options: dict) -> SceneState:
+    def _sample_scenario(self):
+        raise NotImplementedError
+
+    def _start(self, scenario) -> SceneState:
+        """Set ``self.operator`` and reset the scene for ``scenario``."""
         raise NotImplementedError
 
     def _before_step(self) -> None:
@@ -201,8 +243,3 @@ class CraneEnv(gym.Env):
             self.scene.close()
             self.scene = None
 
-
-def check_kwargs(cls: type, kwargs: dict) -> None:
-    unknown = sorted(set(kwargs) - set(cls.env_kwargs))
-    if unknown:
-        raise ValueError(f"unknown {cls.__name__} option(s) {unknown}; valid options are {sorted(cls.env_kwargs)}")
