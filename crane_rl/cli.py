@@ -62,6 +62,11 @@ def build_parser() -> argparse.ArgumentParser:
     from crane_rl.baselines.tune_dpf import add_tune_parser
 
     add_tune_parser(sub)
+    from crane_rl.evaluate import add_evaluate_parser
+    from crane_rl.leaderboard import add_leaderboard_parser
+
+    add_evaluate_parser(sub)
+    add_leaderboard_parser(sub)
     return parser
 
 

@@ -1,0 +1,516 @@
+"""``crane-rl evaluate POLICY --suite NAME``: run a policy on every scenario of a frozen suite.
+
+Usage::
+
+    crane-rl evaluate POLICY --suite NAME [--episodes N] [--workers W] [--out DIR]
+                             [--label NAME] [--seed-label N] [--no-progress]
+
+``POLICY`` is anything :func:`crane_rl.baselines.make_policy` builds: ``zero``, ``dpf``,
+``dpf-tuned``, a saved model (a ``model.zip`` or its run folder) or ``module:factory``.
+Every scenario of the suite is run once, pinned: ``env.reset(seed=<scenario seed>,
+options={"scenario": <scenario>})``, with ``predict(obs, state, episode_start,
+deterministic=True)``. Episodes run in parallel over processes (``ProcessPoolExecutor`` with the
+``spawn`` context; every worker builds its own env and policy from the policy *name*); the
+results do not depend on the number of workers.
+
+Outputs (default ``--out results/eval``)::
+
+    <out>/<suite>/<run>.csv     one row per episode, paired by scenario_id: run, label, seed_label,
+                                policy, suite, scenario_id, episode_seed, every metric of
+                                crane_rl.metrics.METRIC_NAMES
+    <out>/<suite>/<run>.json    summary: the same episodes, aggregates and provenance (package
+                                version, git commit, METRICS_HASH, suite hash, seeds, library
+                                versions, command line)
+
+``<run>`` is ``<label>`` or ``<label>-seed<N>`` with ``--seed-label N`` (the training seed of a
+learned entry; the leaderboard groups ``ppo-seed0``, ``ppo-seed1``, ... into the entry ``ppo``).
+The label defaults to the policy name (``zero``, ``dpf``) or the model's file / run-folder name;
+pass ``--label`` for saved models. A run on the first ``--episodes N`` scenarios only is not a
+leaderboard result: it goes to ``<out>/<suite>/partial/`` (which the leaderboard does not read)
+and is marked ``"complete": false``.
+
+From Python, ``evaluate(policy, suite, workers=W)`` does the same; with ``W > 1`` the calling
+script needs the usual ``if __name__ == "__main__":`` guard of the ``spawn`` start method.
+
+Both files are written atomically (temporary file + ``os.replace``) and only after every
+episode has succeeded: a failed or interrupted evaluation leaves no partial files. Bad input
+(unknown suite, missing or corrupt model file, a policy whose action has the wrong shape) is
+refused with a clear message before any episode runs, and nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as _dt
+import hashlib
+import io
+import json
+import math
+import multiprocessing as mp
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from crane_rl import metrics as M
+from crane_rl.suites import Suite, load_suite
+
+__all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser", "main",
+           "run_name", "default_label", "provenance", "SUMMARY_FORMAT"]
+
+SUMMARY_FORMAT = "crane-rl-eval/1"
+DEFAULT_OUT = "results/eval"
+#: metrics aggregated (mean, median, IQM) in the summary JSON
+SUMMARY_METRICS = ("rms_sway_deg", "peak_sway_deg", "residual_sway_deg", "workability", "tracking_rms_m",
+                   "tracking_max_m", "effort_action", "effort_rate", "saturation", "episode_return")
+#: modules that cannot change an episode's numbers, left out of the provenance ``source_hash``
+_NOT_EPISODE_CODE = frozenset({"leaderboard.py", "stats.py", "cli.py", "verification.py", "reproduce.py",
+                               "benchmark.py"})
+_LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
+
+
+class EvaluationError(ValueError):
+    """Bad input or a failed evaluation; nothing has been written."""
+
+
+@dataclass
+class EvalResult:
+    rows: list[dict]
+    summary: dict
+    csv_path: Path | None
+    json_path: Path | None
+
+
+# ----------------------------------------------------------------------------- policy / env
+
+def _looks_like_path(name: str) -> bool:
+    return os.sep in name or "/" in name or name.endswith((".zip", ".pkl", ".pt")) or Path(name).exists()
+
+
+def _build(env_id: str, policy_name: str):
+    """Env and policy (in the main process for the pre-flight check, and in every worker)."""
+    import gymnasium as gym
+
+    import crane_rl  # noqa: F401 - registers the ids (spawned workers start bare)
+    from crane_rl.baselines import make_policy
+
+    env = gym.make(env_id)
+    try:
+        policy = make_policy(policy_name, env)
+    except Exception:
+        env.close()
+        raise
+    return env, policy
+
+
+def _check_policy_name(policy: str) -> None:
+    from crane_rl.baselines import POLICY_NAMES
+
+    if policy in POLICY_NAMES:
+        return
+    if ":" in policy and not Path(policy).exists() and not re.match(r"^[A-Za-z]:[\\/]", policy):
+        return  # module:factory
+    if _looks_like_path(policy) and not Path(policy).exists():
+        raise EvaluationError(f"model file not found: {policy}")
+
+
+def _as_action(action, shape: tuple[int, ...], policy_name: str) -> np.ndarray:
+    a = np.asarray(action, dtype=np.float64)
+    if a.shape != shape and a.shape == (1,) + shape:
+        a = a[0]  # a batch of one
+    if a.shape != shape:
+        raise EvaluationError(f"policy {policy_name!r} returned an action of shape {a.shape}; the env expects "
+                              f"{shape}")
+    if not np.all(np.isfinite(a)):
+        raise EvaluationError(f"policy {policy_name!r} returned a non-finite action {a.tolist()}")
+    return a
+
+
+def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "policy") -> dict[str, Any]:
+    """One pinned episode; returns its metrics (:func:`crane_rl.metrics.episode_metrics`)."""
+    base = env.unwrapped
+    obs, _ = env.reset(seed=int(seed), options={"scenario": dict(scenario)})
+    shape = tuple(env.action_space.shape)
+    state = None
+    start = True
+    records = []
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+        start = False
+        obs, reward, terminated, truncated, info = env.step(_as_action(action, shape, policy_name))
+        info = dict(info)
+        info["reward"] = reward
+        records.append(info)
+        if terminated or truncated:
+            break
+    return M.episode_metrics(records, dt=base.control_dt, duration_s=float(scenario["duration_s"]),
+                             rate_limits=np.asarray(base.scene.drives.limits.rate_max, dtype=float))
+
+
+# Worker state (one env and policy per process, built once by the initializer).
+_WORKER: dict[str, Any] = {}
+
+
+def _worker_init(env_id: str, policy_name: str) -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    env, policy = _build(env_id, policy_name)
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
+    _WORKER.update(env=env, policy=policy, name=policy_name)
+
+
+def _worker_episode(index: int, scenario: dict, seed: int) -> tuple[int, dict]:
+    return index, run_episode(_WORKER["env"], _WORKER["policy"], scenario, seed, _WORKER["name"])
+
+
+# ----------------------------------------------------------------------------- provenance
+
+def _version(dist: str) -> str | None:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def _git(*args: str) -> str | None:
+    try:
+        out = subprocess.run(["git", *args], cwd=Path(__file__).resolve().parent, capture_output=True, text=True,
+                             timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+def provenance() -> dict[str, Any]:
+    """Package version, git commit (of the crane_rl source tree, when it is a checkout), library versions."""
+    import crane_rl
+
+    commit = _git("rev-parse", "HEAD")
+    pkg = Path(crane_rl.__file__).resolve().parent
+    src = hashlib.sha256()
+    for f in sorted(pkg.rglob("*.py")):  # the code an episode runs (envs, scenes, baselines included)
+        if f.relative_to(pkg).as_posix() in _NOT_EPISODE_CODE:
+            continue
+        src.update(str(f.relative_to(pkg)).encode())
+        src.update(f.read_bytes())
+    status = _git("status", "--porcelain", "--untracked-files=no") if commit else None
+    return {
+        "crane_rl_version": crane_rl.__version__,
+        "git_commit": commit,
+        "git_dirty": (bool(status) if status is not None else None),
+        "metrics_hash": M.METRICS_HASH,
+        # recorded, not enforced: any code edit changes it (the leaderboard enforces only the metric and suite hashes)
+        "source_hash": src.hexdigest(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "libraries": {name: _version(name) for name in ("numpy", "scipy", "gymnasium", "pybullet", "torch",
+                                                          "stable-baselines3", "pandas", "pyyaml")},
+    }
+
+
+def _sha256_path(path: Path) -> str | None:
+    if path.is_file():
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    if path.is_dir():
+        h = hashlib.sha256()
+        for p in sorted(path.rglob("*")):
+            if p.is_file() and p.suffix in (".zip", ".pkl", ".yaml", ".json"):
+                h.update(str(p.relative_to(path)).encode())
+                h.update(p.read_bytes())
+        return h.hexdigest()
+    return None
+
+
+# ----------------------------------------------------------------------------- naming / writing
+
+def default_label(policy: str) -> str:
+    """``zero`` / ``dpf`` / ..., the factory name of ``module:factory``, or the model's name: a
+    ``model.zip`` / ``best_model.zip`` is named after its folder, and a ``crane-rl train`` run folder
+    ``runs/<algo>/<env>/seed<N>`` becomes ``<algo>-seed<N>`` (entry ``<algo>``, seed N)."""
+    if ":" in policy and not Path(policy).exists():
+        label = policy.rpartition(":")[2]
+    elif _looks_like_path(policy):
+        p = Path(policy)
+        folder = p.parent if p.suffix else p
+        label = p.stem if p.suffix else p.name
+        if label in ("model", "best_model"):
+            label = folder.name
+        if label == "best":
+            folder = folder.parent
+            label = folder.name
+        if re.fullmatch(r"seed\d+", label) and len(folder.parts) >= 3:
+            label = f"{folder.parts[-3]}-{label}"  # crane-rl train's runs/<algo>/<env>/seed<N>: "<algo>-seed<N>"
+    else:
+        label = policy
+    label = re.sub(r"[^A-Za-z0-9_.+-]+", "_", label).strip("_.") or "policy"
+    return label
+
+
+def run_name(label: str, seed_label: int | None) -> str:
+    return label if seed_label is None else f"{label}-seed{seed_label}"
+
+
+def _fmt(v: Any) -> Any:
+    if isinstance(v, (bool, np.bool_)):
+        return int(bool(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return v
+
+
+def _csv_text(rows: list[dict], columns: list[str]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _fmt(row[k]) for k in columns})
+    return buf.getvalue()
+
+
+def _json_safe(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_safe(x) for x in v]
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    return v
+
+
+def _atomic_write(files: list[tuple[Path, str]]) -> None:
+    """Write every (path, text) to a temporary file in its folder, then ``os.replace`` them all."""
+    temps = []
+    try:
+        for path, text in files:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            temps.append(tmp)
+            with os.fdopen(fd, "w", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+        for (path, _), tmp in zip(files, temps):
+            os.replace(tmp, path)
+    finally:
+        for tmp in temps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+# ----------------------------------------------------------------------------- evaluate
+
+def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
+    from crane_rl.stats import iqm
+
+    out = {}
+    for key in SUMMARY_METRICS:
+        x = np.array([r[key] for r in rows], dtype=float)
+        x = x[np.isfinite(x)]
+        out[key] = ({"mean": float(x.mean()), "median": float(np.median(x)), "iqm": float(iqm(x))}
+                    if x.size else {"mean": None, "median": None, "iqm": None})
+    out["diverged"] = {"count": int(sum(bool(r["diverged"]) for r in rows))}
+    out["sway_limit"] = {"count": int(sum(bool(r["sway_limit"]) for r in rows))}
+    return out
+
+
+def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, workers: int = 1,
+             out_dir: str | Path | None = DEFAULT_OUT, label: str | None = None, seed_label: int | None = None,
+             progress: bool = True, command: str | None = None) -> EvalResult:
+    """Evaluate ``policy`` (a name for :func:`make_policy`) on ``suite``; write the CSV and JSON into
+    ``out_dir/<suite>/`` (``out_dir=None``: write nothing) and return rows, summary and paths."""
+    t_start = time.time()
+    s = suite if isinstance(suite, Suite) else load_suite(suite)  # ValueError listing suites if unknown
+    if s.kind != "frozen":
+        raise EvaluationError(f"suite {s.name!r} is the training distribution (a sampler), not a frozen list of "
+                              "scenarios; evaluate on a *_val, *_test, *_ood or *_quick suite")
+    n_suite = len(s)
+    n = n_suite if episodes is None else int(episodes)
+    if not 1 <= n <= n_suite:
+        raise EvaluationError(f"--episodes must be in [1, {n_suite}] for suite {s.name!r}, got {episodes}")
+    if int(workers) < 1:
+        raise EvaluationError(f"--workers must be >= 1, got {workers}")
+    if seed_label is not None and (not isinstance(seed_label, (int, np.integer)) or seed_label < 0):
+        raise EvaluationError(f"--seed-label must be a non-negative integer, got {seed_label!r}")
+    label = label or default_label(policy)
+    if not _LABEL_RE.match(label):
+        raise EvaluationError(f"label {label!r} may only contain letters, digits and _ . + - (and not start with "
+                              "a symbol)")
+    if seed_label is not None and re.search(r"-seed\d+$", label):
+        raise EvaluationError(f"label {label!r} already ends in -seed<N>; pass the seed with --seed-label only")
+    name = run_name(label, seed_label)
+    _check_policy_name(policy)
+
+    # Pre-flight: build env and policy here and take one action, so that a missing or corrupt model
+    # or a wrong action shape fails before any work and before anything is written.
+    try:
+        env, pol = _build(s.env_id, policy)
+    except Exception as exc:  # noqa: BLE001 - any load failure is the user's input
+        raise EvaluationError(f"cannot build policy {policy!r} for {s.env_id}: {type(exc).__name__}: {exc}") from exc
+    jobs = [(i, dict(s.scenarios[i]), int(s.seeds[i])) for i in range(n)]
+    results: dict[int, dict] = {}
+    from tqdm.auto import tqdm
+
+    bar = None
+    try:
+        obs, _ = env.reset(seed=s.seeds[0], options={"scenario": dict(s.scenarios[0])})
+        try:
+            action, _ = pol.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
+        except Exception as exc:  # noqa: BLE001
+            raise EvaluationError(f"policy {policy!r} failed on an observation of {s.env_id} (shape "
+                                  f"{np.shape(obs)}): {type(exc).__name__}: {exc}") from exc
+        _as_action(action, tuple(env.action_space.shape), policy)
+
+        bar = tqdm(total=n, desc=f"{name} on {s.name}", unit="ep", disable=not progress, leave=True)
+        if int(workers) == 1 or n == 1:
+            for i, scenario, seed in jobs:  # in this process, with the pre-flight env and policy
+                try:
+                    results[i] = run_episode(env, pol, scenario, seed, policy)
+                except Exception as exc:  # noqa: BLE001
+                    raise EvaluationError(f"episode {scenario['scenario_id']} (seed {seed}) failed: "
+                                          f"{type(exc).__name__}: {exc}") from exc
+                bar.update(1)
+        else:
+            env.close()
+            ctx = mp.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(int(workers), n), mp_context=ctx, initializer=_worker_init,
+                                     initargs=(s.env_id, policy)) as pool:
+                futures = {pool.submit(_worker_episode, *job): job for job in jobs}
+                pending = set(futures)
+                try:
+                    while pending:
+                        done, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                        for fut in done:
+                            job = futures[fut]
+                            try:
+                                i, row = fut.result()
+                            except Exception as exc:  # noqa: BLE001
+                                raise EvaluationError(f"episode {job[1]['scenario_id']} (seed {job[2]}) failed: "
+                                                      f"{type(exc).__name__}: {exc}") from exc
+                            results[i] = row
+                            bar.update(1)
+                except BaseException:
+                    for fut in pending:
+                        fut.cancel()
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    raise
+    finally:
+        if bar is not None:
+            bar.close()
+        env.close()
+
+    rows = []
+    for i, scenario, seed in jobs:
+        row = {"run": name, "label": label, "seed_label": "" if seed_label is None else int(seed_label),
+               "policy": policy, "suite": s.name, "scenario_id": scenario["scenario_id"], "episode_seed": seed}
+        row.update(results[i])
+        rows.append(row)
+    columns = list(rows[0].keys())
+    csv_text = _csv_text(rows, columns)
+    complete = n == n_suite
+    policy_path = Path(policy)
+    summary = {
+        "format": SUMMARY_FORMAT,
+        "run": name, "label": label, "seed_label": seed_label, "policy": policy,
+        "policy_sha256": _sha256_path(policy_path) if policy_path.exists() else None,
+        "suite": s.name, "suite_hash": s.hash, "env_id": s.env_id, "split": s.split,
+        "complete": complete, "n_episodes": n, "n_scenarios_suite": n_suite,
+        "metrics_hash": M.METRICS_HASH, "score_metric": M.SCORE_METRIC,
+        "workability_bound_deg": M.WORKABILITY_BOUND_DEG, "residual_fraction": M.RESIDUAL_FRACTION,
+        "scenario_ids": [j[1]["scenario_id"] for j in jobs], "episode_seeds": [j[2] for j in jobs],
+        "provenance": dict(provenance(), created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                           command=command, workers=int(workers), wall_s=round(time.time() - t_start, 2)),
+        "aggregate": _aggregate(rows),
+        "csv": f"{name}.csv", "csv_sha256": hashlib.sha256(csv_text.encode()).hexdigest(),
+        "columns": columns,
+        "episodes": [{k: r[k] for k in ["scenario_id", "episode_seed", *M.METRIC_NAMES]} for r in rows],
+    }
+    summary = _json_safe(summary)
+    csv_path = json_path = None
+    if out_dir is not None:
+        folder = Path(out_dir) / s.name / ("" if complete else "partial")
+        csv_path, json_path = folder / f"{name}.csv", folder / f"{name}.json"
+        # CSV first, the JSON (what the leaderboard reads) last.
+        _atomic_write([(csv_path, csv_text), (json_path, json.dumps(summary, indent=1) + "\n")])
+    return EvalResult(rows=rows, summary=summary, csv_path=csv_path, json_path=json_path)
+
+
+# ----------------------------------------------------------------------------- CLI
+
+def _run_cli(args: argparse.Namespace) -> int:
+    try:
+        result = evaluate(args.policy, args.suite, episodes=args.episodes, workers=args.workers, out_dir=args.out,
+                          label=args.label, seed_label=args.seed_label, progress=not args.no_progress,
+                          command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"crane-rl evaluate: error: {exc}", file=sys.stderr)
+        print("nothing was written", file=sys.stderr)
+        return 2
+    agg = result.summary["aggregate"]
+    print(f"{result.summary['run']} on {result.summary['suite']} ({result.summary['n_episodes']} episodes): "
+          f"RMS sway median {agg['rms_sway_deg']['median']:.3f} deg, peak sway median "
+          f"{agg['peak_sway_deg']['median']:.2f} deg, workability mean {agg['workability']['mean']:.3f}, "
+          f"saturation mean {agg['saturation']['mean']:.3f}")
+    print(f"wrote {result.csv_path} and {result.json_path}")
+    if not result.summary["complete"]:
+        print("(partial run: not used by the leaderboard)")
+    return 0
+
+
+def _positive_int(text: str) -> int:
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def _nonneg_int(text: str) -> int:
+    v = int(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``crane-rl evaluate`` (``set_defaults(func=...)``; the func returns an exit code)."""
+    p = subparsers.add_parser("evaluate", help="run a policy on every scenario of a frozen suite (CSV + JSON)",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("policy", help="zero, dpf, dpf-tuned, a saved model (model.zip or run folder) or module:factory")
+    p.add_argument("--suite", required=True, help="suite name, e.g. tower_test, ship_test, tower_ood, ship_quick")
+    p.add_argument("--episodes", type=_positive_int, default=None,
+                   help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)")
+    p.add_argument("--workers", type=_positive_int, default=max(1, min(8, os.cpu_count() or 1)),
+                   help="parallel worker processes (default: min(8, CPUs))")
+    p.add_argument("--out", default=DEFAULT_OUT, help="output root (files go to <out>/<suite>/)")
+    p.add_argument("--label", default=None, help="entry name (default: the policy name or model name)")
+    p.add_argument("--seed-label", type=_nonneg_int, default=None,
+                   help="training seed of a learned entry: the run is named <label>-seed<N>")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_cli)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="crane-rl")
+    add_evaluate_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["evaluate", *(sys.argv[1:] if argv is None else argv)])
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,202 @@
+"""Suites, ``crane-rl evaluate`` and ``crane-rl leaderboard`` (on the small tower_quick suite)."""
+
+import argparse
+import hashlib
+import json
+import shutil
+import textwrap
+
+import numpy as np
+import pytest
+
+from crane_rl import metrics as M
+from crane_rl.evaluate import EvaluationError, add_evaluate_parser, evaluate
+from crane_rl.leaderboard import LeaderboardError, add_leaderboard_parser, build_leaderboard, entry_and_seed
+from crane_rl.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
+
+QUICK = "tower_quick"
+
+
+# ----------------------------------------------------------------------------- suites
+
+def test_suites_load_sizes_and_disjoint_seeds():
+    names = available_suites()
+    for required in ("ship_train", "ship_val", "ship_test", "ship_ood", "ship_quick", "tower_train", "tower_val",
+                     "tower_test", "tower_ood", "tower_quick"):
+        assert required in names
+    sizes = {"ship_val": 8, "ship_test": 16, "ship_ood": 8, "tower_val": 16, "tower_test": 32, "tower_ood": 16}
+    seeds, sea_seeds, ids = [], [], []
+    for name in SUITE_SPECS:
+        s = load_suite(name)
+        assert s.kind == "frozen" and len(s) == SUITE_SPECS[name][2]
+        if name in sizes:
+            assert len(s) == sizes[name]
+        if name.endswith("_quick"):
+            assert 2 <= len(s) <= 4
+        seeds += s.seeds
+        ids += s.scenario_ids
+        sea_seeds += [sc["sea_seed"] for sc in s.scenarios if s.crane == "ship"]
+        assert s.hash == suite_hash(name) == hashlib.sha256(suite_path(name).read_bytes()).hexdigest()
+    assert len(set(seeds)) == len(seeds) and min(seeds) >= 1_000_000
+    assert len(set(ids)) == len(ids) and len(set(sea_seeds)) == len(sea_seeds)
+    assert load_suite("ship_train").kind == "sampler"
+    ood = load_suite("ship_ood").scenarios
+    assert all(sc["sea_state"] in (6, 7) and 35 <= sc["cable_length"] <= 45 for sc in ood)
+    assert all(1.2 <= sc["cable_length"] <= 1.45 and sc["gust_force"] >= 3 for sc in load_suite("tower_ood").scenarios)
+
+
+def test_unknown_suite_refused(tmp_path):
+    with pytest.raises(ValueError, match="unknown suite 'nope'.*available suites: .*tower_test"):
+        load_suite("nope")
+    with pytest.raises(ValueError, match="unknown suite"):
+        evaluate("zero", "nope", out_dir=tmp_path, progress=False)
+    with pytest.raises(EvaluationError, match="training distribution"):
+        evaluate("zero", "tower_train", out_dir=tmp_path, progress=False)
+    assert not any(tmp_path.iterdir())
+
+
+# ----------------------------------------------------------------------------- evaluate
+
+@pytest.fixture(scope="module")
+def quick_results(tmp_path_factory):
+    """zero and dpf on the whole tower_quick suite (3 episodes each, about 2 s)."""
+    out = tmp_path_factory.mktemp("eval")
+    res = {p: evaluate(p, QUICK, out_dir=out, workers=1, progress=False) for p in ("zero", "dpf")}
+    return out, res
+
+
+def test_outputs_and_provenance(quick_results):
+    out, res = quick_results
+    r = res["dpf"]
+    assert r.csv_path == out / QUICK / "dpf.csv" and r.json_path == out / QUICK / "dpf.json"
+    summary = json.loads(r.json_path.read_text())
+    assert summary["metrics_hash"] == M.METRICS_HASH and summary["suite_hash"] == suite_hash(QUICK)
+    assert summary["complete"] and summary["n_episodes"] == len(load_suite(QUICK))
+    assert summary["scenario_ids"] == load_suite(QUICK).scenario_ids
+    assert summary["episode_seeds"] == list(load_suite(QUICK).seeds)
+    prov = summary["provenance"]
+    for key in ("crane_rl_version", "git_commit", "python", "libraries"):
+        assert key in prov
+    assert {"numpy", "gymnasium", "pybullet"} <= set(prov["libraries"])
+    assert summary["csv_sha256"] == hashlib.sha256(r.csv_path.read_bytes()).hexdigest()
+    header = r.csv_path.read_text().splitlines()[0].split(",")
+    assert header[:7] == ["run", "label", "seed_label", "policy", "suite", "scenario_id", "episode_seed"]
+    assert set(M.METRIC_NAMES) <= set(header)
+    assert not list((out / QUICK).glob("*.tmp")) and not list((out / QUICK).glob(".*"))
+    # DPF damps the tower crane's sway on these scenarios
+    z = [e["rms_sway_deg"] for e in res["zero"].summary["episodes"]]
+    d = [e["rms_sway_deg"] for e in summary["episodes"]]
+    assert all(di < zi for di, zi in zip(d, z))
+
+
+def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
+    """A re-run on a subset (2 episodes, other worker count) gives bit-identical metrics."""
+    _, res = quick_results
+    for policy, workers in (("zero", 1), ("dpf", 2)):
+        again = evaluate(policy, QUICK, episodes=2, workers=workers, out_dir=tmp_path, progress=False)
+        assert again.json_path == tmp_path / QUICK / "partial" / f"{policy}.json"
+        assert again.summary["complete"] is False
+        assert again.summary["episodes"] == res[policy].summary["episodes"][:2]
+        first = res[policy].csv_path.read_text().splitlines()[:3]
+        assert again.csv_path.read_text().splitlines() == first
+
+
+def test_corrupt_and_missing_model_refused(tmp_path):
+    bad = tmp_path / "model.zip"
+    bad.write_bytes(b"this is not a zip file")
+    out = tmp_path / "out"
+    with pytest.raises(EvaluationError, match="cannot build policy"):
+        evaluate(str(bad), QUICK, out_dir=out, progress=False)
+    with pytest.raises(EvaluationError, match="model file not found"):
+        evaluate(str(tmp_path / "missing.zip"), QUICK, out_dir=out, progress=False)
+    assert not out.exists()
+    # the CLI turns it into exit code 2 with a message
+    parser = argparse.ArgumentParser()
+    add_evaluate_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["evaluate", str(bad), "--suite", QUICK, "--out", str(out), "--no-progress"])
+    assert args.func(args) == 2
+    assert not out.exists()
+
+
+@pytest.fixture
+def policy_module(tmp_path, monkeypatch):
+    (tmp_path / "crane_test_policies.py").write_text(textwrap.dedent("""
+        import numpy as np
+
+        class WrongShape:
+            def predict(self, obs, state=None, episode_start=None, deterministic=True):
+                return np.zeros(3, dtype=np.float32), state
+
+        class FailsLater:
+            calls = 0
+            def predict(self, obs, state=None, episode_start=None, deterministic=True):
+                FailsLater.calls += 1
+                if FailsLater.calls > 500:
+                    raise RuntimeError("boom")
+                return np.zeros(2, dtype=np.float32), state
+
+        def wrong_shape(env):
+            return WrongShape()
+
+        def fails_later(env):
+            return FailsLater()
+    """))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return "crane_test_policies"
+
+
+def test_wrong_action_shape_and_failed_episode_write_nothing(policy_module, tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(EvaluationError, match=r"action of shape \(3,\); the env expects \(2,\)"):
+        evaluate(f"{policy_module}:wrong_shape", QUICK, out_dir=out, progress=False)
+    with pytest.raises(EvaluationError, match="episode tower_quick-001 .* failed: RuntimeError: boom"):
+        evaluate(f"{policy_module}:fails_later", QUICK, out_dir=out, progress=False)
+    assert not out.exists()
+
+
+# ----------------------------------------------------------------------------- leaderboard
+
+def test_leaderboard_zero_is_0_dpf_is_1(quick_results, tmp_path):
+    out, _ = quick_results
+    result = build_leaderboard(out, tmp_path / "lb", n_boot=200, plots=False)
+    rows = {r["entry"]: r for r in result["rows"]}
+    assert rows["zero"]["iqm_score"] == pytest.approx(0.0, abs=1e-12)
+    assert rows["dpf"]["iqm_score"] == pytest.approx(1.0, abs=1e-12)
+    assert rows["dpf"]["poi_vs_dpf"] == 0.5 and rows["zero"]["poi_vs_dpf"] == 0.0
+    assert (tmp_path / "lb" / "leaderboard.md").exists() and (tmp_path / "lb" / "leaderboard.csv").exists()
+    assert np.all(result["scores"][QUICK]["zero"] == 0.0)
+
+
+def test_leaderboard_groups_seeds(quick_results, tmp_path):
+    out, res = quick_results
+    folder = tmp_path / "eval" / QUICK
+    shutil.copytree(out / QUICK, folder, ignore=shutil.ignore_patterns("partial"))
+    for seed in (0, 1):  # a fake learned entry with two seeds: DPF's episodes under another name
+        data = json.loads((folder / "dpf.json").read_text())
+        data["run"], data["label"], data["seed_label"] = f"fake-seed{seed}", "fake", seed
+        (folder / f"fake-seed{seed}.json").write_text(json.dumps(data))
+    rows = {r["entry"]: r for r in build_leaderboard(tmp_path / "eval", None, n_boot=100)["rows"]}
+    assert rows["fake"]["n_seeds"] == 2 and rows["fake"]["seeds"] == "0 1"
+    assert rows["fake"]["mean_score"] == pytest.approx(rows["dpf"]["mean_score"])
+    assert entry_and_seed("ppo-seed12") == ("ppo", 12) and entry_and_seed("dpf") == ("dpf", None)
+
+
+def test_leaderboard_refuses_mixed_hashes(quick_results, tmp_path):
+    out, _ = quick_results
+    folder = tmp_path / "eval" / QUICK
+    shutil.copytree(out / QUICK, folder, ignore=shutil.ignore_patterns("partial"))
+    data = json.loads((folder / "zero.json").read_text())
+    data["metrics_hash"] = "0" * 64
+    (folder / "zero.json").write_text(json.dumps(data))
+    with pytest.raises(LeaderboardError, match=r"(?s)zero\.json: metrics_hash 000000000000.*mixed metrics_hash"):
+        build_leaderboard(tmp_path / "eval", tmp_path / "lb", n_boot=10, plots=False)
+    data["metrics_hash"] = M.METRICS_HASH
+    data["suite_hash"] = "f" * 64
+    (folder / "zero.json").write_text(json.dumps(data))
+    with pytest.raises(LeaderboardError, match=r"zero\.json: suite_hash ffffffffffff"):
+        build_leaderboard(tmp_path / "eval", tmp_path / "lb", n_boot=10, plots=False)
+    assert not (tmp_path / "lb").exists()
+    parser = argparse.ArgumentParser()
+    add_leaderboard_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["leaderboard", "--results", str(tmp_path / "eval"), "--out", str(tmp_path / "lb")])
+    assert args.func(args) == 2
