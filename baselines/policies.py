@@ -74,8 +74,9 @@ class DPFPolicy(_BatchPolicy):
             if self.delay_fraction is not None:
                 tau = self.delay_fraction * 2.0 * np.pi * np.sqrt(max(key, 1e-3) / self._gravity)
                 gains = dataclasses.replace(gains, tau_in=tau, tau_out=tau)
+            extra = {"strict_reach": False} if self.is_ship else {}
             law = self._law_cls(gains, self._config, self.tracking, history_dt=self._dt,
-                                check_stability=self.delay_fraction is None)
+                                check_stability=self.delay_fraction is None, **extra)
             if law.history_samples > self._history_len:
                 raise ValueError(f"the DPF delays need {law.history_samples} history samples but the env's "
                                  f"observation holds {self._history_len}; raise the env's history_s")

@@ -78,6 +78,7 @@ from crane_rl.kinematics import (
     boom_tip_inertial,
     boom_tip_target_stationary,
     polar_target,
+    closest_luff_slew,
     solve_luff_slew,
     solve_radius_angle,
 )
@@ -498,9 +499,13 @@ class ShipCraneDPF(_DPFLaw):
     """DPF for the ship-mounted boom crane (seed 3.3, Fig. 3.5). Drives: (luff, slew), rad."""
 
     def __init__(self, gains: DPFGains, config=None, tracking: TrackingGains | None = None,
-                 history_dt: float | None = None, check_stability: bool = True):
+                 history_dt: float | None = None, check_stability: bool = True, strict_reach: bool = True):
+        """``strict_reach=False``: an unreachable boom-tip target is replaced by the closest reachable
+        one (bounded least squares, ``DPFOutput.clipped``) instead of raising -- what a policy in a
+        benchmark must do in heavy seas."""
         from crane_rl.scenes.ship_crane import ShipCraneConfig
 
+        self.strict_reach = strict_reach
         self.config = config or ShipCraneConfig()
         cfg = self.config
         self.boom_base = np.asarray(cfg.boom_base, dtype=float)
@@ -540,6 +545,14 @@ class ShipCraneDPF(_DPFLaw):
             q_ref = np.array(solve_luff_slew(target, pose, self.boom_base, self.boom_length,
                                              initial=tuple(m.drive_position)))
         except ValueError as exc:
+            if not self.strict_reach:
+                cfg = self.config
+                q_ref = np.array(closest_luff_slew(target, pose, self.boom_base, self.boom_length,
+                                                   tuple(m.drive_position),
+                                                   (math.radians(cfg.luff_min_deg), math.radians(cfg.luff_max_deg))))
+                return DPFOutput(rate_command=self._pd(q_ref, np.zeros(2), m.drive_position, m.drive_rate),
+                                 reference_position=q_ref, reference_rate=np.zeros(2), operator_target=x_i,
+                                 offset=offset, target=target, delayed_sway=delayed, clipped=True)
             raise ValueError(
                 f"DPF boom-tip target {np.round(target, 3).tolist()} m (operator target "
                 f"{np.round(x_i, 3).tolist()} m + delayed-offset {np.round(offset, 3).tolist()} m) is out "

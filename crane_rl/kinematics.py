@@ -120,6 +120,32 @@ def solve_luff_slew(
     )
 
 
+def closest_luff_slew(
+    target_xy: np.ndarray,
+    ship_pose: np.ndarray,
+    boom_base: np.ndarray,
+    boom_length: float,
+    initial: tuple[float, float],
+    luff_range: tuple[float, float],
+) -> tuple[float, float]:
+    """Luff (within ``luff_range``) and slew whose boom tip comes closest to an unreachable target.
+
+    The fallback of :func:`solve_luff_slew` for controllers that must saturate rather than stop
+    (heavy seas can carry a target out of the boom's reach): bounded least squares from the
+    current angles.
+    """
+    from scipy.optimize import least_squares
+
+    target = np.asarray(target_xy, dtype=float)
+    lo, hi = luff_range
+    x0 = np.array([np.clip(initial[0], lo, hi), initial[1]])
+    fit = least_squares(
+        lambda q: boom_tip_inertial(q[0], q[1], ship_pose, boom_base, boom_length)[:2] - target,
+        x0, bounds=([lo, -np.inf], [hi, np.inf]), xtol=1e-10,
+    )
+    return float(fit.x[0]), float(fit.x[1])
+
+
 def polar_target(radius: float, angle: float) -> np.ndarray:
     """Tower-crane trolley position from trolley radius and jib angle, eqs. (3.26)-(3.27)."""
     return np.array([radius * np.cos(angle), radius * np.sin(angle)])

@@ -364,3 +364,24 @@ def test_controller_wrapper_equals_pure_law():
             state = scene.step(u)
     finally:
         scene.close()
+
+
+def test_unreachable_target_raises_when_strict_and_saturates_otherwise():
+    """Heavy seas can carry the boom-tip target out of reach: the stand-alone controller says so,
+    the benchmark policy (strict_reach=False) takes the closest reachable reference instead."""
+    import numpy as np
+    import pytest
+    from crane_rl.dpf import DPFMeasurement, ShipCraneDPF, load_dpf_settings
+
+    gains, tracking = load_dpf_settings("ship_crane")
+    m = DPFMeasurement(operator_position=[np.radians(5.0), 0.0], operator_rate=[0.0, 0.0],
+                       drive_position=[np.radians(5.0), 0.0], drive_rate=[0.0, 0.0], cable_length=27.1,
+                       platform_pose=[0, 0, 0, np.radians(-30.0), 0, 0])
+    strict = ShipCraneDPF(gains, tracking=tracking)
+    history = np.zeros((strict.history_samples, 2))
+    history[:, 0] = 0.5
+    with pytest.raises(ValueError, match="out of the boom's reach"):
+        strict.evaluate(m, history)
+    out = ShipCraneDPF(gains, tracking=tracking, strict_reach=False).evaluate(m, history)
+    assert out.clipped and np.all(np.isfinite(out.rate_command))
+    assert np.degrees(out.reference_position[0]) >= 5.0 - 1e-9
