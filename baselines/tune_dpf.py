@@ -30,7 +30,7 @@ from crane_rl.suites import load_suite
 CRANES = {
     "ship": {"env_id": "crane_rl/ShipCrane-v0", "gains": "ship_crane", "val": "ship_val",
              "sampler": sample_ship_scenario, "train_n": 4,
-             "k": (0.05, 0.1, 0.2, 0.3), "fraction": (0.2, 0.25, 0.3)},
+             "k": (0.1, 0.2, 0.3), "fraction": (0.22, 0.28)},
     "tower": {"env_id": "crane_rl/TowerCrane-v0", "gains": "tower_crane", "val": "tower_val",
               "sampler": sample_tower_scenario, "train_n": 16,
               "k": (0.2, 0.3, 0.4, 0.5, 0.6), "fraction": (0.22, 0.25, 0.28, 0.31, 0.34)},

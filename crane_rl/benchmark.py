@@ -69,8 +69,44 @@ def _time_raw(scene, reset, steps: int) -> float:
     return time.perf_counter() - start
 
 
-def run_benchmark(duration_s: float = 60.0, repeats: int = 5) -> dict:
-    """Measure every scene; return a JSON-able dict with the figures and the machine."""
+def env_throughput(env_id: str, steps: int) -> float:
+    """Environment steps per second of one ``gym.make(env_id)`` under a constant small action."""
+    import gymnasium as gym
+
+    import crane_rl  # noqa: F401  (registers the ids)
+
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    action = np.full(2, 0.01, dtype=np.float32)
+    start = time.perf_counter()
+    for _ in range(steps):
+        *_, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
+    """Total environment steps per second of a Gymnasium AsyncVectorEnv (one process per env)."""
+    import gymnasium as gym
+
+    import crane_rl  # noqa: F401
+
+    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="async")
+    envs.reset(seed=0)
+    action = np.full((n_envs, 2), 0.01, dtype=np.float32)
+    start = time.perf_counter()
+    for _ in range(steps):
+        envs.step(action)
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return n_envs * steps / elapsed
+
+
+def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4)) -> dict:
+    """Measure every scene, env and vector size; return a JSON-able dict with the machine."""
     results = {}
     for name, factory in SCENES.items():
         scene, reset, command = factory(duration_s)
@@ -90,7 +126,18 @@ def run_benchmark(duration_s: float = 60.0, repeats: int = 5) -> dict:
             "control_steps_per_s": steps / t_scene,
         }
         scene.close()
-    return {"scenes": results, "machine": machine_description(), "repeats": repeats}
+    envs = {}
+    for env_id, scene_name in (("crane_rl/ShipCrane-v0", "ship_crane"), ("crane_rl/TowerCrane-v0", "tower_crane")):
+        steps = int(duration_s * 20)
+        rates = [env_throughput(env_id, steps) for _ in range(max(1, repeats // 2))]
+        env_rate = median(rates)
+        envs[env_id] = {
+            "env_steps_per_s": env_rate,
+            "sim_s_per_wall_s": env_rate / 20.0,
+            "env_step_over_raw": results[scene_name]["raw_sim_s_per_wall_s"] / (env_rate / 20.0),
+            "vector_steps_per_s": {str(n): vector_throughput(env_id, n, steps // n) for n in vector_sizes},
+        }
+    return {"scenes": results, "envs": envs, "machine": machine_description(), "repeats": repeats}
 
 
 def machine_description() -> dict:
@@ -124,6 +171,19 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
     for name, r in data["scenes"].items():
         lines.append(f"| {name} | {r['physics_hz']:.0f} | {r['control_hz']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
                      f"{r['raw_sim_s_per_wall_s']:.1f} | {r['step_over_raw']:.2f} |")
+    lines += [
+        "",
+        "Environments at their default rates (physics 240 Hz, control 20 Hz); `env step / raw` is the wall",
+        "time of an env step over raw stepSimulation of the same multibody for the same simulated time.",
+        "",
+        "| env | env steps/s | sim s / wall s | env step / raw | " +
+        " | ".join(f"AsyncVectorEnv n={n} steps/s" for n in next(iter(data["envs"].values()))["vector_steps_per_s"]) + " |",
+        "|---|---|---|---|" + "---|" * len(next(iter(data["envs"].values()))["vector_steps_per_s"]),
+    ]
+    for env_id, r in data["envs"].items():
+        vec = " | ".join(f"{v:.0f}" for v in r["vector_steps_per_s"].values())
+        lines.append(f"| {env_id} | {r['env_steps_per_s']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
+                     f"{r['env_step_over_raw']:.2f} | {vec} |")
     _atomic_write(outdir / "perf.json", json.dumps(data, indent=2))
     _atomic_write(outdir / "perf.md", "\n".join(lines) + "\n")
     return data

@@ -1,4 +1,6 @@
-"""Command-line interface: ``crane-rl <command>``; with no command it runs the main job (``verify``)."""
+"""Command-line interface: ``crane-rl <command>``; with no command it runs the main job (``quickstart``:
+evaluate the reference policies and the committed agents on the quick suites and print the
+leaderboard)."""
 
 from __future__ import annotations
 
@@ -35,9 +37,24 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _quickstart(args: argparse.Namespace) -> int:
+    from crane_rl.quickstart import run_quickstart
+
+    print(run_quickstart(Path(args.out), Path(args.models), workers=args.workers, progress=not args.no_progress))
+    print(f"wrote {args.out}/leaderboard.md")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="crane-rl", description=__doc__)
     sub = parser.add_subparsers(dest="command")
+
+    p = sub.add_parser("quickstart", help="the main job: quick-suite leaderboard of the references and committed agents")
+    p.add_argument("--out", default="results/quick")
+    p.add_argument("--models", default="results/models", help="folder of committed weights-only agents")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_quickstart)
 
     p = sub.add_parser("verify", help="physics verification: thesis section 2.2 and chapter 4 worst case")
     p.add_argument("--out", default="results/verification")
@@ -74,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        args = parser.parse_args(["verify"])
+        args = parser.parse_args(["quickstart"])
     try:
         return args.func(args)
     except (ValueError, FileNotFoundError) as exc:

@@ -1,0 +1,35 @@
+"""The main job (``crane-rl`` with no arguments): a quick leaderboard on this machine.
+
+Evaluates the reference policies (zero, DPF with the thesis's gains, tuned DPF) and every
+committed agent under ``results/models/<entry>/<crane>/seed<N>/`` (weights-only folders) on the
+``tower_quick`` and ``ship_quick`` suites, then aggregates and prints the leaderboard. Writes to
+``results/quick/`` by default, so the published ``results/leaderboard.md`` is never touched.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from crane_rl.evaluate import evaluate
+from crane_rl.leaderboard import build_leaderboard
+
+QUICK_SUITES = {"tower": "tower_quick", "ship": "ship_quick"}
+REFERENCES = ("zero", "dpf", "dpf-tuned")
+
+
+def committed_models(models_root: Path, crane: str) -> list[Path]:
+    """Weights-only model folders of one crane: ``<root>/<entry>/<crane>/seed<N>/``."""
+    if not models_root.is_dir():
+        return []
+    return sorted(p for p in models_root.glob(f"*/{crane}/seed*") if (p / "model.json").is_file())
+
+
+def run_quickstart(out: Path = Path("results/quick"), models_root: Path = Path("results/models"),
+                   workers: int = 2, progress: bool = True) -> str:
+    """Evaluate everything on the quick suites; return the leaderboard markdown."""
+    eval_dir = Path(out) / "eval"
+    for crane, suite in QUICK_SUITES.items():
+        for policy in list(REFERENCES) + [str(p) for p in committed_models(Path(models_root), crane)]:
+            evaluate(policy, suite, workers=workers, out_dir=eval_dir, progress=progress)
+    result = build_leaderboard(eval_dir, out, plots=False)
+    return (Path(out) / "leaderboard.md").read_text() if result["paths"] else ""
