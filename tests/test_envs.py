@@ -161,3 +161,37 @@ def test_physics_blow_up_terminates_with_flag(monkeypatch):
     _, reward, terminated, truncated, info = env.step(np.zeros(2))
     assert terminated and not truncated and info["diverged"] and np.isfinite(reward)
     env.close()
+
+
+def test_dpf_through_env_matches_the_controller_on_the_scene():
+    """ShipCraneResonance-v0 with the DPF policy = the DPF law driving the bare scene (first 60 s)."""
+    from crane_rl.dpf import DPFController, ShipCraneDPF, load_dpf_settings
+    from crane_rl.envs.ship_crane import RESONANCE_SCENARIO
+    from crane_rl.scenes.ship_crane import ShipCraneScene
+
+    env = gym.make("crane_rl/ShipCraneResonance-v0")
+    policy = make_policy("dpf", env)
+    obs, _ = env.reset(seed=0)
+    env_sway = []
+    for _ in range(1200):
+        obs, _, _, _, info = env.step(policy.predict(obs)[0])
+        env_sway.append((info["sway_in_deg"], info["sway_out_deg"]))
+    base = env.unwrapped
+    gains, tracking = load_dpf_settings("ship_crane")
+    controller = DPFController(ShipCraneDPF(gains, base.config, tracking, strict_reach=False))
+    scene = ShipCraneScene(base.config)
+    state = scene.reset(RESONANCE_SCENARIO.motion(), np.radians(45.0), 0.0)
+    controller.reset(state)
+    operator = RESONANCE_SCENARIO.operator()
+    scene_sway = []
+    for _ in range(1200):
+        command = controller(state, operator(state.t), state.platform_rate, state.platform_accel, push=False)
+        state = scene.step(command)
+        controller.observe(state)
+        scene_sway.append(np.degrees([state.sway_in, state.sway_out]))
+    env.close()
+    scene.close()
+    env_sway, scene_sway = np.array(env_sway), np.array(scene_sway)
+    assert np.abs(env_sway).max() < 0.5  # DPF holds the worst case (uncontrolled: > 15 deg by 60 s)
+    # float32 observations are the only difference
+    assert np.abs(env_sway - scene_sway).max() < 0.01
