@@ -99,11 +99,13 @@ class DPFPolicy(_BatchPolicy):
         return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
 
 
-def make_policy(name: str, env, **kwargs: Any):
+def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):
     """Build a policy by name: ``"zero"``, ``"dpf"`` (the thesis's gains for this env),
     ``"dpf-tuned"`` (gains tuned on the train and val suites, ``configs/dpf_tuned.yaml``), a path
-    to a saved SB3 model (``model.zip`` or its run folder), or ``"module:factory"`` (an importable
-    callable ``factory(env, **kwargs)``).
+    to a weights-only model folder (``model.json``, made by ``crane-rl export-weights``; loaded
+    without unpickling), a path to a saved SB3 model (``model.zip`` or its run folder; only with
+    ``allow_pickle=True``, since unpickling can run arbitrary code: your own runs only), or
+    ``"module:factory"`` (an importable callable ``factory(env, **kwargs)``; this runs that code).
     """
     if name == "zero":
         return ZeroPolicy()
@@ -124,6 +126,12 @@ def make_policy(name: str, env, **kwargs: Any):
         return factory(env, **kwargs)
     path = Path(name)
     if path.exists():
+        from crane_rl.baselines.safe_model import is_weights_folder, load_weights, pickle_refusal
+
+        if is_weights_folder(path):
+            return load_weights(path, env, **kwargs)
+        if not allow_pickle:  # model.zip / vecnormalize.pkl: unpickling runs code from the file
+            raise ValueError(pickle_refusal(path))
         from crane_rl.baselines.train import load_trained
 
         return load_trained(path, env, **kwargs)

@@ -6,6 +6,7 @@ Usage::
                    [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy}] [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
                    [--eval-freq N] [--checkpoint-freq N] [--progress/--no-progress] [--verbose N]
+                   [--export-weights DIR]
 
 Hyperparameters come from ``configs/hyperparams/{algo}.yaml`` (shipped as ``crane_rl.configs``),
 in rl-zoo3's format keyed by env id, so the same files work with rl-zoo3's ``train.py``
@@ -22,6 +23,10 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
     evaluations.npz     EvalCallback's log;  tb/  TensorBoard logs
 
 :func:`load_trained` reloads a run (or a model file) as a policy that takes RAW observations.
+It UNPICKLES (model.zip holds cloudpickle data, vecnormalize.pkl is a pickle, and unpickling can
+run arbitrary code): use it for your own, trusted runs only. To share or submit a model, convert
+the run to a weights-only folder (``--export-weights DIR`` here, or ``crane-rl export-weights
+RUN_DIR OUT_DIR``; :mod:`crane_rl.baselines.safe_model`), which loads without unpickling.
 """
 
 from __future__ import annotations
@@ -47,8 +52,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-__all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_trained",
-           "main", "train", "TrainedPolicy", "TrainResult"]
+__all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
+           "load_trained", "main", "train", "TrainedPolicy", "TrainResult"]
 
 ALGOS = ("ppo", "sac")
 
@@ -281,12 +286,16 @@ def _parse_params(items: list[str] | None) -> dict:
 # Environments
 # ----------------------------------------------------------------------------------------------
 def make_base_policy(name: str, env):
-    """The residual's base policy, built by name through ``crane_rl.baselines.make_policy``."""
+    """The residual's base policy, built by name through ``crane_rl.baselines.make_policy``.
+
+    Training (and ``load_trained``) work on the user's own files, so a saved-model base may be
+    unpickled here (``allow_pickle=True``); weights-only residual models only name built-in bases.
+    """
     try:
         from crane_rl.baselines.policies import make_policy
     except ImportError as exc:  # pragma: no cover - depends on the other module being present
         raise ValueError(f"--residual needs crane_rl.baselines.policies.make_policy: {exc}") from exc
-    return make_policy(name, env)
+    return make_policy(name, env, allow_pickle=True)
 
 
 def make_env(env_id: str, env_kwargs: dict | None = None, residual: dict | None = None,
@@ -697,12 +706,21 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
                    "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
         prov["training"] = prov.get("training", []) + [segment]
         write_json(prov_path, prov)
+        if args.export_weights:
+            from crane_rl.baselines.safe_model import export_model
+
+            export_model(model, vn, config, args.export_weights, overwrite=True,
+                         source={"model_file": "model.zip", "num_timesteps": model.num_timesteps, "seed": args.seed,
+                                 "env_kwargs": env_kwargs, "hyperparams": hp,
+                                 **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries",
+                                                             "timestamp")}})
     finally:
         venv.close()
         if eval_env is not None:
             eval_env.close()
     if args.verbose:
-        print(f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}")
+        print(f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
+              + (f" and the weights-only {args.export_weights}" if args.export_weights else ""))
     return TrainResult(model, vn, run_dir, model.num_timesteps, steps_per_s)
 
 
@@ -748,13 +766,8 @@ def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
     return model_path, (vn if vn.exists() else None), config
 
 
-def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
-    """Reload a trained model with its normalisation as a policy on RAW observations.
-
-    ``path``: a run folder (``model.zip``), its ``best/`` folder, a checkpoint or any model zip
-    (``vecnormalize*.pkl`` next to it is used). For a residual run the result composes the base
-    policy (built for ``env``) and the residual: ``clip(a_base + scale * a_residual)``.
-    """
+def load_run_files(path: str | os.PathLike, device: str = "cpu"):
+    """(SB3 model, VecNormalize or None, config dict, model path) of a run or model zip. UNPICKLES: trusted only."""
     model_path, vn_path, config_path = _find_run_files(Path(path))
     config = yaml.safe_load(config_path.read_text()) if config_path else {}
     algos = [config["algo"]] if config.get("algo") in ALGOS else list(ALGOS)
@@ -776,6 +789,23 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
     elif config and wants_norm:
         raise FileNotFoundError(f"{model_path} was trained with VecNormalize but its statistics "
                                 f"({model_path.with_name('vecnormalize.pkl').name}) are missing")
+    return model, vec_normalize, config, model_path
+
+
+def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
+    """Reload a trained model with its normalisation as a policy on RAW observations.
+
+    TRUSTED FILES ONLY: this unpickles ``model.zip`` (SB3's cloudpickle data) and
+    ``vecnormalize.pkl``, and unpickling can run arbitrary code. Use it for your own runs;
+    ``make_policy`` / ``crane-rl evaluate`` call it only with ``allow_pickle=True`` /
+    ``--allow-pickle``. Models from others come as weights-only folders
+    (:func:`crane_rl.baselines.safe_model.load_weights`, made by ``crane-rl export-weights``).
+
+    ``path``: a run folder (``model.zip``), its ``best/`` folder, a checkpoint or any model zip
+    (``vecnormalize*.pkl`` next to it is used). For a residual run the result composes the base
+    policy (built for ``env``) and the residual: ``clip(a_base + scale * a_residual)``.
+    """
+    model, vec_normalize, config, model_path = load_run_files(path, device)
     if env is not None and model.observation_space.shape != env.observation_space.shape:
         raise ValueError(f"{model_path} expects observations of shape {model.observation_space.shape}, "
                          f"the env gives {env.observation_space.shape}")
@@ -816,6 +846,9 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--eval-freq", type=int, help="evaluate every N env steps (default: n_timesteps / 10)")
     p.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default: n_timesteps / 10)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=False, help="progress bar")
+    p.add_argument("--export-weights", metavar="DIR",
+                   help="also write the final model as a weights-only folder (safe to share; see "
+                        "crane-rl export-weights)")
     p.add_argument("--verbose", type=int, default=1)
     p.set_defaults(func=_run)
     return p

@@ -84,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_evaluate_parser(sub)
     add_leaderboard_parser(sub)
+    from crane_rl.baselines.safe_model import add_export_parser
+
+    add_export_parser(sub)
     return parser
 
 

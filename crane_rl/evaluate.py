@@ -3,10 +3,13 @@
 Usage::
 
     crane-rl evaluate POLICY --suite NAME [--episodes N] [--workers W] [--out DIR]
-                             [--label NAME] [--seed-label N] [--no-progress]
+                             [--label NAME] [--seed-label N] [--no-progress] [--allow-pickle]
 
 ``POLICY`` is anything :func:`crane_rl.baselines.make_policy` builds: ``zero``, ``dpf``,
-``dpf-tuned``, a saved model (a ``model.zip`` or its run folder) or ``module:factory``.
+``dpf-tuned``, a weights-only model folder (``model.json``; ``crane-rl export-weights``), a saved
+SB3 model (a ``model.zip`` or its run folder) or ``module:factory``. A saved SB3 model is a pickle
+(unpickling can run arbitrary code) and is refused unless ``--allow-pickle`` is given: pass it
+only for your own runs, and submit weights-only folders.
 Every scenario of the suite is run once, pinned: ``env.reset(seed=<scenario seed>,
 options={"scenario": <scenario>})``, with ``predict(obs, state, episode_start,
 deterministic=True)``. Episodes run in parallel over processes (``ProcessPoolExecutor`` with the
@@ -98,7 +101,7 @@ def _looks_like_path(name: str) -> bool:
     return os.sep in name or "/" in name or name.endswith((".zip", ".pkl", ".pt")) or Path(name).exists()
 
 
-def _build(env_id: str, policy_name: str):
+def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
     """Env and policy (in the main process for the pre-flight check, and in every worker)."""
     import gymnasium as gym
 
@@ -107,7 +110,7 @@ def _build(env_id: str, policy_name: str):
 
     env = gym.make(env_id)
     try:
-        policy = make_policy(policy_name, env)
+        policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
     except Exception:
         env.close()
         raise
@@ -162,9 +165,9 @@ def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "poli
 _WORKER: dict[str, Any] = {}
 
 
-def _worker_init(env_id: str, policy_name: str) -> None:
+def _worker_init(env_id: str, policy_name: str, allow_pickle: bool = False) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    env, policy = _build(env_id, policy_name)
+    env, policy = _build(env_id, policy_name, allow_pickle)
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(1)
     _WORKER.update(env=env, policy=policy, name=policy_name)
@@ -331,9 +334,10 @@ def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
 
 def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, workers: int = 1,
              out_dir: str | Path | None = DEFAULT_OUT, label: str | None = None, seed_label: int | None = None,
-             progress: bool = True, command: str | None = None) -> EvalResult:
+             progress: bool = True, command: str | None = None, allow_pickle: bool = False) -> EvalResult:
     """Evaluate ``policy`` (a name for :func:`make_policy`) on ``suite``; write the CSV and JSON into
-    ``out_dir/<suite>/`` (``out_dir=None``: write nothing) and return rows, summary and paths."""
+    ``out_dir/<suite>/`` (``out_dir=None``: write nothing) and return rows, summary and paths.
+    ``allow_pickle``: let :func:`make_policy` unpickle a saved SB3 model (trusted files only)."""
     t_start = time.time()
     s = suite if isinstance(suite, Suite) else load_suite(suite)  # ValueError listing suites if unknown
     if s.kind != "frozen":
@@ -359,7 +363,7 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
     # Pre-flight: build env and policy here and take one action, so that a missing or corrupt model
     # or a wrong action shape fails before any work and before anything is written.
     try:
-        env, pol = _build(s.env_id, policy)
+        env, pol = _build(s.env_id, policy, allow_pickle)
     except Exception as exc:  # noqa: BLE001 - any load failure is the user's input
         raise EvaluationError(f"cannot build policy {policy!r} for {s.env_id}: {type(exc).__name__}: {exc}") from exc
     jobs = [(i, dict(s.scenarios[i]), int(s.seeds[i])) for i in range(n)]
@@ -389,7 +393,7 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
             env.close()
             ctx = mp.get_context("spawn")
             with ProcessPoolExecutor(max_workers=min(int(workers), n), mp_context=ctx, initializer=_worker_init,
-                                     initargs=(s.env_id, policy)) as pool:
+                                     initargs=(s.env_id, policy, bool(allow_pickle))) as pool:
                 futures = {pool.submit(_worker_episode, *job): job for job in jobs}
                 pending = set(futures)
                 try:
@@ -456,7 +460,8 @@ def _run_cli(args: argparse.Namespace) -> int:
     try:
         result = evaluate(args.policy, args.suite, episodes=args.episodes, workers=args.workers, out_dir=args.out,
                           label=args.label, seed_label=args.seed_label, progress=not args.no_progress,
-                          command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None)
+                          command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None,
+                          allow_pickle=args.allow_pickle)
     except (ValueError, FileNotFoundError) as exc:
         print(f"crane-rl evaluate: error: {exc}", file=sys.stderr)
         print("nothing was written", file=sys.stderr)
@@ -490,7 +495,8 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl evaluate`` (``set_defaults(func=...)``; the func returns an exit code)."""
     p = subparsers.add_parser("evaluate", help="run a policy on every scenario of a frozen suite (CSV + JSON)",
                               description=__doc__.split("\n\n")[0])
-    p.add_argument("policy", help="zero, dpf, dpf-tuned, a saved model (model.zip or run folder) or module:factory")
+    p.add_argument("policy", help="zero, dpf, dpf-tuned, a weights-only model folder (crane-rl export-weights), "
+                                  "a saved model (model.zip or run folder; needs --allow-pickle) or module:factory")
     p.add_argument("--suite", required=True, help="suite name, e.g. tower_test, ship_test, tower_ood, ship_quick")
     p.add_argument("--episodes", type=_positive_int, default=None,
                    help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)")
@@ -501,6 +507,9 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed-label", type=_nonneg_int, default=None,
                    help="training seed of a learned entry: the run is named <label>-seed<N>")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--allow-pickle", action="store_true",
+                   help="allow loading a pickled SB3 model (model.zip / vecnormalize.pkl); unpickling can run "
+                        "arbitrary code, so only for your own runs. Weights-only folders never need it")
     p.set_defaults(func=_run_cli)
     return p
 

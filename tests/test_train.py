@@ -133,7 +133,7 @@ def test_residual_training_starts_from_base_and_reloads(tmp_path):
     np.testing.assert_array_equal(residual, 0.0)
     np.testing.assert_allclose(policy.predict(obs)[0], dpf.predict(obs)[0], atol=1e-7)
     # make_policy(path) goes through load_trained
-    np.testing.assert_allclose(make_policy(str(run_dir), env).predict(obs)[0], dpf.predict(obs)[0], atol=1e-7)
+    np.testing.assert_allclose(make_policy(str(run_dir), env, allow_pickle=True).predict(obs)[0], dpf.predict(obs)[0], atol=1e-7)
 
 
 class _ConstantBase:
