@@ -87,6 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     from crane_rl.baselines.safe_model import add_export_parser
 
     add_export_parser(sub)
+    from crane_rl.baselines.curves import add_curves_parser
+
+    add_curves_parser(sub)
     return parser
 
 
