@@ -12,7 +12,7 @@
 # The buffer (1e5) holds the whole run.
 
 crane_rl/TowerCrane-v0:
-  n_timesteps: !!float 2e4
+  n_timesteps: !!float 1e4
   policy: 'MlpPolicy'
   n_envs: 1
   normalize: "{'norm_obs': True, 'norm_reward': False}"
@@ -28,7 +28,7 @@ crane_rl/TowerCrane-v0:
   policy_kwargs: "dict(net_arch=[128, 128])"
 
 crane_rl/ShipCrane-v0:
-  n_timesteps: !!float 1.5e4
+  n_timesteps: !!float 1e4
   policy: 'MlpPolicy'
   n_envs: 1
   normalize: "{'norm_obs': True, 'norm_reward': False}"

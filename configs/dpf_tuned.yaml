@@ -1,0 +1,18 @@
+# DPF gains tuned on the train and val suites only (never test/ood). Written by
+# `crane-rl tune-dpf`; delays are delay_fraction x the measured cable's period
+# (tau_in/tau_out are unused then and kept at the thesis's values).
+tower_crane:
+  description: DPF tuned on tower_val + 16 train-sampler scenarios (crane-rl tune-dpf
+    --crane tower); mean rms_sway_deg 2.5276
+  k_in: 0.6
+  k_out: 0.6
+  tau_in: 0.56
+  tau_out: 0.56
+  delay_fraction: 0.22
+  tracking:
+    kp:
+    - 2.0
+    - 2.0
+    feedforward: true
+    brake_fraction: 0.5
+    lead_s: null
