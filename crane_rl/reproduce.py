@@ -16,8 +16,7 @@ Setup choices the thesis does not fix (all written into the report):
   explicit values so the results do not move with the scene's defaults); the worst case is also run
   with DESIGN's example drives (luff 2 deg/s, slew 3 deg/s, 1 deg/s^2) to show what weaker drives do.
 * Scale ship model (chapter 5): :func:`ship_scale_model_config`, the full-scale geometry divided
-  by 24, 1 m cable (0.498 Hz), control at 60 Hz, the payload 1000 x 20000/24^3 kg (the scene's cable
-  links would otherwise detune the light pendulum, see ``SCALE_MODEL_PAYLOAD_FACTOR``), damping 0.01 1/s
+  by 24, 1 m cable (0.498 Hz), control at 60 Hz, the payload 20000/24^3 kg, damping 0.01 1/s
   (the same relative damping, 0.0032, as the full-scale 0.002 1/s), lab-servo drive limits
   (luff 20 deg/s, slew 60 deg/s, 60 deg/s^2): Froude scaling of the full-scale drives (rates x
   sqrt(24), accelerations x 24) would give luff 9.8 deg/s, just what the worst case needs, and the
@@ -79,24 +78,14 @@ def reproduction_ship_config(**overrides) -> ShipCraneConfig:
     return ShipCraneConfig(**values)
 
 
-#: The ship scene's two cable links are 50 kg bodies with a fixed 1 kg m^2 inertia (fine against a 20 t
-#: payload on 27 m), which detunes a 1.447 kg payload on a 1 m cable from T = 2.006 s to 3.10 s (measured).
-#: A rigid-link pendulum's motion does not depend on the payload mass (the damping force is mass-
-#: proportional and the drives are stiff servos), so the scale model carries 1000 x the model payload.
-SCALE_MODEL_PAYLOAD_FACTOR = 1000.0
-
-
 def ship_scale_model_config(scale: float = 24.0, **overrides) -> ShipCraneConfig:
-    """The thesis's 1:24 T-ACS crane model on the Carpal-wrist platform (section 5.1), see module doc.
-
-    The payload mass is ``SCALE_MODEL_PAYLOAD_FACTOR`` x 20000/24^3 kg (see that constant).
-    """
+    """The thesis's 1:24 T-ACS crane model on the Carpal-wrist platform (section 5.1), see module doc."""
     base = ShipCraneConfig()
     values = dict(
         boom_base=tuple(float(v) / scale for v in base.boom_base),
         boom_length=base.boom_length / scale,
         cable_length=1.0,
-        payload_mass=SCALE_MODEL_PAYLOAD_FACTOR * base.payload_mass / scale**3,
+        payload_mass=base.payload_mass / scale**3,
         payload_size=tuple(float(v) / scale for v in base.payload_size),
         damping=0.01,
         luff_rate_max_deg=20.0, slew_rate_max_deg=60.0, luff_accel_max_deg=60.0, slew_accel_max_deg=60.0,
@@ -810,9 +799,7 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
         "DESIGN's example drives, luff 2 / slew 3 deg/s and 1 deg/s^2, cannot execute the thesis's slewing profile "
         "and saturate in the worst case, see the rows 'weak drives').",
         f"- Scale ship model (ch. 5): `ship_scale_model_config` (1:24 geometry, 1 m cable, payload "
-        f"{sc.payload_mass:.1f} kg = {SCALE_MODEL_PAYLOAD_FACTOR:g} x 20000/24^3 kg: the ship scene's cable links carry a "
-        "fixed 1 kg m^2 inertia each, which detunes the real 1.447 kg payload's period from 2.006 s to 3.10 s "
-        "(measured), while a rigid-link pendulum's motion is independent of its mass; damping"
+        f"{sc.payload_mass:.3f} kg = 20000/24^3 kg; damping"
         f" {sc.damping} 1/s, {sc.control_hz:g} Hz control, drives luff "
         f"{sc.luff_rate_max_deg} deg/s, slew {sc.slew_rate_max_deg} deg/s, {sc.luff_accel_max_deg} deg/s^2); excitation "
         "roll 2 deg and pitch 1 deg at 0.498 Hz, heave 1.27 cm at twice it.",

@@ -144,3 +144,15 @@ def test_reset_rejects_impossible_geometry():
     with pytest.raises(ValueError, match="trolley"):
         tower.reset(trolley=2.0)
     tower.close()
+
+
+def test_scale_model_ship_crane_has_the_pendulum_period():
+    """A 1:24 ship crane with a 1.45 kg payload on 1 m swings at 2 pi sqrt(L/g): the cable-joint
+    links must not add inertia comparable to m L^2 (they once detuned it to 3.1 s)."""
+    from crane_rl.reproduce import ship_scale_model_config
+
+    cfg = ship_scale_model_config(damping=0.0)
+    assert cfg.payload_mass < 2.0
+    still = MotionRecord(np.linspace(0.0, 21.0, 8), np.zeros((8, 6)))
+    run = v.run_ship_scene(cfg, still, 20.0, sway0=(np.radians(0.5), 0.0))
+    assert v.measured_period(run) == pytest.approx(cfg.natural_period, rel=1e-3)
