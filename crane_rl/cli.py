@@ -90,6 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
     from crane_rl.baselines.curves import add_curves_parser
 
     add_curves_parser(sub)
+    from crane_rl.sweep import add_sweep_parser
+
+    add_sweep_parser(sub)
     return parser
 
 

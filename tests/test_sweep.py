@@ -1,0 +1,282 @@
+"""crane-rl sweep: a tiny grid locally (complete, skip on re-run, failure isolation, resume), config and
+backend errors before any job starts, the Ray path with a stand-in ray module, and (slow) on a local Ray."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import socket
+import sys
+import threading
+import types
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+
+from crane_rl import sweep as S  # noqa: E402
+from crane_rl.sweep import SweepError, add_sweep_parser, job_specs, load_sweep_config, run_sweep  # noqa: E402
+
+TINY = yaml.safe_load((Path(S.__file__).resolve().parents[1] / "configs" / "sweeps" / "tiny.yaml").read_text())
+IDS = ["ppo/TowerCrane-v0/seed0", "ppo/TowerCrane-v0/seed1", "sac/TowerCrane-v0/seed0", "sac/TowerCrane-v0/seed1"]
+
+
+def _config(tmp_path, name="sweep.yaml", **overrides) -> Path:
+    data = {**TINY, "out": str(tmp_path / "out"), **overrides}
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _cli(argv) -> int:
+    parser = argparse.ArgumentParser(prog="crane-rl")
+    add_sweep_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["sweep", *map(str, argv)])
+    return args.func(args)
+
+
+def _status(out: Path) -> dict:
+    return {j["id"]: j["status"] for j in json.loads((out / "summary.json").read_text())["jobs"]}
+
+
+def test_local_sweep_completes_then_skips_finished_jobs(tmp_path, capsys, monkeypatch):
+    cfg = _config(tmp_path)
+    out = tmp_path / "out"
+    assert _cli([cfg, "--workers", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "4 done" in printed and "tower_quick rms_sway_deg median" in printed
+    assert _status(out) == dict.fromkeys(IDS, "done")
+    stamps = {}
+    for job_id in IDS:
+        algo, env_name, seed = job_id.split("/")
+        run_dir = out / algo / env_name / seed
+        done = json.loads((run_dir / "done.json").read_text())
+        assert done["status"] == "done" and done["train"]["num_timesteps"] == 128
+        assert set(done["timings"]) == {"train_s", "eval_s", "total_s"} and done["timings"]["eval_s"]["tower_quick"] > 0
+        result = done["results"]["tower_quick"]
+        assert Path(result["json"]) == out / "eval" / "tower_quick" / "partial" / f"{algo}-{seed}.json"
+        assert json.loads(Path(result["json"]).read_text())["n_episodes"] == 1
+        assert (run_dir / "weights" / "model.json").is_file() and (run_dir / "model.zip").is_file()
+        assert not (run_dir / "failed.json").exists()
+        stamps[job_id] = (run_dir / "done.json").stat().st_mtime_ns
+
+    # second invocation: nothing runs (no pool, no job), every job is reported as skipped
+    def boom(*a, **k):
+        raise AssertionError("a finished job was run again")
+
+    monkeypatch.setattr(S, "_run_local", boom)
+    monkeypatch.setattr(S, "run_job", boom)
+    result = run_sweep(cfg)
+    assert result.exit_code == 0 and [r["status"] for r in result.records] == ["skipped"] * 4
+    assert "4 skipped" in capsys.readouterr().out
+    for job_id in IDS:
+        algo, env_name, seed = job_id.split("/")
+        assert (out / algo / env_name / seed / "done.json").stat().st_mtime_ns == stamps[job_id]
+
+    # changed training settings for finished jobs: refused before anything runs
+    with pytest.raises(SweepError, match="other training settings"):
+        run_sweep(_config(tmp_path, "changed.yaml", timesteps=256))
+
+
+def test_failed_job_is_reported_does_not_stop_others_and_is_retried(tmp_path, capsys):
+    cfg = _config(tmp_path, algos=["ppo"])
+    out = tmp_path / "out"
+    bad = out / "ppo" / "TowerCrane-v0" / "seed1"
+    (bad / "checkpoints").mkdir(parents=True)
+    (bad / "config.yaml").write_text("algo: sac\n")  # a foreign run in the job's folder: its resume fails
+    (bad / "checkpoints" / "model_64_steps.zip").write_bytes(b"not a model")
+    assert _cli([cfg]) == 1
+    printed = capsys.readouterr().out
+    assert "1 done, 1 failed" in printed and "ValueError: --resume: algo 'ppo' differs" in printed
+    assert _status(out) == {IDS[0]: "done", IDS[1]: "failed"}
+    failed = json.loads((bad / "failed.json").read_text())
+    assert failed["status"] == "failed" and failed["stage"] == "train" and "differs" in failed["error"]
+    assert "Traceback" in failed["traceback"] and not (bad / "done.json").exists()
+    good = out / "ppo" / "TowerCrane-v0" / "seed0" / "done.json"
+    stamp = good.stat().st_mtime_ns
+
+    # fix the cause and re-run: the finished job is skipped, the failed one now completes
+    (bad / "config.yaml").unlink()
+    (bad / "checkpoints" / "model_64_steps.zip").unlink()
+    assert _cli([cfg]) == 0
+    assert _status(out) == {IDS[0]: "skipped", IDS[1]: "done"}
+    assert good.stat().st_mtime_ns == stamp and not (bad / "failed.json").exists()
+
+
+class _FakeRef:
+    def __init__(self, fn, spec):
+        self.fn, self.spec = fn, spec
+
+
+class _FakeRay(types.ModuleType):
+    """Stand-in for ray: tasks run in this process when their result is fetched; ``crash`` ids fail."""
+
+    def __init__(self, crash=()):
+        super().__init__("ray")
+        self.crash, self.options, self.submitted = set(crash), None, []
+
+    def is_initialized(self):
+        return True
+
+    def cluster_resources(self):
+        return {"CPU": 2.0}
+
+    def remote(self, **options):
+        self.options = options
+
+        def wrap(fn):
+            return types.SimpleNamespace(remote=lambda spec: self.submitted.append(spec["id"]) or _FakeRef(fn, spec))
+
+        return wrap
+
+    def wait(self, refs, num_returns=1, timeout=None):
+        return refs[:num_returns], refs[num_returns:]
+
+    def get(self, ref):
+        if ref.spec["id"] in self.crash:
+            raise RuntimeError("WorkerCrashedError: the worker died unexpectedly")
+        return ref.fn(ref.spec)
+
+
+def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task(tmp_path, monkeypatch):
+    from crane_rl.baselines.train import train
+
+    cfg_path = _config(tmp_path, algos=["ppo"])
+    cfg = load_sweep_config(cfg_path)
+    spec = job_specs(cfg)[0]
+    argv = list(spec["train_argv"])
+    argv[argv.index("--timesteps") + 1] = "64"  # an interrupted run: half the budget, checkpointed
+    train([a for a in argv if a not in ("--export-weights", spec["weights_dir"])])
+    fake = _FakeRay(crash={IDS[1]})
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    result = run_sweep(cfg, backend="ray", address="auto")
+    assert fake.options == {"num_cpus": 1, "max_retries": 0} and fake.submitted == IDS[:2]
+    assert result.exit_code == 1 and [r["status"] for r in result.records] == ["done", "failed"]
+    done = result.records[0]
+    assert done["train"]["resumed"] and done["train"]["num_timesteps"] == 128
+    prov = json.loads((Path(spec["run_dir"]) / "provenance.json").read_text())
+    assert [s["from_timesteps"] for s in prov["training"]] == [0, 64]
+    assert "WorkerCrashedError" in result.records[1]["error"]
+    lost = Path(job_specs(cfg)[1]["run_dir"])
+    assert not lost.exists()  # the task never ran: nothing was written in its folder
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"algoz": ["ppo"]}, "unknown key(s) ['algoz']; valid keys are ['name', 'out', 'algos'"),
+    ({"algos": ["ppo", "dqn"]}, "unknown algos ['dqn']; valid algos are ['ppo', 'sac']"),
+    ({"envs": ["crane_rl/Crane-v9"]}, "unknown envs ['crane_rl/Crane-v9']; valid envs are ['crane_rl/ShipCrane-v0'"),
+    ({"seeds": [0, 0]}, "duplicate seeds"),
+    ({"seeds": [-1]}, "unknown seeds [-1]"),
+    ({"residual": ["yes"]}, "unknown residual ['yes']"),
+    ({"timesteps": 0}, "'timesteps' must be an integer >= 1"),
+    ({"train_args": {"n_envz": 2}}, "train_args: unknown key 'n_envz'; valid keys are ["),
+    ({"train_args": {"seed": 3}}, "'seed' is set by the sweep itself"),
+    ({"train_args": {"n_envs": "two"}}, "argument --n-envs: invalid int value: 'two'"),
+    ({"train_args": {"env_kwargs": {"episode_z": 2.0}}}, "cannot make crane_rl/TowerCrane-v0 with env_kwargs"),
+    ({"algo_args": {"ppo": {"params": {"n_stepz": 64}}}}, "unknown hyperparameter key(s) ['n_stepz'] for ppo"),
+    ({"algo_args": {"dqn": {}}}, "algo_args: unknown algo(s) ['dqn']"),
+    ({"eval": {"suites": ["tower_nope"]}}, "unknown suites ['tower_nope']; valid suites are ["),
+    ({"eval": {"suites": ["ship_quick"]}}, "suite 'ship_quick' is for crane_rl/ShipCrane-v0, which is not in envs"),
+    ({"eval": {"suites": ["tower_quick"], "episodes": 99}}, "eval.episodes 99 is more than suite 'tower_quick'"),
+    ({"eval": {"suite": ["tower_quick"]}}, "eval: unknown key(s) ['suite']; valid keys are ['suites', 'episodes']"),
+])
+def test_bad_config_is_refused_before_any_job(tmp_path, change, message):
+    cfg = _config(tmp_path, **change)
+    with pytest.raises(SweepError) as err:
+        run_sweep(cfg)
+    assert message in str(err.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_errors_exit_2_and_start_nothing(tmp_path, capsys):
+    assert _cli([_config(tmp_path, envs=["TowerCrane-v0"])]) == 2
+    err = capsys.readouterr().err
+    assert "unknown envs ['TowerCrane-v0']" in err and "no job was started" in err
+    assert _cli([tmp_path / "missing.yaml"]) == 2
+    assert "sweep config not found" in capsys.readouterr().err
+    assert _cli([_config(tmp_path), "--address", "auto"]) == 2
+    assert "--address is for --backend ray only" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch, capsys):
+    example = load_sweep_config("example")
+    assert len(job_specs(example)) == 2 * 2 * 3 * 2
+    assert {s["id"]: s["suites"] for s in job_specs(example)}["sac-residual/ShipCrane-v0/seed2"] == ["ship_test",
+                                                                                                      "ship_ood"]
+    monkeypatch.chdir(tmp_path)
+    result = run_sweep("tiny", dry_run=True)
+    assert result.exit_code == 0 and [r["status"] for r in result.records] == ["to run (new)"] * 4
+    assert "4 jobs" in capsys.readouterr().out and not (tmp_path / "runs").exists()
+    assert result.out == tmp_path / "runs" / "sweeps" / "tiny"
+
+
+def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)
+    with pytest.raises(SweepError, match=r"pip install 'crane-rl\[ray\]'"):
+        run_sweep(_config(tmp_path), backend="ray")
+    assert not (tmp_path / "out").exists()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_unreachable_ray_address_is_refused_before_any_job(tmp_path):
+    pytest.importorskip("ray")
+    address = f"127.0.0.1:{_free_port()}"
+    with pytest.raises(SweepError, match=f"cannot connect to Ray at '{address}'.*unreachable"):
+        run_sweep(_config(tmp_path), backend="ray", address=address, connect_timeout=2)
+    assert not (tmp_path / "out").exists()
+
+
+def test_address_that_is_not_ray_times_out_with_clear_error(tmp_path):
+    pytest.importorskip("ray")
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+    held = []
+    stop = threading.Event()
+
+    def accept():  # accepts connections and never answers
+        server.settimeout(0.2)
+        while not stop.is_set():
+            try:
+                held.append(server.accept()[0])
+            except OSError:
+                pass
+
+    thread = threading.Thread(target=accept, daemon=True)
+    thread.start()
+    address = f"127.0.0.1:{server.getsockname()[1]}"
+    try:
+        with pytest.raises(SweepError, match=f"cannot connect to Ray at '{address}'"):
+            run_sweep(_config(tmp_path), backend="ray", address=address, connect_timeout=3)
+    finally:
+        stop.set()
+        thread.join()
+        for conn in held:
+            conn.close()
+        server.close()
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_ray_local_sweep_completes_then_skips(tmp_path):
+    ray = pytest.importorskip("ray")
+    cfg = _config(tmp_path)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, logging_level="ERROR")  # a new instance
+    try:
+        result = run_sweep(cfg, backend="ray")
+        assert result.exit_code == 0 and [r["status"] for r in result.records] == ["done"] * 4
+        assert {r["host"] for r in result.records} and all(r["pid"] for r in result.records)
+        for r in result.records:
+            assert Path(r["results"]["tower_quick"]["json"]).is_file()
+        again = run_sweep(cfg, backend="ray")
+        assert again.exit_code == 0 and [r["status"] for r in again.records] == ["skipped"] * 4
+    finally:
+        ray.shutdown()
