@@ -37,7 +37,9 @@ CRANES = {
 }
 #: Seed of the training-distribution draws used for tuning (disjoint from the suites' seeds).
 TRAIN_SEED = 7_000_000
-TUNED_FILE = Path(__file__).resolve().parent.parent / "configs" / "dpf_tuned.yaml"
+#: Written in the source tree: run ``crane-rl tune-dpf`` from the repository root (the installed
+#: package reads its copy through importlib.resources, see ``make_policy("dpf-tuned")``).
+TUNED_FILE = Path("configs") / "dpf_tuned.yaml"
 
 
 def tuning_scenarios(crane: str) -> list[tuple[dict, int]]:
