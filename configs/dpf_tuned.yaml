@@ -16,3 +16,18 @@ tower_crane:
     feedforward: true
     brake_fraction: 0.5
     lead_s: null
+ship_crane:
+  description: DPF tuned on ship_val + 4 train-sampler scenarios (crane-rl tune-dpf
+    --crane ship); mean rms_sway_deg 8.6861
+  k_in: 0.3
+  k_out: 0.3
+  tau_in: 2.5
+  tau_out: 2.5
+  delay_fraction: 0.22
+  tracking:
+    kp:
+    - 0.2
+    - 0.2
+    feedforward: true
+    brake_fraction: 0.5
+    lead_s: null
