@@ -154,6 +154,7 @@ class CraneEnv(gym.Env):
         measured = self._measure(state)
         self._history[:] = measured[:, None]
         command = self._operator_command(self.t)
+        self._command = command
         obs = self._observation(state, command, measured)
         info = self._info(state, command, np.zeros(2), {})
         return obs, info
@@ -165,12 +166,12 @@ class CraneEnv(gym.Env):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
         a = np.clip(a, -1.0, 1.0)
-        command = self._operator_command(self.t)
+        command = self._command  # the operator's command at self.t, computed by the last reset/step
         self._before_step()
         rate_command = command.rate + a * self._rate_limits()
         state = self.scene.step(rate_command, 0.0)
         self.t += self.control_dt
-        next_command = self._operator_command(self.t)
+        next_command = self._command = self._operator_command(self.t)
         diverged = bool(state.diverged)
         if diverged:
             measured = self._history[:, -1]
