@@ -52,6 +52,44 @@ def boom_tip_in_ship(luff: float, slew: float, boom_base: np.ndarray, boom_lengt
     )
 
 
+def _axis_rotations(axis: int, angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotations about coordinate axis ``axis`` (as ``rot_x``/``rot_y``/``rot_z``) and their
+    derivatives with respect to the angle, stacked: shape ``angle.shape + (3, 3)``."""
+    c, s = np.cos(angle), np.sin(angle)
+    rotation = np.zeros(np.shape(angle) + (3, 3))
+    derivative = np.zeros_like(rotation)
+    i, j = ((1, 2), (2, 0), (0, 1))[axis]
+    rotation[..., axis, axis] = 1.0
+    rotation[..., i, i], rotation[..., i, j], rotation[..., j, i], rotation[..., j, j] = c, -s, s, c
+    derivative[..., i, i], derivative[..., i, j], derivative[..., j, i], derivative[..., j, j] = -s, -c, c, -s
+    return rotation, derivative
+
+
+def ship_rotation_and_rate(attitude: np.ndarray, attitude_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ship attitude matrices of eq. (3.19) and their time derivatives, for stacked samples.
+
+    ``attitude`` and ``attitude_rate`` have shape (n, 3): (roll, pitch, yaw) and their rates.
+    Returns R and dR/dt, each (n, 3, 3), by the product rule on ``Rz(yaw) Rx(pitch) Ry(roll)``.
+    """
+    attitude, attitude_rate = np.atleast_2d(attitude), np.atleast_2d(attitude_rate)
+    ry, dry = _axis_rotations(1, attitude[:, 0])
+    rx, drx = _axis_rotations(0, attitude[:, 1])
+    rz, drz = _axis_rotations(2, attitude[:, 2])
+    rate = attitude_rate[:, :, None, None]
+    rotation = rz @ rx @ ry
+    rotation_rate = (drz @ rx @ ry) * rate[:, 2] + (rz @ drx @ ry) * rate[:, 1] + (rz @ rx @ dry) * rate[:, 0]
+    return rotation, rotation_rate
+
+
+def boom_tip_in_ship_rate(luff: float, slew: float, luff_rate: float, slew_rate: float,
+                          boom_length: float) -> np.ndarray:
+    """Time derivative of ``boom_tip_in_ship`` for given luff and slew rates (rad/s)."""
+    cl, sl, cs, ss = np.cos(luff), np.sin(luff), np.cos(slew), np.sin(slew)
+    return boom_length * np.array([-sl * cs * luff_rate - cl * ss * slew_rate,
+                                   -sl * ss * luff_rate + cl * cs * slew_rate,
+                                   cl * luff_rate])
+
+
 def boom_tip_inertial(
     luff: float,
     slew: float,

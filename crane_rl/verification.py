@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from crane_rl.motion import MotionRecord, worst_case_motion
-from crane_rl.pendulum import boom_tip_path, simulate_pendulum
+from crane_rl.kinematics import heading_radial, payload_offset_from_angles, sway_angles
+from crane_rl.pendulum import SuspensionPath, boom_tip_path, simulate_pendulum
 from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 
@@ -137,6 +138,65 @@ def small_angle_periods(amplitude_deg: float = 0.5, duration_s: float = 60.0) ->
     }
 
 
+def tower_drive_commands(t: float) -> np.ndarray:
+    """Jib and trolley rate commands of the moving-drive check: a 30 deg/s slew swing and a trolley
+    run of +-0.3 m, inside every limit and end stop (so the drive motion is exactly piecewise
+    quadratic, as ``tower_drive_path`` assumes)."""
+    return np.array([np.radians(30.0) * np.sin(0.8 * t), 0.15 * np.cos(0.5 * t)])
+
+
+def tower_drive_path(positions: np.ndarray, rates: np.ndarray, dt: float, height: float) -> SuspensionPath:
+    """Exact trolley path of rate-limited drives sampled at control steps (positions, rates (n, 2)).
+
+    Within a control step each drive's rate ramps linearly (``RateLimitedDrives``), so its angle or
+    radius is quadratic; the trolley position, velocity and acceleration follow from eqs.
+    (3.26)-(3.27): ``a = (r'' - r theta'^2) e_r + (r theta'' + 2 r' theta') e_t``.
+    """
+    def path(t: float):
+        j = min(int(t // dt), len(positions) - 2)
+        f = t - j * dt
+        accel = (rates[j + 1] - rates[j]) / dt
+        (angle, radius), (angle_rate, radius_rate) = positions[j] + rates[j] * f + 0.5 * accel * f * f, rates[j] + accel * f
+        angle_accel, radius_accel = accel
+        e_r = np.array([np.cos(angle), np.sin(angle), 0.0])
+        e_t = np.array([-e_r[1], e_r[0], 0.0])
+        return (radius * e_r + np.array([0.0, 0.0, height]), radius_rate * e_r + radius * angle_rate * e_t,
+                (radius_accel - radius * angle_rate**2) * e_r + (radius * angle_accel + 2 * radius_rate * angle_rate) * e_t)
+
+    return path
+
+
+def tower_moving_drives_error(physics_hz: float, duration_s: float = 30.0) -> float:
+    """Largest sway difference (deg) of the tower scene under ``tower_drive_commands`` against the
+    analytic pendulum (Cartesian form) hanging from the exact trolley path of the same drive run."""
+    config = TowerCraneConfig(physics_hz=physics_hz)
+    scene = TowerCraneScene(config)
+    sway0 = (np.radians(8.0), np.radians(3.0))
+    jib0 = 0.2
+    try:
+        scene.reset(jib_angle=jib0, trolley=0.6, sway_in=sway0[0], sway_out=sway0[1])
+        n = int(round(duration_s / scene.control_dt))
+        positions, rates, sway = [scene.drives.position.copy()], [scene.drives.rate.copy()], [(0.0, 0.0)]
+        sway[0] = (scene.state.sway_in, scene.state.sway_out)
+        for _ in range(n):
+            s = scene.step(tower_drive_commands(scene.t))
+            positions.append(scene.drives.position.copy())
+            rates.append(scene.drives.rate.copy())
+            sway.append((s.sway_in, s.sway_out))
+        dt = scene.control_dt
+    finally:
+        scene.close()
+    positions, rates, sway = np.array(positions), np.array(rates), np.array(sway)
+    t = dt * np.arange(n + 1)
+    e_r0 = heading_radial(jib0)
+    ref = simulate_pendulum(tower_drive_path(positions, rates, dt, config.tower_height), config.cable_length,
+                            config.damping, t, sway0=sway0, radial=tuple(e_r0), form="cartesian")
+    # The reference resolves its angles along the initial jib heading; re-resolve along the moving jib.
+    ref_sway = np.array([sway_angles(payload_offset_from_angles(a, b, config.cable_length, e_r0), heading_radial(th))
+                         for a, b, th in zip(ref.sway_in, ref.sway_out, positions[:, 0])])
+    return max_abs_deg(sway - ref_sway)
+
+
 def max_abs_deg(x: np.ndarray) -> float:
     return float(np.degrees(np.max(np.abs(x))))
 
@@ -196,6 +256,8 @@ def write_verification(outdir: Path = Path("results/verification"), worst_case_s
     _plot_pair(plt, pyb4, ana4, outdir / "worst_case_uncontrolled.png",
                "Chapter 4 worst case, uncontrolled (Fig. 4.2): roll 2 deg, pitch 1 deg at w_n, heave 0.305 m at 2 w_n")
 
+    summary["tower_moving_drives_max_error_30s_deg"] = {f"{hz:.0f}Hz": tower_moving_drives_error(hz)
+                                                          for hz in (240.0, 480.0)}
     summary["energy_drift_100s_damping_off"] = free_swing_energy_drift()
     summary["small_angle_period_s"] = {k: {"measured": m, "theory": th, "rel_error": abs(m - th) / th}
                                        for k, (m, th) in small_angle_periods().items()}
@@ -260,6 +322,15 @@ out-of-plane {s22['peak_out_deg']:.1f} deg (analytic {s22['analytic_peak_out_deg
 against analytic over the first 60 s: {s22['max_error_first_60s_deg']:.2g} deg.
 
 ![section 2.2](section_2_2.png)
+
+## Moving drives (tower crane)
+
+Scale-model tower crane, jib slewing at up to 30 deg/s (sinusoidal, 0.8 rad/s) while the trolley
+runs +-0.3 m, 8/3 deg initial sway, 30 s, against the analytic pendulum (Cartesian form) hanging
+from the exact trolley path of the same drive run (`verification.tower_drive_path`): largest
+sway difference {s['tower_moving_drives_max_error_30s_deg']['240Hz']:.3f} deg at 240 Hz physics,
+{s['tower_moving_drives_max_error_30s_deg']['480Hz']:.3f} deg at 480 Hz (first-order convergence, Bullet's
+semi-implicit Euler).
 
 ## Conservation and period
 

@@ -156,3 +156,12 @@ def test_scale_model_ship_crane_has_the_pendulum_period():
     still = MotionRecord(np.linspace(0.0, 21.0, 8), np.zeros((8, 6)))
     run = v.run_ship_scene(cfg, still, 20.0, sway0=(np.radians(0.5), 0.0))
     assert v.measured_period(run) == pytest.approx(cfg.natural_period, rel=1e-3)
+
+
+def test_tower_moving_drives_match_analytic_and_converge():
+    """Slewing and trolley travel at speed: the scene's suspension-frame physics against the analytic
+    pendulum on the exact trolley path (measured over 12 s: 0.053 deg at 240 Hz, 0.026 deg at 480 Hz)."""
+    coarse = v.tower_moving_drives_error(240.0, duration_s=12.0)
+    fine = v.tower_moving_drives_error(480.0, duration_s=12.0)
+    assert coarse < 0.08
+    assert fine < 0.6 * coarse

@@ -1,20 +1,36 @@
-"""Shared PyBullet machinery for crane scenes: a driven kinematic chain carrying a cable pendulum.
+"""Shared PyBullet machinery for crane scenes: a cable pendulum hanging from a prescribed suspension point.
 
-Every scene is one PyBullet multibody whose joints fall into three groups:
+The thesis's model (section 2.1, eqs. 2.2-2.3) is a point-mass spherical pendulum on an
+inextensible, massless cable whose suspension point (the boom tip or the trolley) moves as the
+ship and the "strong enough" crane drives (section 3.3) prescribe. Nothing but the pendulum has
+dynamics of its own: the ship motion comes from a record and the drives follow their rate-limited
+commands exactly. So PyBullet simulates only the pendulum, and the crane is kinematics:
 
-* driven joints (ship motion platform, crane drives, hoist), all under POSITION_CONTROL with
-  target positions *and* velocities every physics substep (DESIGN section 10: this is what
-  keeps the prescribed motion exact without exciting the solver);
-* two free revolute cable joints reproducing the thesis's angle sequence (Fig. 2.1: in-plane
-  about the axis normal to the boom plane, then out-of-plane about the new radial axis) whose
-  default motors are switched off;
-* the payload, a point-like mass at the end of a prismatic hoist joint (the inextensible,
-  massless cable of section 2.1: the rigid link has no mass and the payload's own inertia is
-  negligible).
+* the pendulum is one fixed-base multibody: two free revolute cable joints (the thesis's angle
+  sequence, Fig. 2.1: in-plane about -y, then out-of-plane about the new x), a prismatic hoist
+  joint and the point-like payload;
+* it is simulated in the frame that translates (without rotating) with the suspension point.
+  In that frame every body feels the uniform inertial force ``-m a_tip``, which is exactly a change
+  of gravity: ``g_eff = g - a_tip`` (no Coriolis or centrifugal terms, the frame does not rotate);
+* each control period, the scene gets the suspension point's positions at the period's end and
+  one physics substep before it from the crane kinematics (subclasses) and splits the period into
+  two pieces of constant ``g_eff`` (``_piece_accelerations``). Their accelerations give the
+  relative motion the same total kick and the same moment (effect on the position at the period's
+  end) as the substep-by-substep second differences of the suspension point's positions that a
+  position-driven chain would impose under Bullet's semi-implicit Euler scheme, so the two agree
+  at every control step up to the variation of the acceleration within a piece. Bullet integrates
+  each piece in its fixed substeps (``physics_hz``) within one ``stepSimulation`` call;
+* the fixed base is then moved to the new suspension point, so Bullet's link positions are
+  inertial; its link velocities are relative to the suspension point.
 
 Damping is the thesis's combined friction/air term (eqs. 2.2-2.3): a force ``-2 c m v`` on the
-payload, with ``v`` its *absolute* velocity and ``c`` the damping factor. Bullet's default link
-damping (0.04, velocity-dependent and quadratic) is switched off, as is joint damping.
+payload with ``v`` its *absolute* velocity. It is applied per piece at the piece's mid-point
+velocity (extrapolated from the last two control steps); Bullet's own link and joint damping
+are off. The hoist is a velocity motor that reaches the commanded length at the period's end.
+
+Before this design every ship and crane joint was a motor-driven link in one 11-link chain; the
+motors were about 80% of Bullet's cost. ``tests/test_scene_golden.py`` pins the current scenes to
+trajectories recorded with that model.
 """
 
 from __future__ import annotations
@@ -27,26 +43,13 @@ from pybullet_utils import bullet_client
 
 from crane_rl.actuators import RateLimitedDrives
 from crane_rl.kinematics import heading_radial, payload_offset_from_angles, sway_angles
-from crane_rl.validation import require_range
-from crane_rl.validation import require_divides
+from crane_rl.validation import require_divides, require_range
 
-# Drives and platform are stiff position servos: their force limit is far above any load the
-# pendulum can exert, so they follow their targets exactly (the thesis's "strong enough" drives).
-DRIVE_FORCE = 1e12
-
-
-@dataclass
-class LinkSpec:
-    """One link of the scene's multibody, attached to ``parent`` by a joint (PyBullet frames)."""
-
-    name: str
-    parent: str | None
-    joint_type: int
-    axis: tuple[float, float, float]
-    position: tuple[float, float, float]
-    mass: float
-    inertia: tuple[float, float, float]
-    visual: int = -1
+# The hoist is a stiff servo: its force limit is far above any cable tension, so the cable length
+# follows its target exactly (the thesis's inextensible cable).
+HOIST_FORCE = 1e12
+_IDENTITY = (0.0, 0.0, 0.0, 1.0)
+_CABLE_IN, _CABLE_OUT, _PAYLOAD = 0, 1, 2
 
 
 @dataclass
@@ -72,20 +75,16 @@ class SceneState:
 
 
 class CraneScene:
-    """Base class: builds the multibody from ``LinkSpec``s and steps it at the control rate.
+    """Base class: the pendulum multibody and its stepping; subclasses supply the crane.
 
-    Subclasses define the chain (``_link_specs``), which joints are driven and how their targets
-    come about, and the radial reference link that defines the in-plane direction.
+    Subclasses implement ``_suspension_at_step_end`` (advance their drives and ship record by one
+    control period and return the suspension point's inertial position and velocity),
+    ``_heading`` (the in-plane direction), ``_platform_state`` and the visual-only crane bodies.
     """
 
-    #: name of the first cable link: its frame origin is the suspension point
-    cable_link: str = "cable_in"
-
-    #: name of the link that carries the cable (boom or trolley)
-    cable_parent: str
-
     def __init__(self, physics_hz: float, control_hz: float, damping: float, payload_mass: float,
-                 hoist_limits: tuple[float, float, float], drives: RateLimitedDrives | None = None,
+                 payload_size: tuple[float, float, float], reference_cable_length: float,
+                 hoist_limits: tuple[float, float, float], drives: RateLimitedDrives,
                  solver_iterations: int = 10, gravity: float = 9.81, gui: bool = False):
         self.substeps = require_divides(physics_hz, control_hz)
         self.physics_dt = 1.0 / physics_hz
@@ -94,84 +93,99 @@ class CraneScene:
         self.gravity = float(gravity)
         self.gui = gui
         self.client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
-        self.client.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_dt, numSolverIterations=int(solver_iterations), numSubSteps=0,
-            deterministicOverlappingPairs=1,
-        )
-        self.client.setGravity(0.0, 0.0, -self.gravity)
-        specs = self._link_specs()
-        self.body, self.link_index = self._build(specs)
-        self.payload = self.link_index["payload"]
+        self._cid = self.client._client
+        # Each piece of a control period is one stepSimulation call of several fixed substeps;
+        # gravity and applied forces stay in force for all of them.
+        first = self.substeps // 2 if self.substeps > 1 else 1
+        self._pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
+        self._uneven_pieces = len({n for n, _ in self._pieces}) > 1
+        self.client.setPhysicsEngineParameter(fixedTimeStep=self._pieces[0][1], numSubSteps=self._pieces[0][0],
+                                              numSolverIterations=int(solver_iterations),
+                                              deterministicOverlappingPairs=1)
         self.payload_mass = float(payload_mass)
+        self.body = self._build_pendulum(payload_size, reference_cable_length)
         self.drives = drives
-        self._substep_fractions = np.arange(1, self.substeps + 1) / self.substeps
         self.hoist_rate_max, self.cable_length_min, self.cable_length_max = map(float, hoist_limits)
         self.cable_length = self.cable_length_min
         self.hoist_rate = 0.0
         self.hoist_command = 0.0
-        self.drive_command = np.zeros(0)
+        self.drive_command = np.zeros(len(drives.position))
         self.t = 0.0
         self.external_force = np.zeros(3)
         self.state: SceneState | None = None
+        self._tip = np.zeros(3)
+        self._tip_velocity = np.zeros(3)
+        self._tip_backward_velocity = np.zeros(3)
+        self._relative_velocity = np.zeros(3)
+        self._previous_relative_velocity = np.zeros(3)
+        self._create_visuals()
 
     # -- construction -------------------------------------------------------------------------
-    def _link_specs(self) -> list[LinkSpec]:
-        raise NotImplementedError
-
-    def _build(self, specs: list[LinkSpec]) -> tuple[int, dict[str, int]]:
+    def _build_pendulum(self, payload_size: tuple[float, float, float], reference_length: float) -> int:
         c = self.client
-        index = {spec.name: i for i, spec in enumerate(specs)}
+        box = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in payload_size],
+                                  rgbaColor=[0.7, 0.1, 0.1, 1])
+        # The cable-joint links sit at the pivot: their mass does not swing, and their inertia
+        # (2.5e-7 of the pendulum's m L^2) only keeps Bullet's articulated inertias regular.
+        cable_mass = 2.5e-3 * self.payload_mass
+        cable_inertia = (cable_mass * 1e-4 * reference_length**2,) * 3
         body = c.createMultiBody(
-            baseMass=0.0,
-            baseCollisionShapeIndex=-1,
-            baseVisualShapeIndex=self._base_visual(),
-            basePosition=[0.0, 0.0, 0.0],
-            linkMasses=[s.mass for s in specs],
-            linkCollisionShapeIndices=[-1] * len(specs),
-            linkVisualShapeIndices=[s.visual for s in specs],
-            linkPositions=[s.position for s in specs],
-            linkOrientations=[[0.0, 0.0, 0.0, 1.0]] * len(specs),
-            linkInertialFramePositions=[[0.0, 0.0, 0.0]] * len(specs),
-            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]] * len(specs),
-            linkParentIndices=[0 if s.parent is None else index[s.parent] + 1 for s in specs],
-            linkJointTypes=[s.joint_type for s in specs],
-            linkJointAxis=[s.axis for s in specs],
+            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0.0, 0.0, 0.0],
+            linkMasses=[cable_mass, cable_mass, self.payload_mass],
+            linkCollisionShapeIndices=[-1] * 3, linkVisualShapeIndices=[-1, -1, box],
+            linkPositions=[[0.0, 0.0, 0.0]] * 3, linkOrientations=[_IDENTITY] * 3,
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]] * 3, linkInertialFrameOrientations=[_IDENTITY] * 3,
+            linkParentIndices=[0, 1, 2],
+            linkJointTypes=[pybullet.JOINT_REVOLUTE, pybullet.JOINT_REVOLUTE, pybullet.JOINT_PRISMATIC],
+            linkJointAxis=[(0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)],
         )
         if body < 0:
-            raise RuntimeError("PyBullet refused to create the crane multibody")
+            raise RuntimeError("PyBullet refused to create the pendulum multibody")
         c.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0)
-        for spec in specs:
-            c.changeDynamics(body, index[spec.name], mass=spec.mass, localInertiaDiagonal=spec.inertia,
-                             linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
-        cable = [index["cable_in"], index["cable_out"]]
-        c.setJointMotorControlArray(body, cable, pybullet.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0],
-                                    forces=[0.0, 0.0])
-        return body, index
+        for link, inertia in ((_CABLE_IN, cable_inertia), (_CABLE_OUT, cable_inertia),
+                              (_PAYLOAD, self._payload_inertia(self.payload_mass))):
+            c.changeDynamics(body, link, localInertiaDiagonal=inertia, linearDamping=0.0, angularDamping=0.0,
+                             jointDamping=0.0)
+        c.setJointMotorControlArray(body, [_CABLE_IN, _CABLE_OUT], pybullet.VELOCITY_CONTROL,
+                                    targetVelocities=[0.0, 0.0], forces=[0.0, 0.0])
+        return body
 
-    def _base_visual(self) -> int:
-        return -1
+    def _visual_body(self, shape: int) -> int:
+        """A massless, collision-free body that only shows a crane part (moved by ``_place_visuals``)."""
+        return self.client.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=shape)
 
     # -- subclasses -------------------------------------------------------------------------
-    def _driven_targets(self) -> tuple[list[int], np.ndarray, np.ndarray]:
-        """Joint ids and per-substep (position, velocity) targets for the coming control step."""
+    def _suspension_at_step_end(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance drives (``self.drive_command``) and ship by one control period; return the
+        suspension point's inertial position one physics substep before the period's end and at
+        its end, and its velocity at the end."""
         raise NotImplementedError
 
-    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _heading(self) -> float:
+        """Inertial heading (rad, from x towards y) of the vertical plane that defines "in-plane"."""
+        raise NotImplementedError
+
+    def _platform_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ship (sway, surge, heave, roll, pitch, yaw), its rate and acceleration, as a motion
         reference unit reads them."""
         return np.zeros(6), np.zeros(6), np.zeros(6)
 
-    def _heading(self, joint_positions: list[float]) -> float:
-        """Inertial heading (rad, from x towards y) of the vertical plane that defines "in-plane"."""
+    def _create_visuals(self) -> None:
+        """Create the visual-only crane bodies."""
+
+    def _place_visuals(self) -> None:
+        """Move the visual-only crane bodies to the current drive and ship state."""
+
+    def _camera(self) -> tuple[list[float], list[float], list[float]]:
         raise NotImplementedError
 
-    # -- stepping -------------------------------------------------------------------------
-    def _reset_cable(self, length: float, sway_in: float, sway_out: float, payload_mass: float | None) -> None:
+    # -- episode ------------------------------------------------------------------------------
+    def _reset_pendulum(self, tip: np.ndarray, tip_velocity: np.ndarray, length: float, sway_in: float,
+                        sway_out: float, payload_mass: float | None) -> SceneState:
         """Hang the payload at the given inertial sway angles (rad), at rest relative to its support.
 
-        Cable joint angles are relative to the cable's parent link (the luffed, rolled boom or the
-        trolley): express the wanted inertial offset (eq. 2.1) in that frame and read the joint
-        angles off it, which follow the same sequence.
+        The cable joints' frame is the (non-rotating) inertial frame, so the joint angles follow
+        from the wanted inertial offset (eq. 2.1) in the same angle sequence.
         """
         require_range("cable_length", length, self.cable_length_min, self.cable_length_max)
         require_range("sway_in (deg)", np.degrees(sway_in), -89.0, 89.0)
@@ -179,20 +193,33 @@ class CraneScene:
         if payload_mass is not None:
             require_range("payload_mass", payload_mass, 0.0, None, low_inclusive=False)
             self.set_payload_mass(payload_mass)
-        c, li = self.client, self.link_index
-        parent = c.getLinkState(self.body, li[self.cable_parent], computeForwardKinematics=1)
-        parent_rotation = np.array(c.getMatrixFromQuaternion(parent[5])).reshape(3, 3)
-        joints = c.getJointStates(self.body, range(c.getNumJoints(self.body)))
-        radial = heading_radial(self._heading([js[0] for js in joints]))
-        offset = payload_offset_from_angles(sway_in, sway_out, length, radial)
-        q_in, q_out = sway_angles(parent_rotation.T @ offset, np.array([1.0, 0.0, 0.0]))
-        c.resetJointState(self.body, li["cable_in"], q_in, 0.0)
-        c.resetJointState(self.body, li["cable_out"], q_out, 0.0)
-        c.resetJointState(self.body, self.payload, length, 0.0)
+        c = self.client
+        offset = payload_offset_from_angles(sway_in, sway_out, length, heading_radial(self._heading()))
+        q_in, q_out = sway_angles(offset, np.array([1.0, 0.0, 0.0]))
+        c.resetBasePositionAndOrientation(self.body, tip.tolist(), _IDENTITY)
+        c.resetJointState(self.body, _CABLE_IN, q_in, 0.0)
+        c.resetJointState(self.body, _CABLE_OUT, q_out, 0.0)
+        c.resetJointState(self.body, _PAYLOAD, length, 0.0)
+        self._tip, self._tip_velocity = np.array(tip, dtype=float), np.array(tip_velocity, dtype=float)
+        self._tip_backward_velocity = self._tip_velocity.copy()
+        self._relative_velocity = np.zeros(3)
+        self._previous_relative_velocity = np.zeros(3)
         self.cable_length, self.hoist_rate, self.hoist_command = float(length), 0.0, 0.0
         self.drive_command = np.zeros(len(self.drives.position))
         self.external_force = np.zeros(3)
+        self.state = self.measure()
+        return self.state
 
+    def set_payload_mass(self, mass: float) -> None:
+        self.payload_mass = float(mass)
+        self.client.changeDynamics(self.body, _PAYLOAD, mass=mass, localInertiaDiagonal=self._payload_inertia(mass))
+
+    @staticmethod
+    def _payload_inertia(mass: float) -> tuple[float, float, float]:
+        # Point-like payload (section 2.1): a radius of gyration of 1 cm, negligible against L.
+        return (mass * 1e-4,) * 3
+
+    # -- stepping -------------------------------------------------------------------------
     def step(self, drive_rate_command: np.ndarray, hoist_rate: float = 0.0) -> SceneState:
         """Advance one control period with commanded drive rates and hoist rate (m/s, + pays out)."""
         if self.state is None:
@@ -201,101 +228,114 @@ class CraneScene:
         self.hoist_command = float(hoist_rate)
         return self.advance()
 
-    def _hoist_targets(self) -> tuple[np.ndarray, np.ndarray]:
-        """Cable length and rate at each substep: the hoist pays out at the clipped commanded rate."""
-        rate = float(np.clip(self.hoist_command, -self.hoist_rate_max, self.hoist_rate_max))
-        lengths = np.clip(self.cable_length + rate * self.control_dt * self._substep_fractions,
-                          self.cable_length_min, self.cable_length_max)
-        at_stop = (lengths <= self.cable_length_min) | (lengths >= self.cable_length_max)
-        rates = np.where(at_stop, 0.0, rate)
-        self.cable_length, self.hoist_rate = float(lengths[-1]), float(rates[-1])
-        return lengths, rates
+    def _hoist_length_at_step_end(self) -> float:
+        """The hoist pays out at the clipped commanded rate and stops at its length limits."""
+        rate = min(max(self.hoist_command, -self.hoist_rate_max), self.hoist_rate_max)
+        target = min(max(self.cable_length + rate * self.control_dt, self.cable_length_min), self.cable_length_max)
+        at_stop = target <= self.cable_length_min or target >= self.cable_length_max
+        self.hoist_rate = 0.0 if at_stop else rate
+        return target
 
-    def set_payload_mass(self, mass: float) -> None:
-        self.payload_mass = float(mass)
-        self.client.changeDynamics(self.body, self.payload, mass=mass,
-                                   localInertiaDiagonal=self._payload_inertia(mass))
+    def _piece_accelerations(self, displacement: np.ndarray, end_velocity: np.ndarray) -> list[np.ndarray]:
+        """Constant suspension-point accelerations, one per piece, with the kick and moment of the
+        substep second differences ``a_k = (x_{k+1} - 2 x_k + x_{k-1}) / h^2`` over the period.
 
-    @staticmethod
-    def _payload_inertia(mass: float) -> tuple[float, float, float]:
-        # Point-like payload (section 2.1): a radius of gyration of 1 cm, negligible against L.
-        return (mass * 1e-4,) * 3
+        Under semi-implicit Euler (v += h a_k, then x += h v) the period's n substeps see the kick
+        ``h sum a_k = u_n - u_0`` and the end-position moment ``h^2 sum (n - k) a_k = dx - n h u_0``,
+        with ``u_k = (x_k - x_{k-1}) / h`` the backward-difference velocities at the period's ends.
+        """
+        h, u0 = self.physics_dt, self._tip_backward_velocity
+        kick = end_velocity - u0
+        moment = displacement - self.substeps * h * u0
+        if len(self._pieces) == 1:
+            return [kick / (self.substeps * h)]
+        (n1, _), (n2, _) = self._pieces
+        n = n1 + n2
+        # [[n1 h, n2 h], [w1 h^2, w2 h^2]] @ [a1, a2] = [kick, moment], w_i = sum of (n - k) over piece i
+        w1, w2 = n1 * n - n1 * (n1 - 1) / 2, n2 * (n2 + 1) / 2
+        det = h**3 * (n1 * w2 - n2 * w1)
+        a1 = (kick * w2 * h * h - n2 * h * moment) / det
+        a2 = (n1 * h * moment - w1 * h * h * kick) / det
+        return [a1, a2]
 
     def advance(self) -> SceneState:
-        """Run the physics substeps of one control period and measure the result."""
-        c, body, payload = self.client, self.body, self.payload
-        joint_ids, positions, velocities = self._driven_targets()
-        n_joints = len(joint_ids)
-        forces = [DRIVE_FORCE] * n_joints
-        gains = [1.0] * n_joints
+        """Integrate one control period and measure the result (see the module docstring)."""
+        dt, h, cid, body = self.control_dt, self.physics_dt, self._cid, self.body
+        tip_before_end, tip_end, velocity_end = self._suspension_at_step_end()
+        backward_velocity_end = (tip_end - tip_before_end) / h
+        accelerations = self._piece_accelerations(tip_end - self._tip, backward_velocity_end)
+        length_end = self.cable_length = self._hoist_length_at_step_end()
+        pybullet.setJointMotorControl2(body, _PAYLOAD, pybullet.VELOCITY_CONTROL,
+                                       targetVelocity=(length_end - self.state.cable_length) / dt, force=HOIST_FORCE,
+                                       physicsClientId=cid)
+        # Relative payload velocity extrapolated linearly from the last two control steps.
+        relative = self._relative_velocity
+        relative_slope = (relative - self._previous_relative_velocity) / dt
         damping_gain = -2.0 * self.damping * self.payload_mass
-        extra = self.external_force
-        for k in range(self.substeps):
-            c.setJointMotorControlArray(body, joint_ids, pybullet.POSITION_CONTROL,
-                                        targetPositions=positions[k], targetVelocities=velocities[k],
-                                        forces=forces, positionGains=gains, velocityGains=gains)
-            link = c.getLinkState(body, payload, computeLinkVelocity=1)
-            v = link[6]
-            c.applyExternalForce(body, payload,
-                                 [damping_gain * v[0] + extra[0], damping_gain * v[1] + extra[1],
-                                  damping_gain * v[2] + extra[2]],
-                                 link[0], pybullet.WORLD_FRAME)
-            c.stepSimulation()
-        self.t += self.control_dt
+        position = self.state.payload_position.tolist()
+        elapsed, tip_velocity = 0.0, self._tip_backward_velocity
+        for (n, tau), accel in zip(self._pieces, accelerations):
+            if self._uneven_pieces:
+                pybullet.setPhysicsEngineParameter(fixedTimeStep=tau, numSubSteps=n, physicsClientId=cid)
+            pybullet.setGravity(-accel[0], -accel[1], -self.gravity - accel[2], physicsClientId=cid)
+            middle = elapsed + 0.5 * tau
+            v_mid = tip_velocity + 0.5 * tau * accel + relative + middle * relative_slope
+            force = damping_gain * v_mid + self.external_force
+            pybullet.applyExternalForce(body, _PAYLOAD, force.tolist(), position, pybullet.WORLD_FRAME,
+                                        physicsClientId=cid)
+            pybullet.stepSimulation(physicsClientId=cid)
+            elapsed, tip_velocity = elapsed + tau, tip_velocity + tau * accel
+        # Move the (fixed) base along with the suspension point; the relative motion is unchanged.
+        pybullet.resetBasePositionAndOrientation(body, tip_end.tolist(), _IDENTITY, physicsClientId=cid)
+        self._tip, self._tip_velocity, self._tip_backward_velocity = tip_end, velocity_end, backward_velocity_end
+        self._previous_relative_velocity = self._relative_velocity
+        self.t += dt
         self.state = self.measure()
+        if self.gui:
+            self._place_visuals()
         return self.state
 
     def measure(self) -> SceneState:
         """Inertial pendulation angles and rates (eq. 2.1) and the drive and platform states."""
-        c, body = self.client, self.body
-        tip_ls, payload_ls = c.getLinkStates(body, [self.link_index[self.cable_link], self.payload],
-                                             computeLinkVelocity=1)
-        tip, tip_vel = np.array(tip_ls[4]), np.array(tip_ls[6])
-        pos, vel = np.array(payload_ls[0]), np.array(payload_ls[6])
-        joints = c.getJointStates(body, range(c.getNumJoints(body)))
-        joint_positions = [js[0] for js in joints]
-        radial = heading_radial(self._heading(joint_positions))
-        offset, offset_rate = pos - tip, vel - tip_vel
-        diverged = not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)))
+        link = pybullet.getLinkState(self.body, _PAYLOAD, computeLinkVelocity=1, physicsClientId=self._cid)
+        pos = np.array(link[0])
+        relative_velocity = np.array(link[6])
+        self._relative_velocity = relative_velocity
+        tip = self._tip
+        offset = pos - tip
+        length = float(np.sqrt(offset @ offset))
+        diverged = not (np.all(np.isfinite(pos)) and np.all(np.isfinite(relative_velocity)))
         if diverged:
             mu_in = mu_out = rate_in = rate_out = float("nan")
         else:
+            radial = heading_radial(self._heading())
             mu_in, mu_out = sway_angles(offset, radial)
-            rate_in, rate_out = _sway_rates(offset, offset_rate, radial)
-        cable_length = joints[self.payload][0]
-        diverged |= not np.isfinite(cable_length) or np.linalg.norm(offset) > 1.5 * max(cable_length, 1e-6)
-        drive_ids = self._drive_joint_ids()
-        platform_pose, platform_rate, platform_accel = self._platform_state(joints)
+            rate_in, rate_out = _sway_rates(offset, relative_velocity, radial)
+        diverged = diverged or not np.isfinite(length) or length > 1.5 * max(self.cable_length, 1e-6)
+        platform_pose, platform_rate, platform_accel = self._platform_state()
         return SceneState(
             t=self.t, sway_in=mu_in, sway_out=mu_out, sway_in_rate=rate_in, sway_out_rate=rate_out,
-            drive_position=np.array([joints[i][0] for i in drive_ids]),
-            drive_rate=self.drives.rate.copy(),  # the drive model's rate; joint rates carry solver noise
-            drive_saturated=self.drives.saturated.copy(),
-            cable_length=float(cable_length), suspension_point=tip, payload_position=pos,
-            payload_velocity=vel, platform_pose=platform_pose, platform_rate=platform_rate,
-            platform_accel=platform_accel, diverged=bool(diverged),
+            drive_position=self.drives.position.copy(), drive_rate=self.drives.rate.copy(),
+            drive_saturated=self.drives.saturated.copy(), cable_length=length, suspension_point=tip.copy(),
+            payload_position=pos, payload_velocity=relative_velocity + self._tip_velocity,
+            platform_pose=platform_pose, platform_rate=platform_rate, platform_accel=platform_accel,
+            diverged=bool(diverged),
         )
 
-    def _drive_joint_ids(self) -> list[int]:
-        raise NotImplementedError
-
     def payload_energy(self) -> float:
-        """Kinetic plus potential energy of the payload (J), for conservation checks."""
-        link = self.client.getLinkState(self.body, self.payload, computeLinkVelocity=1)
-        v = np.array(link[6])
-        return 0.5 * self.payload_mass * float(v @ v) + self.payload_mass * self.gravity * link[0][2]
+        """Kinetic plus potential energy of the payload (J) in the inertial frame, for conservation checks."""
+        v = self.state.payload_velocity
+        return 0.5 * self.payload_mass * float(v @ v) + self.payload_mass * self.gravity * self.state.payload_position[2]
 
     def render_rgb(self, width: int = 320, height: int = 240) -> np.ndarray:
         """Headless TinyRenderer frame (H, W, 3) uint8 from the scene's camera."""
+        self._place_visuals()
         eye, target, up = self._camera()
         c = self.client
         view = c.computeViewMatrix(eye, target, up)
         proj = c.computeProjectionMatrixFOV(fov=60.0, aspect=width / height, nearVal=0.05, farVal=1e4)
         _, _, rgba, _, _ = c.getCameraImage(width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER)
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-
-    def _camera(self) -> tuple[list[float], list[float], list[float]]:
-        raise NotImplementedError
 
     def close(self) -> None:
         if getattr(self, "client", None) is not None:

@@ -1,11 +1,11 @@
 """Ship-mounted boom crane (the thesis's T-ACS crane, location 2) on a six-DOF motion platform.
 
-Geometry from the seed's Table 4.1 converted to metres (DESIGN section 3). The ship is a chain of
-driven joints from a fixed world base: sway (x), surge (y), heave (z), yaw (z), pitch (x), roll
-(y) — so the ship attitude is ``Rz(yaw) Rx(pitch) Ry(roll)``, the thesis's eq. (3.19) sequence.
-On the ship body (origin O at its centre of gravity) the slew ring turns about the ship's z axis
-at the boom base R; the boom luffs about the slew frame's -y axis (positive luff raises the tip),
-with its foot on the slew axis as in eqs. (3.20)-(3.21). The cable hangs from the boom tip.
+Geometry from the seed's Table 4.1 converted to metres (DESIGN section 3). The ship moves as its
+motion record prescribes (origin O at its centre of gravity, attitude ``Rz(yaw) Rx(pitch) Ry(roll)``,
+the thesis's eq. (3.19) sequence); the slew ring turns about the ship's z axis at the boom base R;
+the boom luffs about the slew frame's -y axis (positive luff raises the tip), with its foot on
+the slew axis as in eqs. (3.20)-(3.21). The cable hangs from the boom tip, whose inertial position
+and velocity come from these kinematics; PyBullet simulates the pendulum (``scenes.base``).
 """
 
 from __future__ import annotations
@@ -14,18 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet
+from scipy.spatial.transform import Rotation
 
 from crane_rl.actuators import DriveLimits, RateLimitedDrives
-from crane_rl.kinematics import boom_tip_inertial
+
+from crane_rl.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
 from crane_rl.motion import MotionRecord
-from crane_rl.scenes.base import CraneScene, LinkSpec, SceneState
+from crane_rl.scenes.base import CraneScene, SceneState
 from crane_rl.validation import from_mapping, require_divides, require_range
-
-# Record channel order (sway, surge, heave, roll, pitch, yaw) -> platform joint order
-# (sway, surge, heave, yaw, pitch, roll).
-_PLATFORM_ORDER = np.array([0, 1, 2, 5, 4, 3])
-_PLATFORM_LINKS = ("sway", "surge", "heave", "yaw", "pitch", "ship")
-
 
 @dataclass(frozen=True)
 class ShipCraneConfig:
@@ -39,9 +35,8 @@ class ShipCraneConfig:
     peak sway 2.5 deg instead of 1.0 deg). The thesis reports < 1 deg/s luff, which its stated
     geometry does not seem to allow; see results/reproduction.
 
-    ``solver_iterations`` = 10: against 50 it moves the worst-case sway by 0.0006 deg over the
-    first 30 s and the 200 s peak by 0.01%, and makes a step about 30% cheaper (the driven joints'
-    motor constraints dominate Bullet's cost).
+    ``solver_iterations``: Bullet's constraint iterations; the only constraint left is the hoist
+    motor (one row), which converges in one.
     """
 
     boom_base: tuple[float, float, float] = (8.281, 18.136, 14.636)
@@ -100,8 +95,6 @@ class ShipCraneConfig:
 class ShipCraneScene(CraneScene):
     """PyBullet scene of the ship crane. Drives: (luff, slew) in rad; hoist sets the cable length."""
 
-    cable_parent = "boom"
-
     def __init__(self, config: ShipCraneConfig | None = None, gui: bool = False):
         self.config = config or ShipCraneConfig()
         cfg = self.config
@@ -114,47 +107,13 @@ class ShipCraneScene(CraneScene):
             ),
             1.0 / cfg.control_hz,
         )
-        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass,
-                         (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max), drives,
-                         cfg.solver_iterations, cfg.gravity, gui)
-        li = self.link_index
-        self._platform_ids = [li[name] for name in _PLATFORM_LINKS]
-        self._drive_ids = [li["boom"], li["slew"]]
-        self._driven_ids = self._platform_ids + self._drive_ids + [self.payload]
         self.motion: MotionRecord | None = None
-
-    # -- construction -------------------------------------------------------------------------
-    def _link_specs(self) -> list[LinkSpec]:
-        cfg = self.config
-        v = self.client.createVisualShape
-        hull = v(pybullet.GEOM_BOX, halfExtents=[11.58, 96.47, 6.0], rgbaColor=[0.35, 0.4, 0.45, 1],
-                 visualFramePosition=[0, 0, -6.648 + 6.0 - 2.0])
-        house = v(pybullet.GEOM_CYLINDER, radius=2.5, length=4.0, rgbaColor=[0.9, 0.7, 0.1, 1],
-                  visualFramePosition=[0, 0, -2.0])
-        boom = v(pybullet.GEOM_BOX, halfExtents=[cfg.boom_length / 2, 0.5, 0.5], rgbaColor=[0.9, 0.6, 0.1, 1],
-                 visualFramePosition=[cfg.boom_length / 2, 0, 0])
-        box = v(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in cfg.payload_size], rgbaColor=[0.7, 0.1, 0.1, 1])
-        heavy, heavy_i = 1e5, (1e7, 1e7, 1e7)
-        # Cable joint links sit at the pivot: their mass does not swing, but their inertia adds to
-        # the pendulum's (m L^2), so both scale with the payload (a 1:24 model must not see 50 kg).
-        cable_mass = 2.5e-3 * cfg.payload_mass
-        cable = (cable_mass, (cable_mass * 1e-4 * cfg.cable_length**2,) * 3)
-        P, R = pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE
-        zero = (0.0, 0.0, 0.0)
-        return [
-            LinkSpec("sway", None, P, (1, 0, 0), zero, heavy, heavy_i),
-            LinkSpec("surge", "sway", P, (0, 1, 0), zero, heavy, heavy_i),
-            LinkSpec("heave", "surge", P, (0, 0, 1), zero, heavy, heavy_i),
-            LinkSpec("yaw", "heave", R, (0, 0, 1), zero, heavy, heavy_i),
-            LinkSpec("pitch", "yaw", R, (1, 0, 0), zero, heavy, heavy_i),
-            LinkSpec("ship", "pitch", R, (0, 1, 0), zero, heavy, heavy_i, hull),
-            LinkSpec("slew", "ship", R, (0, 0, 1), tuple(cfg.boom_base), 1e4, (1e5, 1e5, 1e5), house),
-            LinkSpec("boom", "slew", R, (0, -1, 0), zero, 1e4, (1e5, 1e6, 1e6), boom),
-            LinkSpec("cable_in", "boom", R, (0, -1, 0), (cfg.boom_length, 0.0, 0.0), *cable),
-            LinkSpec("cable_out", "cable_in", R, (1, 0, 0), zero, *cable),
-            LinkSpec("payload", "cable_out", P, (0, 0, -1), zero, cfg.payload_mass,
-                     self._payload_inertia(cfg.payload_mass), box),
-        ]
+        self._boom_base = np.array(cfg.boom_base, dtype=float)
+        substeps = require_divides(cfg.physics_hz, cfg.control_hz)
+        self._end_fractions = np.array([(substeps - 1) / substeps, 1.0])  # one substep before the end, the end
+        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
+                         cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
+                         drives, cfg.solver_iterations, cfg.gravity, gui)
 
     # -- episode -------------------------------------------------------------------------------
     def reset(self, motion: MotionRecord, luff: float, slew: float, cable_length: float | None = None,
@@ -170,54 +129,78 @@ class ShipCraneScene(CraneScene):
         length = cfg.cable_length if cable_length is None else float(cable_length)
         self.motion = motion
         self.t = motion.t0
-        # Evaluate the record once on the whole substep grid: stepping then only slices arrays.
-        n_substeps = int(np.floor((motion.t_end - motion.t0) / self.physics_dt + 1e-9))
-        grid = motion.t0 + self.physics_dt * np.arange(n_substeps + 1)
-        pose, rate, accel = motion.evaluate(grid)
-        self._record_pose, self._record_rate = pose[:, _PLATFORM_ORDER], rate[:, _PLATFORM_ORDER]
-        self._record_accel = accel
-        self._substep_index = 0
-        c = self.client
-        for j, joint in enumerate(self._platform_ids):
-            c.resetJointState(self.body, joint, self._record_pose[0, j], self._record_rate[0, j])
-        c.resetJointState(self.body, self.link_index["boom"], luff, 0.0)
-        c.resetJointState(self.body, self.link_index["slew"], slew, 0.0)
+        # Evaluate the record once on the whole control grid: stepping then only indexes arrays.
+        n_steps = int(np.floor((motion.t_end - motion.t0) / self.control_dt + 1e-9))
+        grid = motion.t0 + self.control_dt * np.arange(n_steps + 1)
+        self._pose, self._rate, self._accel = motion.evaluate(grid)
+        self._rotation, self._rotation_rate = ship_rotation_and_rate(self._pose[:, 3:], self._rate[:, 3:])
+        # The ship one physics substep before each control instant (the backward difference there).
+        before = motion.position(np.maximum(grid - self.physics_dt, motion.t0))
+        self._before_position, self._before_rotation = before[:, :3], ship_rotation_and_rate(before[:, 3:], np.zeros_like(before[:, 3:]))[0]
+        self._step_index = 0
         self.drives.reset(np.array([luff, slew]))
-        self._reset_cable(length, sway_in, sway_out, payload_mass)
-        self.state = self.measure()
-        return self.state
+        r, r_rate = self._boom_in_ship(self.drives.position, self.drives.rate)
+        tip, velocity = self._boom_tip(0, r, r_rate)
+        return self._reset_pendulum(tip, velocity, length, sway_in, sway_out, payload_mass)
 
-    def _driven_targets(self) -> tuple[list[int], list, list]:
-        start = self._substep_index + 1
-        stop = start + self.substeps
-        if stop > len(self._record_pose):
+    def _boom_in_ship(self, position: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Boom tip in the ship frame and its rate for drive (luff, slew) positions and rates."""
+        cfg = self.config
+        return (boom_tip_in_ship(position[0], position[1], self._boom_base, cfg.boom_length),
+                boom_tip_in_ship_rate(position[0], position[1], rate[0], rate[1], cfg.boom_length))
+
+    def _boom_tip(self, k: int, r: np.ndarray, r_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Inertial boom-tip position and velocity at control step k (eqs. 3.19-3.21 and their rate)."""
+        rotation = self._rotation[k]
+        tip = self._pose[k, :3] + rotation @ r
+        velocity = self._rate[k, :3] + self._rotation_rate[k] @ r + rotation @ r_rate
+        return tip, velocity
+
+    def _suspension_at_step_end(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k = self._step_index + 1
+        if k >= len(self._pose):
             raise ValueError(f"the ship-motion record ends at {self.motion.t_end:.2f} s; "
                              f"the simulation reached {self.t + self.control_dt:.2f} s")
-        self._substep_index = stop - 1
-        drive_pos, drive_rate = self.drives.advance(self.drive_command, self._substep_fractions)
-        lengths, hoist_rates = self._hoist_targets()
-        positions = np.column_stack([self._record_pose[start:stop], drive_pos, lengths])
-        velocities = np.column_stack([self._record_rate[start:stop], drive_rate, hoist_rates])
-        return self._driven_ids, positions.tolist(), velocities.tolist()
+        self._step_index = k
+        positions, _ = self.drives.advance(self.drive_command, self._end_fractions)
+        before = boom_tip_in_ship(positions[0, 0], positions[0, 1], self._boom_base, self.config.boom_length)
+        tip_before = self._before_position[k] + self._before_rotation[k] @ before
+        tip, velocity = self._boom_tip(k, *self._boom_in_ship(self.drives.position, self.drives.rate))
+        return tip_before, tip, velocity
 
-    def _drive_joint_ids(self) -> list[int]:
-        return self._drive_ids
-
-    def _heading(self, joint_positions: list[float]) -> float:
+    def _heading(self) -> float:
         # Thesis eqs. (3.24)-(3.25): the in-plane axis is the slew heading in the horizontal plane.
-        return joint_positions[self.link_index["yaw"]] + joint_positions[self.link_index["slew"]]
+        return float(self._pose[self._step_index, 5] + self.drives.position[1])
 
-    def _platform_state(self, joints: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # Pose and rate from the platform joints; the acceleration from the record (Bullet does not
-        # report joint accelerations, and the platform follows the record exactly).
-        pose, rate = np.empty(6), np.empty(6)
-        pose[_PLATFORM_ORDER] = [joints[j][0] for j in self._platform_ids]
-        rate[_PLATFORM_ORDER] = [joints[j][1] for j in self._platform_ids]
-        return pose, rate, self._record_accel[self._substep_index].copy()
+    def _platform_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k = self._step_index
+        return self._pose[k].copy(), self._rate[k].copy(), self._accel[k].copy()
+
+    # -- display -------------------------------------------------------------------------------
+    def _create_visuals(self) -> None:
+        cfg = self.config
+        v = self.client.createVisualShape
+        hull = v(pybullet.GEOM_BOX, halfExtents=[11.58, 96.47, 6.0], rgbaColor=[0.35, 0.4, 0.45, 1],
+                 visualFramePosition=[0, 0, -6.648 + 6.0 - 2.0])
+        house = v(pybullet.GEOM_CYLINDER, radius=2.5, length=4.0, rgbaColor=[0.9, 0.7, 0.1, 1],
+                  visualFramePosition=[0, 0, -2.0])
+        boom = v(pybullet.GEOM_BOX, halfExtents=[cfg.boom_length / 2, 0.5, 0.5], rgbaColor=[0.9, 0.6, 0.1, 1],
+                 visualFramePosition=[cfg.boom_length / 2, 0, 0])
+        self._hull, self._house, self._boom = (self._visual_body(shape) for shape in (hull, house, boom))
+
+    def _place_visuals(self) -> None:
+        if self.motion is None:
+            return
+        c, k = self.client, self._step_index
+        luff, slew = self.drives.position
+        ship = self._rotation[k]
+        origin = self._pose[k, :3]
+        house = ship @ rot_z(slew)
+        foot = origin + ship @ self._boom_base
+        for body, position, rotation in ((self._hull, origin, ship), (self._house, foot, house),
+                                         (self._boom, foot, house @ rot_y(-luff))):
+            c.resetBasePositionAndOrientation(body, position.tolist(), Rotation.from_matrix(rotation).as_quat().tolist())
 
     def _camera(self):
-        cfg = self.config
-        focus = boom_tip_inertial(*self.drives.position, self.state.platform_pose if self.state else np.zeros(6),
-                                  np.array(cfg.boom_base), cfg.boom_length)
-        focus = focus - np.array([0.0, 0.0, 0.5 * self.cable_length])
+        focus = self._tip - np.array([0.0, 0.0, 0.5 * self.cable_length])
         return (focus + np.array([70.0, -70.0, 30.0])).tolist(), focus.tolist(), [0.0, 0.0, 1.0]

@@ -3,7 +3,8 @@
 The default is the thesis's scale model (section 5.3): trolley up to about 1 m (40 in) from the
 slew axis, 1 m cable (0.498 Hz), a 1:24 model of a 20 t container. ``TowerCraneConfig.full_scale``
 gives a full-size variant. The drives are (jib rotation, trolley radius); the suspension point
-is the trolley, eqs. (3.26)-(3.27).
+is the trolley, eqs. (3.26)-(3.27): ``(r cos(theta), r sin(theta), h)``. PyBullet simulates the
+pendulum hanging from it (``scenes.base``); tower, jib and trolley are kinematic.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 import pybullet
 
 from crane_rl.actuators import DriveLimits, RateLimitedDrives
-from crane_rl.scenes.base import CraneScene, LinkSpec, SceneState
+from crane_rl.scenes.base import CraneScene, SceneState
 from crane_rl.validation import from_mapping, require_divides, require_range
 
 INCH = 0.0254
@@ -90,8 +91,6 @@ class TowerCraneConfig:
 class TowerCraneScene(CraneScene):
     """PyBullet tower crane. Drives: (jib angle in rad, trolley radius in m)."""
 
-    cable_parent = "trolley"
-
     def __init__(self, config: TowerCraneConfig | None = None, gui: bool = False):
         self.config = config or TowerCraneConfig()
         cfg = self.config
@@ -104,41 +103,10 @@ class TowerCraneScene(CraneScene):
             ),
             1.0 / cfg.control_hz,
         )
-        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass,
-                         (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max), drives,
-                         cfg.solver_iterations, cfg.gravity, gui)
-        li = self.link_index
-        self._drive_ids = [li["slew"], li["trolley"]]
-        self._driven_ids = self._drive_ids + [self.payload]
-
-    def _link_specs(self) -> list[LinkSpec]:
-        cfg = self.config
-        v = self.client.createVisualShape
-        scale = cfg.jib_length
-        jib = v(pybullet.GEOM_BOX, halfExtents=[cfg.jib_length / 2, 0.02 * scale, 0.02 * scale],
-                visualFramePosition=[cfg.jib_length / 2, 0, 0.03 * scale], rgbaColor=[0.9, 0.7, 0.1, 1])
-        trolley = v(pybullet.GEOM_BOX, halfExtents=[0.03 * scale] * 3, rgbaColor=[0.3, 0.3, 0.3, 1])
-        box = v(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in cfg.payload_size], rgbaColor=[0.7, 0.1, 0.1, 1])
-        m = cfg.payload_mass
-        P, R = pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE
-        zero = (0.0, 0.0, 0.0)
-        heavy = 20.0 * m
-        small = 0.05 * m
-        return [
-            LinkSpec("slew", None, R, (0, 0, 1), (0.0, 0.0, cfg.tower_height), heavy,
-                     (heavy * scale**2,) * 3, jib),
-            LinkSpec("trolley", "slew", P, (1, 0, 0), zero, heavy, (heavy * 0.01 * scale**2,) * 3, trolley),
-            LinkSpec("cable_in", "trolley", R, (0, -1, 0), zero, small, (small * 1e-4 * scale**2,) * 3),
-            LinkSpec("cable_out", "cable_in", R, (1, 0, 0), zero, small, (small * 1e-4 * scale**2,) * 3),
-            LinkSpec("payload", "cable_out", P, (0, 0, -1), zero, m, self._payload_inertia(m), box),
-        ]
-
-    def _base_visual(self) -> int:
-        cfg = self.config
-        return self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=[0.03 * cfg.jib_length, 0.03 * cfg.jib_length,
-                                                                          cfg.tower_height / 2],
-                                             visualFramePosition=[0, 0, cfg.tower_height / 2],
-                                             rgbaColor=[0.6, 0.6, 0.6, 1])
+        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
+                         cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
+                         drives, cfg.solver_iterations, cfg.gravity, gui)
+        self._end_fractions = np.array([(self.substeps - 1) / self.substeps, 1.0])  # a substep before the end, the end
 
     def reset(self, jib_angle: float = 0.0, trolley: float | None = None, cable_length: float | None = None,
               sway_in: float = 0.0, sway_out: float = 0.0, payload_mass: float | None = None) -> SceneState:
@@ -149,26 +117,43 @@ class TowerCraneScene(CraneScene):
         require_range("jib_angle", jib_angle, -1e3, 1e3)
         length = cfg.cable_length if cable_length is None else float(cable_length)
         self.t = 0.0
-        c = self.client
-        c.resetJointState(self.body, self.link_index["slew"], jib_angle, 0.0)
-        c.resetJointState(self.body, self.link_index["trolley"], radius, 0.0)
         self.drives.reset(np.array([jib_angle, radius]))
-        self._reset_cable(length, sway_in, sway_out, payload_mass)
-        self.state = self.measure()
-        return self.state
+        tip, tip_velocity = self._trolley(self.drives.position, self.drives.rate)
+        return self._reset_pendulum(tip, tip_velocity, length, sway_in, sway_out, payload_mass)
 
-    def _driven_targets(self) -> tuple[list[int], list, list]:
-        drive_pos, drive_rate = self.drives.advance(self.drive_command, self._substep_fractions)
-        lengths, hoist_rates = self._hoist_targets()
-        positions = np.column_stack([drive_pos, lengths])
-        velocities = np.column_stack([drive_rate, hoist_rates])
-        return self._driven_ids, positions.tolist(), velocities.tolist()
+    def _trolley(self, position: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Inertial trolley position and velocity for drive (angle, radius) states, eqs. (3.26)-(3.27)."""
+        (angle, radius), (angle_rate, radius_rate) = position, rate
+        c, s = np.cos(angle), np.sin(angle)
+        tip = np.array([radius * c, radius * s, self.config.tower_height])
+        velocity = np.array([radius_rate * c - radius * s * angle_rate, radius_rate * s + radius * c * angle_rate, 0.0])
+        return tip, velocity
 
-    def _heading(self, joint_positions: list[float]) -> float:
-        return joint_positions[self.link_index["slew"]]
+    def _suspension_at_step_end(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        positions, rates = self.drives.advance(self.drive_command, self._end_fractions)
+        tip_before, _ = self._trolley(positions[0], rates[0])
+        return (tip_before, *self._trolley(self.drives.position, self.drives.rate))
 
-    def _drive_joint_ids(self) -> list[int]:
-        return self._drive_ids
+    def _heading(self) -> float:
+        return float(self.drives.position[0])
+
+    # -- display -------------------------------------------------------------------------------
+    def _create_visuals(self) -> None:
+        cfg = self.config
+        v = self.client.createVisualShape
+        scale = cfg.jib_length
+        tower = v(pybullet.GEOM_BOX, halfExtents=[0.03 * scale, 0.03 * scale, cfg.tower_height / 2],
+                  visualFramePosition=[0, 0, cfg.tower_height / 2], rgbaColor=[0.6, 0.6, 0.6, 1])
+        jib = v(pybullet.GEOM_BOX, halfExtents=[cfg.jib_length / 2, 0.02 * scale, 0.02 * scale],
+                visualFramePosition=[cfg.jib_length / 2, 0, 0.03 * scale], rgbaColor=[0.9, 0.7, 0.1, 1])
+        trolley = v(pybullet.GEOM_BOX, halfExtents=[0.03 * scale] * 3, rgbaColor=[0.3, 0.3, 0.3, 1])
+        self._visual_body(tower)
+        self._jib, self._trolley_body = self._visual_body(jib), self._visual_body(trolley)
+
+    def _place_visuals(self) -> None:
+        orientation = self.client.getQuaternionFromEuler([0.0, 0.0, float(self.drives.position[0])])
+        self.client.resetBasePositionAndOrientation(self._jib, [0.0, 0.0, self.config.tower_height], orientation)
+        self.client.resetBasePositionAndOrientation(self._trolley_body, self._tip.tolist(), orientation)
 
     def _camera(self):
         cfg = self.config
