@@ -35,6 +35,8 @@ class RateLimitedDrives:
     def __init__(self, limits: DriveLimits, dt: float):
         self.limits = limits
         self.dt = float(dt)
+        self._max_change = limits.accel_max * self.dt  # largest rate change in one control step
+        self._rate_min = -np.asarray(limits.rate_max, dtype=float)
         n = len(limits.rate_max)
         self.position = np.zeros(n)
         self.rate = np.zeros(n)
@@ -46,21 +48,22 @@ class RateLimitedDrives:
         self.saturated = np.zeros(len(self.position), dtype=bool)
 
     def advance(self, rate_command: np.ndarray, substep_fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Apply one control step; return joint position and rate targets at each substep.
+        """Apply one control step; return the drive positions and rates at the given times.
 
-        ``substep_fractions`` are the times of the physics substeps within the control period as
-        fractions in (0, 1]. Returns arrays of shape (n_substeps, n_drives).
+        ``substep_fractions`` are times within the control period as fractions in [0, 1] (the
+        scenes ask for one physics substep before the end, and the end). Returns arrays of shape
+        (len(substep_fractions), n_drives).
         """
         lim = self.limits
         command = np.asarray(rate_command, dtype=float)
-        clipped = np.clip(command, -lim.rate_max, lim.rate_max)
-        max_change = lim.accel_max * self.dt
-        new_rate = np.clip(clipped, self.rate - max_change, self.rate + max_change)
-        saturated = (clipped != command) | (new_rate != clipped)
+        clipped = np.minimum(np.maximum(command, self._rate_min), lim.rate_max)
         start_rate = self.rate
+        new_rate = np.minimum(np.maximum(clipped, start_rate - self._max_change), start_rate + self._max_change)
+        saturated = (clipped != command) | (new_rate != clipped)
         frac = substep_fractions[:, None]
-        rates = start_rate + (new_rate - start_rate) * frac
-        positions = self.position + self.dt * frac * (start_rate + 0.5 * (new_rate - start_rate) * frac)
+        change = (new_rate - start_rate) * frac
+        rates = start_rate + change
+        positions = self.position + (self.dt * frac) * (start_rate + 0.5 * change)
         # End stops: hold the drive at its travel limit and cut its rate.
         low, high = lim.position_min, lim.position_max
         hit = (positions < low) | (positions > high)

@@ -3,11 +3,14 @@
 ``run_benchmark`` measures, per scene at its default rates in this one process (PyBullet DIRECT
 is single-threaded, so this is one core):
 
-* ``sim_s_per_wall_s`` of ``scene.step`` (the full control step: drive and platform targets,
-  damping force, substeps, measurement);
-* ``raw_sim_s_per_wall_s``: ``stepSimulation`` alone on the very same multibody for the same
-  number of substeps (no motor targets, no damping, no measurement);
+* ``sim_s_per_wall_s`` of ``scene.step`` (the full control step: crane kinematics, suspension
+  frame forcing, damping, Bullet's substeps, measurement);
+* ``raw_sim_s_per_wall_s``: ``stepSimulation`` alone on the very same multibody (the pendulum)
+  for the same simulated time and substeps (no kinematics, no forcing, no measurement);
 * their ratio (scene step time over raw stepping time), the Python overhead factor.
+
+``write_perf`` adds the environments (``gym.make``, vectorised with AsyncVectorEnv) and training
+throughput of PPO and SAC through ``crane-rl train``.
 
 Each figure is the median of ``repeats`` alternating trials so both see the same machine load.
 """
@@ -62,7 +65,7 @@ def _time_scene(scene, reset, command, steps: int) -> float:
 def _time_raw(scene, reset, steps: int) -> float:
     reset()
     client = scene.client
-    n = steps * scene.substeps
+    n = steps * len(scene.pieces)  # each call integrates one piece of a control period
     start = time.perf_counter()
     for _ in range(n):
         client.stepSimulation()
@@ -105,7 +108,30 @@ def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
     return n_envs * steps / elapsed
 
 
-def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4)) -> dict:
+#: Training-throughput runs: (algo, n_envs, vec_env, timesteps, extra hyperparameters). SAC learns
+#: from its first step so the figure is its steady state (gradient updates included).
+TRAINING_RUNS = (("ppo", 1, "dummy", 4096, ()), ("ppo", 2, "subproc", 4096, ()),
+                 ("sac", 1, "dummy", 1500, ("learning_starts=0",)))
+
+
+def training_throughput(algo: str, env_id: str, n_envs: int, vec_env: str, timesteps: int,
+                        params: tuple[str, ...] = ()) -> float:
+    """Environment steps per second of ``crane-rl train`` (packaged hyperparameters, no evaluation)."""
+    import tempfile
+
+    from crane_rl.baselines.train import train
+
+    with tempfile.TemporaryDirectory() as tmp:
+        argv = ["--algo", algo, "--env", env_id, "--seed", "0", "--timesteps", str(timesteps), "--n-envs", str(n_envs),
+                "--vec-env", vec_env, "--eval-episodes", "0", "--checkpoint-freq", str(timesteps), "--verbose", "0",
+                "--run-dir", str(Path(tmp) / "run")]
+        if params:
+            argv += ["--params", *params]
+        return train(argv).steps_per_s
+
+
+def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4),
+                  training: bool = True) -> dict:
     """Measure every scene, env and vector size; return a JSON-able dict with the machine."""
     results = {}
     for name, factory in SCENES.items():
@@ -137,7 +163,15 @@ def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tupl
             "env_step_over_raw": results[scene_name]["raw_sim_s_per_wall_s"] / (env_rate / 20.0),
             "vector_steps_per_s": {str(n): vector_throughput(env_id, n, steps // n) for n in vector_sizes},
         }
-    return {"scenes": results, "envs": envs, "machine": machine_description(), "repeats": repeats}
+    trainings = []
+    if training:
+        for algo, n_envs, vec_env, timesteps, params in TRAINING_RUNS:
+            trainings.append({"algo": algo, "env_id": "crane_rl/ShipCrane-v0", "n_envs": n_envs, "vec_env": vec_env,
+                              "timesteps": timesteps, "params": list(params),
+                              "env_steps_per_s": training_throughput(algo, "crane_rl/ShipCrane-v0", n_envs, vec_env,
+                                                                     timesteps, params)})
+    return {"scenes": results, "envs": envs, "training": trainings, "machine": machine_description(),
+            "repeats": repeats}
 
 
 def machine_description() -> dict:
@@ -184,6 +218,18 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
         vec = " | ".join(f"{v:.0f}" for v in r["vector_steps_per_s"].values())
         lines.append(f"| {env_id} | {r['env_steps_per_s']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
                      f"{r['env_step_over_raw']:.2f} | {vec} |")
+    if data["training"]:
+        lines += [
+            "",
+            "Training throughput (`crane-rl train`, packaged hyperparameters, torch on 1 thread, no evaluation):",
+            "",
+            "| algo | env | n_envs | vec env | timesteps | env steps/s |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in data["training"]:
+            extra = f" ({', '.join(r['params'])})" if r["params"] else ""
+            lines.append(f"| {r['algo']}{extra} | {r['env_id']} | {r['n_envs']} | {r['vec_env']} | {r['timesteps']} | "
+                         f"{r['env_steps_per_s']:.0f} |")
     _atomic_write(outdir / "perf.json", json.dumps(data, indent=2))
     _atomic_write(outdir / "perf.md", "\n".join(lines) + "\n")
     return data

@@ -24,8 +24,8 @@ def _verify(args: argparse.Namespace) -> int:
 def _benchmark(args: argparse.Namespace) -> int:
     from crane_rl.benchmark import write_perf
 
-    data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats)
-    print(json.dumps(data["scenes"], indent=2))
+    data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats, training=args.training)
+    print(json.dumps({key: data[key] for key in ("scenes", "envs", "training")}, indent=2))
     return 0
 
 
@@ -66,6 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results")
     p.add_argument("--duration-s", type=float, default=60.0)
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--training", action=argparse.BooleanOptionalAction, default=True,
+                   help="also measure PPO and SAC training throughput (needs the rl extra)")
     p.set_defaults(func=_benchmark)
 
     p = sub.add_parser("reproduce", help="the thesis's DPF simulations and experiments, controlled vs uncontrolled")

@@ -19,6 +19,8 @@ The thesis's eq. (2.1) has z pointing down; with z up the payload offset is
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 GRAVITY = 9.81
@@ -46,9 +48,9 @@ def ship_rotation(roll: float, pitch: float, yaw: float = 0.0) -> np.ndarray:
 
 def boom_tip_in_ship(luff: float, slew: float, boom_base: np.ndarray, boom_length: float) -> np.ndarray:
     """Boom-tip position in the ship frame (the vector multiplied by the ship rotation in eq. 3.19)."""
-    cl = np.cos(luff)
+    cl = math.cos(luff)
     return np.asarray(boom_base, dtype=float) + boom_length * np.array(
-        [cl * np.cos(slew), cl * np.sin(slew), np.sin(luff)]
+        [cl * math.cos(slew), cl * math.sin(slew), math.sin(luff)]
     )
 
 
@@ -84,7 +86,7 @@ def ship_rotation_and_rate(attitude: np.ndarray, attitude_rate: np.ndarray) -> t
 def boom_tip_in_ship_rate(luff: float, slew: float, luff_rate: float, slew_rate: float,
                           boom_length: float) -> np.ndarray:
     """Time derivative of ``boom_tip_in_ship`` for given luff and slew rates (rad/s)."""
-    cl, sl, cs, ss = np.cos(luff), np.sin(luff), np.cos(slew), np.sin(slew)
+    cl, sl, cs, ss = math.cos(luff), math.sin(luff), math.cos(slew), math.sin(slew)
     return boom_length * np.array([-sl * cs * luff_rate - cl * ss * slew_rate,
                                    -sl * ss * luff_rate + cl * cs * slew_rate,
                                    cl * luff_rate])
@@ -216,12 +218,13 @@ def sway_angles(payload_offset: np.ndarray, radial: np.ndarray) -> tuple[float, 
     tangential axis (positive: payload outward), the out-of-plane angle the subsequent rotation
     (positive: payload towards e_t = e_z x e_r).
     """
-    d = np.asarray(payload_offset, dtype=float)
-    e_r = np.asarray(radial, dtype=float)
-    e_t = np.array([-e_r[1], e_r[0], 0.0])
-    length = np.linalg.norm(d)
-    mu_out = float(np.arcsin(np.clip(d @ e_t / length, -1.0, 1.0)))
-    mu_in = float(np.arctan2(d @ e_r, -d[2]))
+    # Scalar arithmetic: this runs every control step, where numpy's per-call cost dominates.
+    dx, dy, dz = (float(x) for x in payload_offset)
+    rx, ry = float(radial[0]), float(radial[1])
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    across = (dy * rx - dx * ry) / length if length > 0 else 0.0
+    mu_out = math.asin(min(1.0, max(-1.0, across)))
+    mu_in = math.atan2(dx * rx + dy * ry, -dz)
     return mu_in, mu_out
 
 

@@ -48,6 +48,8 @@ class Hold:
     position: float = 0.0
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
+        if np.ndim(t) == 0:
+            return 0.0, self.position
         t = np.asarray(t, dtype=float)
         return np.zeros_like(t) + 0.0, np.zeros_like(t) + self.position
 

@@ -21,6 +21,7 @@ Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -126,8 +127,14 @@ class CraneEnv(gym.Env):
     def _operator_command(self, t: float):
         return self.operator(t)
 
-    def _tracking_error(self, state: SceneState, command) -> float:
+    def operator_target(self, command) -> np.ndarray:
+        """The operator's inertial (x, y) target for the suspension point."""
         raise NotImplementedError
+
+    def _tracking_error(self, state: SceneState, command) -> float:
+        """Horizontal distance (m) of the suspension point from the operator's target."""
+        dx, dy = state.suspension_point[:2] - self.operator_target(command)
+        return math.hypot(dx, dy)
 
     def _fields(self, state: SceneState, command) -> dict[str, Any]:
         raise NotImplementedError
@@ -156,16 +163,16 @@ class CraneEnv(gym.Env):
         command = self._operator_command(self.t)
         self._command = command
         obs = self._observation(state, command, measured)
-        info = self._info(state, command, np.zeros(2), {})
+        info = self._info(state, command, np.zeros(2), {}, self._tracking_error(state, command))
         return obs, info
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (2,):
             raise ValueError(f"action must have shape (2,), got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not math.isfinite(a.sum()):
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.minimum(np.maximum(a, -1.0), 1.0)
         command = self._command  # the operator's command at self.t, computed by the last reset/step
         self._before_step()
         rate_command = command.rate + a * self._rate_limits()
@@ -177,16 +184,18 @@ class CraneEnv(gym.Env):
             measured = self._history[:, -1]
         else:
             measured = self._measure(state)
-            self._history = np.roll(self._history, -1, axis=1)
+            self._history[:, :-1] = self._history[:, 1:]
             self._history[:, -1] = measured
         w = self.reward_weights
-        sway_ref = np.radians(w.sway_ref_deg)
+        sway_ref = math.radians(w.sway_ref_deg)
         if diverged:
+            tracking_error = float("nan")
             costs = {"sway_cost": 0.0, "tracking_cost": 0.0, "effort_cost": 0.0}
         else:
+            tracking_error = self._tracking_error(state, next_command)
             costs = {
                 "sway_cost": float((state.sway_in**2 + state.sway_out**2) / sway_ref**2),
-                "tracking_cost": float(w.w_track * (self._tracking_error(state, next_command) / w.tracking_ref) ** 2),
+                "tracking_cost": float(w.w_track * (tracking_error / w.tracking_ref) ** 2),
                 "effort_cost": float(w.w_effort * a @ a),
             }
         reward = -self.control_dt * sum(costs.values())
@@ -194,7 +203,7 @@ class CraneEnv(gym.Env):
         terminated = bool(diverged or sway_limit)
         truncated = bool((not terminated) and self.t >= self.duration_s - 1e-9)
         obs = self._last_obs.copy() if diverged else self._observation(state, next_command, measured)
-        info = self._info(state, next_command, a, costs)
+        info = self._info(state, next_command, a, costs, tracking_error)
         info.update(diverged=diverged, sway_limit=bool(sway_limit))
         return obs, float(reward), terminated, truncated, info
 
@@ -217,7 +226,7 @@ class CraneEnv(gym.Env):
         self._last_obs = obs
         return obs
 
-    def _info(self, state: SceneState, command, action: np.ndarray, costs: dict) -> dict:
+    def _info(self, state: SceneState, command, action: np.ndarray, costs: dict, tracking_error: float) -> dict:
         info = {
             "t": self.t,
             "sway_in_deg": float(np.degrees(state.sway_in)),
@@ -227,7 +236,7 @@ class CraneEnv(gym.Env):
             "drive_saturated": state.drive_saturated.copy(),
             "operator_position": command.position.copy(),
             "operator_rate": command.rate.copy(),
-            "tracking_error": float(self._tracking_error(state, command)) if not state.diverged else float("nan"),
+            "tracking_error": float(tracking_error),
             "action": np.asarray(action, dtype=float).copy(),
             "scenario_id": self.scenario.scenario_id,
         }

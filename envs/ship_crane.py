@@ -45,9 +45,6 @@ class ShipCraneEnv(CraneEnv):
         return boom_tip_target_stationary(command.position[0], command.position[1], np.array(cfg.boom_base),
                                           cfg.boom_length)
 
-    def _tracking_error(self, state, command) -> float:
-        return float(np.linalg.norm(state.suspension_point[:2] - self.operator_target(command)))
-
     def _fields(self, state, command) -> dict:
         return {"drive_position": state.drive_position, "drive_rate": state.drive_rate,
                 "operator_position": command.position, "operator_rate": command.rate,

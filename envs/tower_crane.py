@@ -47,9 +47,6 @@ class TowerCraneEnv(CraneEnv):
         """The operator's inertial trolley target (eqs. 3.26-3.27)."""
         return polar_target(command.position[1], command.position[0])
 
-    def _tracking_error(self, state, command) -> float:
-        return float(np.linalg.norm(state.suspension_point[:2] - self.operator_target(command)))
-
     def _fields(self, state, command) -> dict:
         return {"drive_position": state.drive_position, "drive_rate": state.drive_rate,
                 "operator_position": command.position, "operator_rate": command.rate,

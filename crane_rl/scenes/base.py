@@ -14,7 +14,7 @@ commands exactly. So PyBullet simulates only the pendulum, and the crane is kine
   of gravity: ``g_eff = g - a_tip`` (no Coriolis or centrifugal terms, the frame does not rotate);
 * each control period, the scene gets the suspension point's positions at the period's end and
   one physics substep before it from the crane kinematics (subclasses) and splits the period into
-  two pieces of constant ``g_eff`` (``_piece_accelerations``). Their accelerations give the
+  two pieces of constant ``g_eff`` (``_piece_matrices``). Their accelerations give the
   relative motion the same total kick and the same moment (effect on the position at the period's
   end) as the substep-by-substep second differences of the suspension point's positions that a
   position-driven chain would impose under Bullet's semi-implicit Euler scheme, so the two agree
@@ -26,7 +26,7 @@ commands exactly. So PyBullet simulates only the pendulum, and the crane is kine
 Damping is the thesis's combined friction/air term (eqs. 2.2-2.3): a force ``-2 c m v`` on the
 payload with ``v`` its *absolute* velocity. It is applied per piece at the piece's mid-point
 velocity (extrapolated from the last two control steps); Bullet's own link and joint damping
-are off. The hoist is a velocity motor that reaches the commanded length at the period's end.
+are off. The hoist is a velocity motor at the commanded (clipped) rate.
 
 Before this design every ship and crane joint was a motor-driven link in one 11-link chain; the
 motors were about 80% of Bullet's cost. ``tests/test_scene_golden.py`` pins the current scenes to
@@ -35,6 +35,7 @@ trajectories recorded with that model.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,9 +98,13 @@ class CraneScene:
         # Each piece of a control period is one stepSimulation call of several fixed substeps;
         # gravity and applied forces stay in force for all of them.
         first = self.substeps // 2 if self.substeps > 1 else 1
-        self._pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
-        self._uneven_pieces = len({n for n, _ in self._pieces}) > 1
-        self.client.setPhysicsEngineParameter(fixedTimeStep=self._pieces[0][1], numSubSteps=self._pieces[0][0],
+        #: (substeps, duration) of the stepSimulation calls that make up one control period
+        self.pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
+        self._uneven_pieces = len({n for n, _ in self.pieces}) > 1
+        self._forcing = self._piece_matrices()
+        self._gravity_vector = np.array([0.0, 0.0, float(gravity)])
+        self._hoist_velocity = float("nan")  # the hoist motor's current target (m/s)
+        self.client.setPhysicsEngineParameter(fixedTimeStep=self.pieces[0][1], numSubSteps=self.pieces[0][0],
                                               numSolverIterations=int(solver_iterations),
                                               deterministicOverlappingPairs=1)
         self.payload_mass = float(payload_mass)
@@ -200,6 +205,7 @@ class CraneScene:
         c.resetJointState(self.body, _CABLE_IN, q_in, 0.0)
         c.resetJointState(self.body, _CABLE_OUT, q_out, 0.0)
         c.resetJointState(self.body, _PAYLOAD, length, 0.0)
+        self._hoist_velocity = float("nan")
         self._tip, self._tip_velocity = np.array(tip, dtype=float), np.array(tip_velocity, dtype=float)
         self._tip_backward_velocity = self._tip_velocity.copy()
         self._relative_velocity = np.zeros(3)
@@ -232,68 +238,74 @@ class CraneScene:
         """The hoist pays out at the clipped commanded rate and stops at its length limits."""
         rate = min(max(self.hoist_command, -self.hoist_rate_max), self.hoist_rate_max)
         target = min(max(self.cable_length + rate * self.control_dt, self.cable_length_min), self.cable_length_max)
-        at_stop = target <= self.cable_length_min or target >= self.cable_length_max
-        self.hoist_rate = 0.0 if at_stop else rate
+        self.hoist_rate = (target - self.cable_length) / self.control_dt  # lands on a length limit exactly
         return target
 
-    def _piece_accelerations(self, displacement: np.ndarray, end_velocity: np.ndarray) -> list[np.ndarray]:
-        """Constant suspension-point accelerations, one per piece, with the kick and moment of the
-        substep second differences ``a_k = (x_{k+1} - 2 x_k + x_{k-1}) / h^2`` over the period.
+    def _piece_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Constant matrices of the forcing: the two columns of ``A`` in ``accelerations = A @ [kick,
+        moment]`` (one row per piece), ``B`` in the suspension-point velocity at each piece's
+        mid-point ``= u_0 + B @ accelerations``, and the mid-point times (s from the period's start)
+        as a column.
 
-        Under semi-implicit Euler (v += h a_k, then x += h v) the period's n substeps see the kick
+        ``A`` gives each piece the constant acceleration that reproduces the kick and moment of the
+        substep second differences ``a_k = (x_{k+1} - 2 x_k + x_{k-1}) / h^2`` over the period: under
+        semi-implicit Euler (v += h a_k, then x += h v) the n substeps see the kick
         ``h sum a_k = u_n - u_0`` and the end-position moment ``h^2 sum (n - k) a_k = dx - n h u_0``,
         with ``u_k = (x_k - x_{k-1}) / h`` the backward-difference velocities at the period's ends.
+        Piece i of n_i substeps contributes ``n_i h a_i`` to the kick and ``w_i h^2 a_i`` to the moment.
         """
-        h, u0 = self.physics_dt, self._tip_backward_velocity
-        kick = end_velocity - u0
-        moment = displacement - self.substeps * h * u0
-        if len(self._pieces) == 1:
-            return [kick / (self.substeps * h)]
-        (n1, _), (n2, _) = self._pieces
-        n = n1 + n2
-        # [[n1 h, n2 h], [w1 h^2, w2 h^2]] @ [a1, a2] = [kick, moment], w_i = sum of (n - k) over piece i
-        w1, w2 = n1 * n - n1 * (n1 - 1) / 2, n2 * (n2 + 1) / 2
-        det = h**3 * (n1 * w2 - n2 * w1)
-        a1 = (kick * w2 * h * h - n2 * h * moment) / det
-        a2 = (n1 * h * moment - w1 * h * h * kick) / det
-        return [a1, a2]
+        h, n = self.physics_dt, self.substeps
+        durations = np.array([tau for _, tau in self.pieces])
+        starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
+        if len(self.pieces) == 1:
+            solve = np.array([[1.0 / (n * h), 0.0]])
+        else:
+            (n1, _), (n2, _) = self.pieces
+            w1, w2 = n1 * n - n1 * (n1 - 1) / 2, n2 * (n2 + 1) / 2
+            solve = np.linalg.inv(np.array([[n1 * h, n2 * h], [w1 * h * h, w2 * h * h]]))
+        mid_velocity = np.tril(np.tile(durations, (len(durations), 1)), -1) + np.diag(0.5 * durations)
+        return solve[:, :1], solve[:, 1:], mid_velocity, (starts + 0.5 * durations)[:, None]
 
     def advance(self) -> SceneState:
         """Integrate one control period and measure the result (see the module docstring)."""
         dt, h, cid, body = self.control_dt, self.physics_dt, self._cid, self.body
         tip_before_end, tip_end, velocity_end = self._suspension_at_step_end()
-        backward_velocity_end = (tip_end - tip_before_end) / h
-        accelerations = self._piece_accelerations(tip_end - self._tip, backward_velocity_end)
-        length_end = self.cable_length = self._hoist_length_at_step_end()
-        pybullet.setJointMotorControl2(body, _PAYLOAD, pybullet.VELOCITY_CONTROL,
-                                       targetVelocity=(length_end - self.state.cable_length) / dt, force=HOIST_FORCE,
-                                       physicsClientId=cid)
-        # Relative payload velocity extrapolated linearly from the last two control steps.
+        u0 = self._tip_backward_velocity
+        u_end = (tip_end - tip_before_end) / h
+        kick_column, moment_column, mid_velocity, mid_times = self._forcing
+        accelerations = kick_column * (u_end - u0) + moment_column * (tip_end - self._tip - (self.substeps * h) * u0)
+        # Damping at each piece's mid-point: the piece's own suspension-point velocity plus the
+        # relative payload velocity extrapolated linearly from the last two control steps.
         relative = self._relative_velocity
         relative_slope = (relative - self._previous_relative_velocity) / dt
-        damping_gain = -2.0 * self.damping * self.payload_mass
+        v_mid = u0 + mid_velocity @ accelerations + relative + mid_times * relative_slope
+        forces = ((-2.0 * self.damping * self.payload_mass) * v_mid + self.external_force).tolist()
+        gravities = (-accelerations - self._gravity_vector).tolist()
+        self.cable_length = self._hoist_length_at_step_end()
+        self._set_hoist_velocity(self.hoist_rate)
         position = self.state.payload_position.tolist()
-        elapsed, tip_velocity = 0.0, self._tip_backward_velocity
-        for (n, tau), accel in zip(self._pieces, accelerations):
+        for (n, tau), gravity, force in zip(self.pieces, gravities, forces):
             if self._uneven_pieces:
                 pybullet.setPhysicsEngineParameter(fixedTimeStep=tau, numSubSteps=n, physicsClientId=cid)
-            pybullet.setGravity(-accel[0], -accel[1], -self.gravity - accel[2], physicsClientId=cid)
-            middle = elapsed + 0.5 * tau
-            v_mid = tip_velocity + 0.5 * tau * accel + relative + middle * relative_slope
-            force = damping_gain * v_mid + self.external_force
-            pybullet.applyExternalForce(body, _PAYLOAD, force.tolist(), position, pybullet.WORLD_FRAME,
-                                        physicsClientId=cid)
+            pybullet.setGravity(*gravity, physicsClientId=cid)
+            pybullet.applyExternalForce(body, _PAYLOAD, force, position, pybullet.WORLD_FRAME, physicsClientId=cid)
             pybullet.stepSimulation(physicsClientId=cid)
-            elapsed, tip_velocity = elapsed + tau, tip_velocity + tau * accel
         # Move the (fixed) base along with the suspension point; the relative motion is unchanged.
         pybullet.resetBasePositionAndOrientation(body, tip_end.tolist(), _IDENTITY, physicsClientId=cid)
-        self._tip, self._tip_velocity, self._tip_backward_velocity = tip_end, velocity_end, backward_velocity_end
+        self._tip, self._tip_velocity, self._tip_backward_velocity = tip_end, velocity_end, u_end
         self._previous_relative_velocity = self._relative_velocity
         self.t += dt
         self.state = self.measure()
         if self.gui:
             self._place_visuals()
         return self.state
+
+    def _set_hoist_velocity(self, velocity: float) -> None:
+        """Command the hoist's velocity motor (only when the rate changes: the call costs)."""
+        if velocity != self._hoist_velocity:
+            pybullet.setJointMotorControl2(self.body, _PAYLOAD, pybullet.VELOCITY_CONTROL, targetVelocity=velocity,
+                                           force=HOIST_FORCE, physicsClientId=self._cid)
+            self._hoist_velocity = velocity
 
     def measure(self) -> SceneState:
         """Inertial pendulation angles and rates (eq. 2.1) and the drive and platform states."""
@@ -303,15 +315,15 @@ class CraneScene:
         self._relative_velocity = relative_velocity
         tip = self._tip
         offset = pos - tip
-        length = float(np.sqrt(offset @ offset))
-        diverged = not (np.all(np.isfinite(pos)) and np.all(np.isfinite(relative_velocity)))
+        length = math.sqrt(offset @ offset) if math.isfinite(sum(link[0])) else float("nan")
+        diverged = not (math.isfinite(length) and math.isfinite(sum(link[6])))
         if diverged:
             mu_in = mu_out = rate_in = rate_out = float("nan")
         else:
             radial = heading_radial(self._heading())
             mu_in, mu_out = sway_angles(offset, radial)
             rate_in, rate_out = _sway_rates(offset, relative_velocity, radial)
-        diverged = diverged or not np.isfinite(length) or length > 1.5 * max(self.cable_length, 1e-6)
+        diverged = diverged or length > 1.5 * max(self.cable_length, 1e-6)
         platform_pose, platform_rate, platform_accel = self._platform_state()
         return SceneState(
             t=self.t, sway_in=mu_in, sway_out=mu_out, sway_in_rate=rate_in, sway_out_rate=rate_out,
@@ -354,18 +366,20 @@ def _sway_rates(offset: np.ndarray, offset_rate: np.ndarray, radial: np.ndarray)
 
     Differentiates mu_in = atan2(d.e_r, -d_z) and mu_out = asin(d.e_t/|d|); the rotation of e_r
     itself (slewing) is left out on purpose: the rates describe the cable's swing in the
-    current boom plane, which is what an encoder pair at the boom tip measures.
+    current boom plane, which is what an encoder pair at the boom tip measures. (Scalar
+    arithmetic: this runs every control step.)
     """
-    e_r = radial
-    e_t = np.array([-e_r[1], e_r[0], 0.0])
-    dr, dt_, dz = offset @ e_r, offset @ e_t, offset[2]
-    vr, vt, vz = offset_rate @ e_r, offset_rate @ e_t, offset_rate[2]
+    rx, ry = float(radial[0]), float(radial[1])
+    dx, dy, dz = (float(x) for x in offset)
+    vx, vy, vz = (float(x) for x in offset_rate)
+    dr, dt_ = dx * rx + dy * ry, dy * rx - dx * ry
+    vr, vt = vx * rx + vy * ry, vy * rx - vx * ry
     horiz = dr * dr + dz * dz
-    rate_in = (vr * (-dz) - dr * (-vz)) / horiz if horiz > 0 else 0.0
-    length2 = float(offset @ offset)
-    length = np.sqrt(length2)
-    length_rate = float(offset @ offset_rate) / length
+    rate_in = (dr * vz - vr * dz) / horiz if horiz > 0 else 0.0
+    length2 = dx * dx + dy * dy + dz * dz
+    length = math.sqrt(length2)
+    length_rate = (dx * vx + dy * vy + dz * vz) / length
     s = dt_ / length
-    cos_out = np.sqrt(max(1.0 - s * s, 1e-12))
+    cos_out = math.sqrt(max(1.0 - s * s, 1e-12))
     rate_out = (vt / length - dt_ * length_rate / length2) / cos_out
-    return float(rate_in), float(rate_out)
+    return rate_in, rate_out

@@ -1,0 +1,16 @@
+"""crane-rl benchmark: the command runs and writes consistent figures (speed targets live in results/perf.md)."""
+
+import json
+
+from crane_rl.benchmark import write_perf
+
+
+def test_benchmark_writes_consistent_figures(tmp_path):
+    data = write_perf(tmp_path, duration_s=1.0, repeats=1, vector_sizes=(1,), training=False)
+    for scene in data["scenes"].values():
+        assert scene["sim_s_per_wall_s"] > 0 and scene["raw_sim_s_per_wall_s"] > 0
+        assert abs(scene["step_over_raw"] - scene["raw_sim_s_per_wall_s"] / scene["sim_s_per_wall_s"]) < 1e-9
+    for env in data["envs"].values():
+        assert env["env_steps_per_s"] > 0 and set(env["vector_steps_per_s"]) == {"1"}
+    assert json.loads((tmp_path / "perf.json").read_text())["scenes"].keys() == data["scenes"].keys()
+    assert "| ship_crane |" in (tmp_path / "perf.md").read_text()
