@@ -12,7 +12,9 @@ is single-threaded, so this is one core):
 ``write_perf`` adds the environments (``gym.make``, vectorised with AsyncVectorEnv) and training
 throughput of PPO and SAC through ``crane-rl train``.
 
-Each figure is the median of ``repeats`` alternating trials so both see the same machine load.
+Each figure is the median of ``repeats`` trials after one untimed warm-up (scene and raw trials
+alternate so both see the same machine load). On the shared 2-core VM single trials of the same
+code vary by up to +-20%, so compare figures from one run only.
 """
 
 from __future__ import annotations
@@ -137,6 +139,7 @@ def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tupl
     for name, factory in SCENES.items():
         scene, reset, command = factory(duration_s)
         steps = int(round(duration_s / scene.control_dt))
+        _time_scene(scene, reset, command, steps)  # warm-up, not timed: the first runs of a process are slower
         scene_times, raw_times = [], []
         for _ in range(repeats):
             scene_times.append(_time_scene(scene, reset, command, steps))
@@ -155,7 +158,8 @@ def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tupl
     envs = {}
     for env_id, scene_name in (("crane_rl/ShipCrane-v0", "ship_crane"), ("crane_rl/TowerCrane-v0", "tower_crane")):
         steps = int(duration_s * 20)
-        rates = [env_throughput(env_id, steps) for _ in range(max(1, repeats // 2))]
+        env_throughput(env_id, steps)  # warm-up
+        rates = [env_throughput(env_id, steps) for _ in range(repeats)]
         env_rate = median(rates)
         envs[env_id] = {
             "env_steps_per_s": env_rate,

@@ -219,7 +219,7 @@ def sway_angles(payload_offset: np.ndarray, radial: np.ndarray) -> tuple[float, 
     (positive: payload towards e_t = e_z x e_r).
     """
     # Scalar arithmetic: this runs every control step, where numpy's per-call cost dominates.
-    dx, dy, dz = (float(x) for x in payload_offset)
+    dx, dy, dz = np.asarray(payload_offset, dtype=float).tolist()
     rx, ry = float(radial[0]), float(radial[1])
     length = math.sqrt(dx * dx + dy * dy + dz * dz)
     across = (dy * rx - dx * ry) / length if length > 0 else 0.0

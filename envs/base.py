@@ -97,6 +97,8 @@ class CraneEnv(gym.Env):
             start += size
         high = np.array(bounds, dtype=np.float32)
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self._n_leading = sum(size for _, size in self.obs_fields)
+        self._leading_low, self._leading_high = -high[:self._n_leading], high[:self._n_leading]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._history = np.zeros((2, self.history_len))
         self._last_obs: np.ndarray | None = None
@@ -220,7 +222,8 @@ class CraneEnv(gym.Env):
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
         for name, _ in self.obs_fields:
             obs[self.obs_index[name]] = fields[name]
-        np.clip(obs, self.observation_space.low, self.observation_space.high, out=obs)
+        leading = obs[:self._n_leading]  # the history needs no clipping: angles lie within +-pi
+        np.minimum(np.maximum(leading, self._leading_low, out=leading), self._leading_high, out=leading)
         obs[self.obs_index["sway_in_history"]] = self._history[0]
         obs[self.obs_index["sway_out_history"]] = self._history[1]
         self._last_obs = obs

@@ -370,8 +370,8 @@ def _sway_rates(offset: np.ndarray, offset_rate: np.ndarray, radial: np.ndarray)
     arithmetic: this runs every control step.)
     """
     rx, ry = float(radial[0]), float(radial[1])
-    dx, dy, dz = (float(x) for x in offset)
-    vx, vy, vz = (float(x) for x in offset_rate)
+    dx, dy, dz = offset.tolist()
+    vx, vy, vz = offset_rate.tolist()
     dr, dt_ = dx * rx + dy * ry, dy * rx - dx * ry
     vr, vt = vx * rx + vy * ry, vy * rx - vx * ry
     horiz = dr * dr + dz * dz
