@@ -77,14 +77,15 @@ class ShipScenario:
     def motion(self, gravity: float = 9.81, margin_s: float = 5.0) -> MotionRecord:
         """The ship-motion record of this scenario (its own time grid, ramped in)."""
         duration = self.duration_s + margin_s
+        ramp = min(RAMP_S, duration)  # a record shorter than the ramp is ramped in over its whole length
         if self.sea == "worst_case":
             omega = np.sqrt(gravity / self.cable_length)
             return worst_case_motion(omega, self.roll_amp_deg, self.pitch_amp_deg, self.heave_amp_m,
-                                     duration_s=duration, ramp_s=RAMP_S)
+                                     duration_s=duration, ramp_s=ramp)
         if self.sea == "irregular":
             return irregular_ship_motion(self.hs, self.tp, np.radians(self.heading_deg), ShipHull(), self.gamma,
                                          duration_s=duration, dt=0.05, rng=np.random.default_rng(self.sea_seed),
-                                         ramp_s=RAMP_S)
+                                         ramp_s=ramp)
         if self.sea == "csv":
             record = MotionRecord.from_csv(Path(self.motion_csv))
             if record.duration < self.duration_s:

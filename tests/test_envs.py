@@ -31,11 +31,16 @@ def test_sb3_checker(env_id):
     env.close()
 
 
-def test_rgb_array_render_headless():
-    env = gym.make("crane_rl/TowerCrane-v0", render_mode="rgb_array", episode_s=1.0)
+@pytest.mark.parametrize("env_id", ["crane_rl/TowerCrane-v0", "crane_rl/ShipCrane-v0"])
+def test_rgb_array_render_headless(env_id):
+    """The frame shows the visual-only crane bodies and the payload, and follows the drives."""
+    env = gym.make(env_id, render_mode="rgb_array", episode_s=2.0)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    for _ in range(20):
+        env.step(np.ones(2, dtype=np.float32))
+    assert np.abs(env.render().astype(int) - frame).sum() > 0
     env.close()
 
 
