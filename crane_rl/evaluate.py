@@ -207,7 +207,9 @@ def provenance() -> dict[str, Any]:
             continue
         src.update(str(f.relative_to(pkg)).encode())
         src.update(f.read_bytes())
-    status = _git("status", "--porcelain", "--untracked-files=no") if commit else None
+    # Dirty = uncommitted edits to tracked files outside results/: the evaluation outputs being
+    # rewritten (tools/evaluate_all.sh) are not code.
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results") if commit else None
     return {
         "crane_rl_version": crane_rl.__version__,
         "git_commit": commit,
