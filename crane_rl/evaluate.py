@@ -80,6 +80,7 @@ SUMMARY_METRICS = ("rms_sway_deg", "peak_sway_deg", "residual_sway_deg", "workab
 #: modules that cannot change an episode's numbers, left out of the provenance ``source_hash``
 _NOT_EPISODE_CODE = frozenset({"leaderboard.py", "stats.py", "cli.py", "verification.py", "reproduce.py",
                                "benchmark.py"})
+_SUBPACKAGES = frozenset({"envs", "baselines", "configs"})
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
 
 
@@ -199,14 +200,22 @@ def provenance() -> dict[str, Any]:
     """Package version, git commit (of the crane_rl source tree, when it is a checkout), library versions."""
     import crane_rl
 
+    import crane_rl.baselines
+    import crane_rl.envs
+
     commit = _git("rev-parse", "HEAD")
-    pkg = Path(crane_rl.__file__).resolve().parent
     src = hashlib.sha256()
-    for f in sorted(pkg.rglob("*.py")):  # the code an episode runs (envs, scenes, baselines included)
-        if f.relative_to(pkg).as_posix() in _NOT_EPISODE_CODE:
-            continue
-        src.update(str(f.relative_to(pkg)).encode())
-        src.update(f.read_bytes())
+    # The code an episode runs: the library, the environments and the policies. They are separate
+    # folders in a checkout (an editable install maps envs/ and baselines/ into the package), so
+    # each package is hashed from its own location.
+    for package in (crane_rl, crane_rl.envs, crane_rl.baselines):
+        root = Path(package.__file__).resolve().parent
+        for f in sorted(root.rglob("*.py")):
+            relative = f.relative_to(root).as_posix()
+            if package is crane_rl and (relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES):
+                continue  # (a regular install nests the subpackages; they are hashed on their own)
+            src.update(f"{package.__name__}/{relative}".encode())
+            src.update(f.read_bytes())
     # Dirty = uncommitted edits to tracked files outside results/: the evaluation outputs being
     # rewritten (tools/evaluate_all.sh) are not code.
     status = _git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results") if commit else None
