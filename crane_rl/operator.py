@@ -140,10 +140,22 @@ class Trapezoid:
         t_acc, t_cruise, v = self._phases
         a = self.accel
         sign = 1.0 if self.distance >= 0 else -1.0
-        tau = np.clip(np.asarray(t, dtype=float) - self.t_start, 0.0, None)
         t1, t2, t3 = t_acc, t_acc + t_cruise, 2.0 * t_acc + t_cruise
         d1 = 0.5 * a * t1**2
         d2 = d1 + v * t_cruise
+        if np.ndim(t) == 0:  # the env's per-step call: the same arithmetic without np.select's cost
+            tau = max(float(t) - self.t_start, 0.0)
+            s = tau - t2
+            if tau < t1:
+                rate, dist = a * tau, 0.5 * a * (tau * tau)
+            elif tau < t2:
+                rate, dist = v, d1 + v * (tau - t1)
+            elif tau < t3:
+                rate, dist = v - a * s, d2 + v * s - 0.5 * a * (s * s)
+            else:
+                rate, dist = 0.0, abs(self.distance)
+            return sign * rate, self.start + sign * dist
+        tau = np.clip(np.asarray(t, dtype=float) - self.t_start, 0.0, None)
         rate = np.select([tau < t1, tau < t2, tau < t3], [a * tau, v + 0.0 * tau, v - a * (tau - t2)], 0.0)
         s = tau - t2
         dist = np.select(

@@ -258,6 +258,19 @@ def test_operator_profiles_integrate_their_rates():
     assert sweep.peak_rate == pytest.approx(45 * DEG * 2 * math.pi / 40.0)
 
 
+def test_operator_profiles_scalar_and_array_calls_agree_exactly():
+    """The env calls profiles with scalar times (fast paths); suites' numbers must not depend on it."""
+    profiles = [Trapezoid(start=0.254, distance=0.762, cruise_rate=0.25, accel=0.5, t_start=1.0),
+                Trapezoid(start=0.0, distance=-0.1, cruise_rate=1.0, accel=0.5), Hold(0.3),
+                SinusoidalSweep(0.0, 90 * DEG, 40.0, t_start=2.0)]
+    t = np.concatenate([np.linspace(-1.0, 12.0, 1301), [1.0, 1.5, 4.048]])
+    for prof in profiles:
+        rates, positions = prof(t)
+        for ti, ri, pi in zip(t, rates, positions):
+            r, p = prof(float(ti))
+            assert float(r) == ri and float(p) == pi
+
+
 # ---------------------------------------------------------------------------- PyBullet
 def test_zero_gain_holds_the_operator_target_under_ship_motion():
     """k = 0: DPF reduces to inertial target tracking, so the boom tip stays on eqs. 3.22-3.23 while
