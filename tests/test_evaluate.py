@@ -5,6 +5,7 @@ import hashlib
 import json
 import shutil
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from crane_rl.leaderboard import LeaderboardError, add_leaderboard_parser, build
 from crane_rl.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
 
 QUICK = "tower_quick"
+RESULTS_EVAL = Path(__file__).resolve().parents[1] / "results" / "eval"
 
 
 # ----------------------------------------------------------------------------- suites
@@ -99,6 +101,21 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
         assert again.summary["episodes"] == res[policy].summary["episodes"][:2]
         first = res[policy].csv_path.read_text().splitlines()[:3]
         assert again.csv_path.read_text().splitlines() == first
+
+
+@pytest.mark.parametrize("policy, suite, row", [
+    ("dpf", "tower_test", "dpf"),
+    ("results/models/sac-residual/ship/seed0", "ship_test", "sac-residual-seed0"),
+])
+def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
+    """Published leaderboard rows (results/eval) are what today's code computes: re-evaluating their
+    first two episodes gives the committed CSV lines bit for bit. A change of the physics, the envs
+    or a policy that moves any number fails here until the rows are re-evaluated
+    (tools/evaluate_all.sh)."""
+    committed = (RESULTS_EVAL / suite / f"{row}.csv").read_text().splitlines()
+    monkeypatch.chdir(RESULTS_EVAL.parents[1])  # the rows name their models relative to the repository root
+    again = evaluate(policy, suite, episodes=2, workers=1, out_dir=tmp_path, progress=False)
+    assert again.csv_path.read_text().splitlines() == committed[:3]
 
 
 def test_corrupt_and_missing_model_refused(tmp_path):
