@@ -165,3 +165,7 @@ def test_tower_moving_drives_match_analytic_and_converge():
     fine = v.tower_moving_drives_error(480.0, duration_s=12.0)
     assert coarse < 0.08
     assert fine < 0.6 * coarse
+    # 300 Hz: 5 substeps per control step, split into uneven pieces (2 + 3); measured 0.042 deg,
+    # on the first-order line (about 13 deg Hz / physics_hz) through the even cases.
+    uneven = v.tower_moving_drives_error(300.0, duration_s=12.0)
+    assert fine < uneven < coarse
