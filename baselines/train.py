@@ -40,7 +40,6 @@ import os
 import pickle
 import platform
 import re
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -51,6 +50,8 @@ from typing import Any
 
 import numpy as np
 import yaml
+
+from crane_rl.gitstate import git_state
 
 __all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
            "load_trained", "main", "train", "TrainedPolicy", "TrainResult"]
@@ -382,18 +383,6 @@ def _save_atomic(save_fn, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def _git_commit() -> tuple[str | None, bool | None]:
-    cwd = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, timeout=10)
-        if commit.returncode != 0:
-            return None, None
-        status = subprocess.run(["git", "status", "--porcelain"], cwd=cwd, capture_output=True, text=True, timeout=10)
-        return commit.stdout.strip(), (bool(status.stdout.strip()) if status.returncode == 0 else None)
-    except (OSError, subprocess.SubprocessError):
-        return None, None
-
-
 def _version(dist: str) -> str | None:
     try:
         return metadata.version(dist)
@@ -404,7 +393,7 @@ def _version(dist: str) -> str | None:
 def provenance(seed: int) -> dict:
     import crane_rl
 
-    commit, dirty = _git_commit()
+    commit, dirty = git_state()
     return {
         "package": "crane-rl",
         "version": crane_rl.__version__,

@@ -54,7 +54,6 @@ import multiprocessing as mp
 import os
 import platform
 import re
-import subprocess
 import sys
 import tempfile
 import time
@@ -67,6 +66,7 @@ from typing import Any
 import numpy as np
 
 from crane_rl import metrics as M
+from crane_rl.gitstate import git_state
 from crane_rl.suites import Suite, load_suite
 
 __all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser", "main",
@@ -187,15 +187,6 @@ def _version(dist: str) -> str | None:
         return None
 
 
-def _git(*args: str) -> str | None:
-    try:
-        out = subprocess.run(["git", *args], cwd=Path(__file__).resolve().parent, capture_output=True, text=True,
-                             timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() if out.returncode == 0 else None
-
-
 def provenance() -> dict[str, Any]:
     """Package version, git commit (of the crane_rl source tree, when it is a checkout), library versions."""
     import crane_rl
@@ -203,7 +194,7 @@ def provenance() -> dict[str, Any]:
     import crane_rl.baselines
     import crane_rl.envs
 
-    commit = _git("rev-parse", "HEAD")
+    commit, dirty = git_state()
     src = hashlib.sha256()
     # The code an episode runs: the library, the environments and the policies. They are separate
     # folders in a checkout (an editable install maps envs/ and baselines/ into the package), so
@@ -216,13 +207,10 @@ def provenance() -> dict[str, Any]:
                 continue  # (a regular install nests the subpackages; they are hashed on their own)
             src.update(f"{package.__name__}/{relative}".encode())
             src.update(f.read_bytes())
-    # Dirty = uncommitted edits to tracked files outside results/: the evaluation outputs being
-    # rewritten (tools/evaluate_all.sh) are not code.
-    status = _git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results") if commit else None
     return {
         "crane_rl_version": crane_rl.__version__,
         "git_commit": commit,
-        "git_dirty": (bool(status) if status is not None else None),
+        "git_dirty": dirty,
         "metrics_hash": M.METRICS_HASH,
         # recorded, not enforced: any code edit changes it (the leaderboard enforces only the metric and suite hashes)
         "source_hash": src.hexdigest(),

@@ -37,7 +37,6 @@ import dataclasses
 import json
 import math
 import platform
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,6 +52,7 @@ from crane_rl.dpf import (
     TowerCraneDPF,
     load_dpf_settings,
 )
+from crane_rl.gitstate import git_state
 from crane_rl.motion import worst_case_motion
 from crane_rl.operator import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
@@ -741,13 +741,8 @@ def _provenance() -> dict:
 
     import crane_rl
 
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                cwd=Path(__file__).resolve().parent, timeout=10).stdout.strip() or "unknown"
-        dirty = bool(subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True,
-                                    cwd=Path(__file__).resolve().parent, timeout=10).stdout.strip())
-    except (OSError, subprocess.SubprocessError):
-        commit, dirty = "unknown", False
+    commit, dirty = git_state()
+    commit = commit or "unknown"
     try:
         from importlib.metadata import version
 
@@ -780,7 +775,7 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
     lines += [
         "## Setup",
         "",
-        f"- Controller: `crane_rl.dpf` (seed Fig. 3.5): operator target (eqs. 3.22-3.23 / 3.26-3.27) + gain x "
+        "- Controller: `crane_rl.dpf` (seed Fig. 3.5): operator target (eqs. 3.22-3.23 / 3.26-3.27) + gain x "
         "delayed payload offset (eqs. 3.24-3.25) -> inverse kinematics with the measured ship pose "
         "(eqs. 3.20-3.21) -> PD tracking (reference-rate feedforward + proportional term with a braking "
         "curve) -> drive rate commands, clipped by the scene's drives. The reference is evaluated one control "
@@ -790,9 +785,8 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
         f"scale ship model k = {scale_g.k_in}, tau = {scale_g.tau_in} s, Kp = {scale_t.kp[0]} 1/s; tower k = {tower_g.k_in}, "
         f"tau = {tower_g.tau_in} s, Kp = {tower_t.kp[0]} 1/s. Kp is kept below about a third of the pendulation "
         "frequency: with larger Kp the tracking loop runs away when a drive saturates in acceleration "
-        "(measured, worst case with 1 deg/s^2 ship drives: peak sway 2.2 deg at Kp = 0.2 1/s, 14 deg at 0.5, "
-        "62 deg at 1.0).",
-        f"- Uncontrolled: the drives track the operator's own angles with the same PD (`OperatorOnly`).",
+        "(seen during development in the worst case with 1 deg/s^2 ship drives; not a row of this report).",
+        "- Uncontrolled: the drives track the operator's own angles with the same PD (`OperatorOnly`).",
         f"- Full-scale ship (ch. 4): `ShipCraneConfig` geometry (T-ACS crane location 2), 27.1 m cable, damping "
         f"{rc.damping} 1/s, {rc.control_hz:g} Hz control, {rc.physics_hz:g} Hz physics. Drives: luff {rc.luff_rate_max_deg} "
         f"deg/s, slew {rc.slew_rate_max_deg} deg/s, {rc.luff_accel_max_deg} deg/s^2 (`reproduction_ship_config`; "

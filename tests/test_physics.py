@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from crane_rl.motion import MotionRecord
+from crane_rl.motion import MotionRecord, worst_case_motion
 from crane_rl.pendulum import harmonic_path, simulate_pendulum
 from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
@@ -169,3 +169,15 @@ def test_tower_moving_drives_match_analytic_and_converge():
     # on the first-order line (about 13 deg Hz / physics_hz) through the even cases.
     uneven = v.tower_moving_drives_error(300.0, duration_s=12.0)
     assert fine < uneven < coarse
+
+
+def test_abrupt_start_matches_analytic():
+    """The thesis's sines start at full amplitude (no ramp): the payload, at rest relative to the
+    moving boom tip, must not be kicked at t = 0. The old full-chain model was (1 deg within 1 s);
+    measured now: 1e-4 deg over 10 s."""
+    cfg = ShipCraneConfig()
+    motion = worst_case_motion(np.sqrt(cfg.gravity / cfg.cable_length), duration_s=12.0)
+    pyb = v.run_ship_scene(cfg, motion, 10.0)
+    ana = v.analytic_ship(cfg, motion, pyb.t)
+    assert v.max_abs_deg(pyb.sway_in) > 5.0
+    assert v.max_abs_deg(np.concatenate([pyb.sway_in - ana.sway_in, pyb.sway_out - ana.sway_out])) < 0.002
