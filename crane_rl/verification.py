@@ -197,6 +197,22 @@ def tower_moving_drives_error(physics_hz: float, duration_s: float = 30.0) -> fl
     return max_abs_deg(sway - ref_sway)
 
 
+def step_convergence(duration_s: float = 200.0, rates: tuple[float, ...] = (240.0, 480.0, 960.0)) -> dict:
+    """Worst-case peak sway (deg) over ``duration_s`` at successively doubled physics rates, the
+    observed order of convergence and each rate's relative error against the Richardson
+    extrapolation of the last two (Bullet's semi-implicit Euler is first order)."""
+    cfg, motion = worst_case(duration_s=duration_s + 1.0)
+    runs = [run_ship_scene(ShipCraneConfig(physics_hz=hz), motion, duration_s) for hz in rates]
+    out: dict = {"physics_hz": list(rates)}
+    for plane in ("in", "out"):
+        peaks = np.array([max_abs_deg(getattr(r, f"sway_{plane}")) for r in runs])
+        order = float(np.log2(abs(peaks[-3] - peaks[-2]) / abs(peaks[-2] - peaks[-1])))
+        limit = peaks[-1] + (peaks[-1] - peaks[-2]) / (2.0**order - 1.0)
+        out[plane] = {"peaks_deg": peaks.tolist(), "order": order, "extrapolated_deg": float(limit),
+                      "rel_error": (np.abs(peaks - limit) / abs(limit)).tolist()}
+    return out
+
+
 def max_abs_deg(x: np.ndarray) -> float:
     return float(np.degrees(np.max(np.abs(x))))
 
@@ -256,6 +272,7 @@ def write_verification(outdir: Path = Path("results/verification"), worst_case_s
     _plot_pair(plt, pyb4, ana4, outdir / "worst_case_uncontrolled.png",
                "Chapter 4 worst case, uncontrolled (Fig. 4.2): roll 2 deg, pitch 1 deg at w_n, heave 0.305 m at 2 w_n")
 
+    summary["step_convergence_first_200s"] = step_convergence(min(200.0, worst_case_s))
     summary["tower_moving_drives_max_error_30s_deg"] = {f"{hz:.0f}Hz": tower_moving_drives_error(hz)
                                                           for hz in (240.0, 480.0)}
     summary["energy_drift_100s_damping_off"] = free_swing_energy_drift()
@@ -284,6 +301,7 @@ def _plot_pair(plt, pyb: Trajectory, ana: Trajectory, path: Path, title: str) ->
 def _report(s: dict) -> str:
     w, s22 = s["worst_case"], s["section_2_2"]
     conv = w["step_halving"]
+    sc = s["step_convergence_first_200s"]
     per = s["small_angle_period_s"]
     horizons = ", ".join(f"{k}: {v:.3g} deg" for k, v in w["max_error_up_to_deg"].items())
     return f"""# Physics verification
@@ -313,6 +331,13 @@ peak in-plane over the first 200 s {conv['peak_in_first_200s_rel_change']:.2%}, 
 out-of-plane {conv['peak_out_full_run_rel_change']:.2%}; RMS in-plane over the full run
 {conv['rms_in_full_run_rel_change']:.2%}. The full-run peak is a statistic of a chaotic
 trajectory, which is why it moves more than the first-200-s peak.
+
+Order of convergence (peak sway over the first 200 s at {', '.join(f'{hz:.0f}' for hz in sc['physics_hz'])} Hz):
+in-plane {', '.join(f'{p:.3f}' for p in sc['in']['peaks_deg'])} deg, observed order {sc['in']['order']:.2f};
+out-of-plane {', '.join(f'{p:.3f}' for p in sc['out']['peaks_deg'])} deg, observed order {sc['out']['order']:.2f}.
+Against the Richardson extrapolation the default 240 Hz is off by {sc['in']['rel_error'][0]:.2%} in-plane and
+{sc['out']['rel_error'][0]:.2%} out-of-plane (Bullet's semi-implicit Euler is first order; pass
+`physics_hz=480` to an env or scene to halve that).
 
 ## Section 2.2 (Fig. 2.2)
 
