@@ -28,8 +28,10 @@ class RateLimitedDrives:
     """Integrates commanded drive rates under rate, acceleration and travel limits.
 
     Positions are integrated exactly for a rate that ramps linearly over the control period
-    (the drive accelerates at a constant rate towards the new command), so the joint targets
-    handed to the physics each substep are smooth.
+    (the drive accelerates at a constant rate towards the new command), so the suspension point
+    moves smoothly. End stops are checked at the times asked for (the scenes ask for the period's
+    end and one physics substep before it); a reversal just inside a stop can overshoot it in
+    mid-period by at most accel_max dt^2 / 8 unflagged.
     """
 
     def __init__(self, limits: DriveLimits, dt: float):

@@ -67,7 +67,7 @@ def _time_scene(scene, reset, command, steps: int) -> float:
 def _time_raw(scene, reset, steps: int) -> float:
     reset()
     client = scene.client
-    n = steps * len(scene.pieces)  # each call integrates one piece of a control period
+    n = steps * scene.calls_per_step  # the stepSimulation calls of a control period
     start = time.perf_counter()
     for _ in range(n):
         client.stepSimulation()

@@ -172,7 +172,7 @@ class CraneEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (2,):
             raise ValueError(f"action must have shape (2,), got shape {a.shape}")
-        if not math.isfinite(a.sum()):
+        if not (math.isfinite(a[0]) and math.isfinite(a[1])):
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
         a = np.minimum(np.maximum(a, -1.0), 1.0)
         command = self._command  # the operator's command at self.t, computed by the last reset/step

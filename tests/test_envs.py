@@ -155,14 +155,14 @@ def test_physics_blow_up_terminates_with_flag(monkeypatch):
     env = gym.make("crane_rl/TowerCrane-v0")
     env.reset(seed=0)
     scene = env.unwrapped.scene
-    original = scene.measure
+    original = scene._measure
 
     def broken():
-        state = original()
+        state, relative_velocity = original()
         state.diverged = True
-        return state
+        return state, relative_velocity
 
-    monkeypatch.setattr(scene, "measure", broken)
+    monkeypatch.setattr(scene, "_measure", broken)
     _, reward, terminated, truncated, info = env.step(np.zeros(2))
     assert terminated and not truncated and info["diverged"] and np.isfinite(reward)
     env.close()

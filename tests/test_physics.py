@@ -181,3 +181,61 @@ def test_abrupt_start_matches_analytic():
     ana = v.analytic_ship(cfg, motion, pyb.t)
     assert v.max_abs_deg(pyb.sway_in) > 5.0
     assert v.max_abs_deg(np.concatenate([pyb.sway_in - ana.sway_in, pyb.sway_out - ana.sway_out])) < 0.002
+
+
+@pytest.mark.parametrize("physics_hz, control_hz, calls", [(240.0, 60.0, 2), (810.0, 30.0, 27), (420.0, 30.0, 14)])
+def test_odd_rates_keep_every_substep(physics_hz, control_hz, calls):
+    """At rates where Bullet's time accumulator would round a multi-substep call down (810/30, 420/30
+    Hz), the scene steps one substep per call; the small-angle period stays exact either way."""
+    cfg = TowerCraneConfig(physics_hz=physics_hz, control_hz=control_hz, damping=0.0)
+    scene = TowerCraneScene(cfg)
+    scene.reset(sway_in=np.radians(0.5))
+    assert scene.calls_per_step == calls
+    rows = [(s.t, s.sway_in, s.sway_out) for s in (scene.step(np.zeros(2)) for _ in range(int(20.0 * control_hz)))]
+    scene.close()
+    period = v.measured_period(v.Trajectory(*np.array(rows).T))
+    assert abs(period - cfg.natural_period) / cfg.natural_period < 2e-4
+
+
+def _steady_force_error_deg(physics_hz: float) -> float:
+    cfg = TowerCraneConfig(damping=0.0, physics_hz=physics_hz)
+    force = np.array([3.0, 1.0, 0.0])
+    accel = -force / cfg.payload_mass
+    scene = TowerCraneScene(cfg)
+    scene.reset(jib_angle=0.0, trolley=0.6)
+    scene.external_force = force
+    rows = [(s.t, s.sway_in, s.sway_out) for s in (scene.step(np.zeros(2)) for _ in range(int(10.0 * cfg.control_hz)))]
+    scene.close()
+    t, sway_in, sway_out = np.array(rows).T
+    ana = simulate_pendulum(lambda s: (0.5 * accel * s * s, accel * s, accel), cfg.cable_length, 0.0,
+                            np.concatenate([[0.0], t]), form="cartesian")
+    assert v.max_abs_deg(sway_in) > 20.0
+    return v.max_abs_deg(np.concatenate([sway_in - ana.sway_in[1:], sway_out - ana.sway_out[1:]]))
+
+
+def test_steady_payload_force_equals_support_acceleration():
+    """A constant horizontal force F on the payload is the support accelerating at -F/m: the scene
+    under a 3 N push (the top of the tower gust range, 24 deg of swing) against the analytic
+    pendulum, converging at first order (measured 0.085 deg at 240 Hz, 0.038 at 480 Hz)."""
+    coarse, fine = _steady_force_error_deg(240.0), _steady_force_error_deg(480.0)
+    assert coarse < 0.1
+    assert fine < 0.6 * coarse
+
+
+def test_large_swing_is_the_same_at_any_heading():
+    """An 89 deg free swing (0.5 deg out of plane), damping off, is the same motion whichever way
+    the jib points: the cable joints' frame is turned to the heading at reset, away from the
+    universal joint's singularity. (With a world-fixed frame and the jib at 90 deg the two runs
+    differed by 18.6 deg within 10 s and the energy drifted by 5%.)"""
+    cfg = TowerCraneConfig(damping=0.0)
+    runs = []
+    for jib_angle in (0.0, np.pi / 2):
+        scene = TowerCraneScene(cfg)
+        scene.reset(jib_angle=jib_angle, trolley=0.6, sway_in=np.radians(89.0), sway_out=np.radians(0.5))
+        e0 = scene.payload_energy()
+        angles = [(s.sway_in, s.sway_out) for s in (scene.step(np.zeros(2)) for _ in range(int(10.0 * cfg.control_hz)))]
+        runs.append((np.array(angles), (scene.payload_energy() - e0) / abs(e0)))
+        scene.close()
+    (a, drift_a), (b, drift_b) = runs
+    assert v.max_abs_deg(a - b) < 1e-6
+    assert abs(drift_a) < 2e-3 and abs(drift_b) < 2e-3

@@ -7,26 +7,27 @@ dynamics of its own: the ship motion comes from a record and the drives follow t
 commands exactly. So PyBullet simulates only the pendulum, and the crane is kinematics:
 
 * the pendulum is one fixed-base multibody: two free revolute cable joints (the thesis's angle
-  sequence, Fig. 2.1: in-plane about -y, then out-of-plane about the new x), a prismatic hoist
-  joint and the point-like payload;
+  sequence, Fig. 2.1: in-plane about -y, then out-of-plane about the new x, in a base frame
+  turned to the crane's heading at reset), a prismatic hoist joint and the point-like payload;
 * it is simulated in the frame that translates (without rotating) with the suspension point.
   In that frame every body feels the uniform inertial force ``-m a_tip``, which is exactly a change
   of gravity: ``g_eff = g - a_tip`` (no Coriolis or centrifugal terms, the frame does not rotate);
 * each control period, the scene gets the suspension point's positions at the period's end and
   one physics substep before it from the crane kinematics (subclasses) and splits the period into
-  two pieces of constant ``g_eff`` (``_piece_matrices``). Their accelerations give the
-  relative motion the same total kick and the same moment (effect on the position at the period's
-  end) as the substep-by-substep second differences of the suspension point's positions that a
-  position-driven chain would impose under Bullet's semi-implicit Euler scheme, so the two agree
-  at every control step up to the variation of the acceleration within a piece. Bullet integrates
-  each piece in its fixed substeps (``physics_hz``) within one ``stepSimulation`` call;
+  two pieces (one if physics_hz == control_hz) of constant ``g_eff`` (``_piece_matrices``). Their
+  accelerations give the relative motion the same total kick and the same moment (effect on the
+  position at the period's end) as the substep-by-substep second differences of the suspension
+  point's positions that a position-driven chain would impose under Bullet's semi-implicit Euler
+  scheme, so the two agree at every control step up to the variation of the acceleration within
+  a piece. Bullet integrates each piece in its fixed substeps (``physics_hz``), in one
+  ``stepSimulation`` call where its time accumulator allows (``_bullet_steps_exactly``);
 * the fixed base is then moved to the new suspension point, so Bullet's link positions are
   inertial; its link velocities are relative to the suspension point.
 
 Damping is the thesis's combined friction/air term (eqs. 2.2-2.3): a force ``-2 c m v`` on the
 payload with ``v`` its *absolute* velocity. It is applied per piece at the piece's mid-point
-velocity (extrapolated from the last two control steps); Bullet's own link and joint damping
-are off. The hoist is a velocity motor at the commanded (clipped) rate.
+velocity (extrapolated from the last two control steps), at the payload's centre; Bullet's own
+link and joint damping are off. The hoist is a velocity motor at the commanded (clipped) rate.
 
 Before this design every ship and crane joint was a motor-driven link in one 11-link chain; the
 motors were about 80% of Bullet's cost. ``tests/test_scene_golden.py`` pins the current scenes to
@@ -43,7 +44,7 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from crane_rl.actuators import RateLimitedDrives
-from crane_rl.kinematics import heading_radial, payload_offset_from_angles, sway_angles
+from crane_rl.kinematics import heading_radial, payload_offset_from_angles, rot_z, sway_angles
 from crane_rl.validation import require_divides, require_range
 
 # The hoist is a stiff servo: its force limit is far above any cable tension, so the cable length
@@ -79,8 +80,13 @@ class CraneScene:
     """Base class: the pendulum multibody and its stepping; subclasses supply the crane.
 
     Subclasses implement ``_suspension_at_step_end`` (advance their drives and ship record by one
-    control period and return the suspension point's inertial position and velocity),
-    ``_heading`` (the in-plane direction), ``_platform_state`` and the visual-only crane bodies.
+    control period; return the suspension point's inertial position one physics substep before the
+    period's end and at its end, and its velocity at the end), ``_heading`` (the in-plane
+    direction), ``_platform_state`` and the visual-only crane bodies.
+
+    ``pieces`` lists the (substeps, duration) of the constant-gravity pieces of a control period
+    (two, or one when physics_hz == control_hz); ``calls_per_step`` is the number of
+    ``stepSimulation`` calls that integrate them.
     """
 
     def __init__(self, physics_hz: float, control_hz: float, damping: float, payload_mass: float,
@@ -95,18 +101,24 @@ class CraneScene:
         self.gui = gui
         self.client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self._cid = self.client._client
-        # Each piece of a control period is one stepSimulation call of several fixed substeps;
-        # gravity and applied forces stay in force for all of them.
         first = self.substeps // 2 if self.substeps > 1 else 1
-        #: (substeps, duration) of the stepSimulation calls that make up one control period
         self.pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
-        self._uneven_pieces = len({n for n, _ in self.pieces}) > 1
+        # A piece is one stepSimulation call of n fixed substeps (gravity and applied forces stay in
+        # force for all of them) where Bullet's time accumulator takes exactly n; otherwise n calls.
+        one_call = all(_bullet_steps_exactly(n, tau) for n, tau in self.pieces)
+        self._calls_per_piece = [1 if one_call else n for n, _ in self.pieces]
+        self.calls_per_step = sum(self._calls_per_piece)
+        self._set_piece_parameters = one_call and len({n for n, _ in self.pieces}) > 1
         self._forcing = self._piece_matrices()
+        self._call_times = self._call_start_times()
         self._gravity_vector = np.array([0.0, 0.0, float(gravity)])
         self._hoist_velocity = float("nan")  # the hoist motor's current target (m/s)
-        self.client.setPhysicsEngineParameter(fixedTimeStep=self.pieces[0][1], numSubSteps=self.pieces[0][0],
-                                              numSolverIterations=int(solver_iterations),
-                                              deterministicOverlappingPairs=1)
+        self._end_fractions = np.array([(self.substeps - 1) / self.substeps, 1.0])  # a substep before the end, the end
+        self._base_orientation = _IDENTITY
+        self.client.setPhysicsEngineParameter(
+            fixedTimeStep=self.pieces[0][1] if one_call else self.physics_dt,
+            numSubSteps=self.pieces[0][0] if one_call else 0,
+            numSolverIterations=int(solver_iterations), deterministicOverlappingPairs=1)
         self.payload_mass = float(payload_mass)
         self.body = self._build_pendulum(payload_size, reference_cable_length)
         self.drives = drives
@@ -189,8 +201,10 @@ class CraneScene:
                         sway_out: float, payload_mass: float | None) -> SceneState:
         """Hang the payload at the given inertial sway angles (rad), at rest relative to its support.
 
-        The cable joints' frame is the (non-rotating) inertial frame, so the joint angles follow
-        from the wanted inertial offset (eq. 2.1) in the same angle sequence.
+        The cable joints' frame does not rotate during an episode; it is turned once, at reset, to
+        the crane's heading, so that the two-revolute (universal) joint's singularity, where its
+        axes align, lies at a horizontal cable across the boom plane rather than along it. The
+        joint angles follow from the wanted inertial offset (eq. 2.1) in that frame.
         """
         require_range("cable_length", length, self.cable_length_min, self.cable_length_max)
         require_range("sway_in (deg)", np.degrees(sway_in), -89.0, 89.0)
@@ -199,21 +213,23 @@ class CraneScene:
             require_range("payload_mass", payload_mass, 0.0, None, low_inclusive=False)
             self.set_payload_mass(payload_mass)
         c = self.client
-        offset = payload_offset_from_angles(sway_in, sway_out, length, heading_radial(self._heading()))
-        q_in, q_out = sway_angles(offset, np.array([1.0, 0.0, 0.0]))
-        c.resetBasePositionAndOrientation(self.body, tip.tolist(), _IDENTITY)
+        heading = self._heading()
+        offset = payload_offset_from_angles(sway_in, sway_out, length, heading_radial(heading))
+        self._base_orientation = (0.0, 0.0, math.sin(heading / 2), math.cos(heading / 2))
+        local = rot_z(heading).T @ offset
+        q_in, q_out = sway_angles(local, np.array([1.0, 0.0, 0.0]))
+        c.resetBasePositionAndOrientation(self.body, tip.tolist(), self._base_orientation)
         c.resetJointState(self.body, _CABLE_IN, q_in, 0.0)
         c.resetJointState(self.body, _CABLE_OUT, q_out, 0.0)
         c.resetJointState(self.body, _PAYLOAD, length, 0.0)
         self._hoist_velocity = float("nan")
         self._tip, self._tip_velocity = np.array(tip, dtype=float), np.array(tip_velocity, dtype=float)
         self._tip_backward_velocity = self._tip_velocity.copy()
-        self._relative_velocity = np.zeros(3)
         self._previous_relative_velocity = np.zeros(3)
         self.cable_length, self.hoist_rate, self.hoist_command = float(length), 0.0, 0.0
         self.drive_command = np.zeros(len(self.drives.position))
         self.external_force = np.zeros(3)
-        self.state = self.measure()
+        self.state, self._relative_velocity = self._measure()
         return self.state
 
     def set_payload_mass(self, mass: float) -> None:
@@ -266,6 +282,14 @@ class CraneScene:
         mid_velocity = np.tril(np.tile(durations, (len(durations), 1)), -1) + np.diag(0.5 * durations)
         return solve[:, :1], solve[:, 1:], mid_velocity, (starts + 0.5 * durations)[:, None]
 
+    def _call_start_times(self) -> np.ndarray:
+        """Start time (s from the period's start) of each stepSimulation call, as a column."""
+        times = [start + j * tau / calls
+                 for (start, (_, tau), calls) in zip(np.cumsum([0.0] + [tau for _, tau in self.pieces[:-1]]),
+                                                    self.pieces, self._calls_per_piece)
+                 for j in range(calls)]
+        return np.array(times)[:, None]
+
     def advance(self) -> SceneState:
         """Integrate one control period and measure the result (see the module docstring)."""
         dt, h, cid, body = self.control_dt, self.physics_dt, self._cid, self.body
@@ -283,19 +307,23 @@ class CraneScene:
         gravities = (-accelerations - self._gravity_vector).tolist()
         self.cable_length = self._hoist_length_at_step_end()
         self._set_hoist_velocity(self.hoist_rate)
-        position = self.state.payload_position.tolist()
-        for (n, tau), gravity, force in zip(self.pieces, gravities, forces):
-            if self._uneven_pieces:
+        # Forces act at the payload's centre (no torque): its position at each call, extrapolated.
+        times = self._call_times
+        points = iter((self.state.payload_position + (relative + (0.5 * times) * relative_slope) * times).tolist())
+        for (n, tau), calls, gravity, force in zip(self.pieces, self._calls_per_piece, gravities, forces):
+            if self._set_piece_parameters:
                 pybullet.setPhysicsEngineParameter(fixedTimeStep=tau, numSubSteps=n, physicsClientId=cid)
             pybullet.setGravity(*gravity, physicsClientId=cid)
-            pybullet.applyExternalForce(body, _PAYLOAD, force, position, pybullet.WORLD_FRAME, physicsClientId=cid)
-            pybullet.stepSimulation(physicsClientId=cid)
+            for _ in range(calls):
+                pybullet.applyExternalForce(body, _PAYLOAD, force, next(points), pybullet.WORLD_FRAME,
+                                            physicsClientId=cid)
+                pybullet.stepSimulation(physicsClientId=cid)
         # Move the (fixed) base along with the suspension point; the relative motion is unchanged.
-        pybullet.resetBasePositionAndOrientation(body, tip_end.tolist(), _IDENTITY, physicsClientId=cid)
+        pybullet.resetBasePositionAndOrientation(body, tip_end.tolist(), self._base_orientation, physicsClientId=cid)
         self._tip, self._tip_velocity, self._tip_backward_velocity = tip_end, velocity_end, u_end
         self._previous_relative_velocity = self._relative_velocity
         self.t += dt
-        self.state = self.measure()
+        self.state, self._relative_velocity = self._measure()
         if self.gui:
             self._place_visuals()
         return self.state
@@ -309,10 +337,13 @@ class CraneScene:
 
     def measure(self) -> SceneState:
         """Inertial pendulation angles and rates (eq. 2.1) and the drive and platform states."""
+        return self._measure()[0]
+
+    def _measure(self) -> tuple[SceneState, np.ndarray]:
+        """``measure()`` and the payload's velocity relative to the suspension point."""
         link = pybullet.getLinkState(self.body, _PAYLOAD, computeLinkVelocity=1, physicsClientId=self._cid)
         pos = np.array(link[0])
         relative_velocity = np.array(link[6])
-        self._relative_velocity = relative_velocity
         tip = self._tip
         offset = pos - tip
         length = math.sqrt(offset @ offset) if math.isfinite(sum(link[0])) else float("nan")
@@ -332,7 +363,7 @@ class CraneScene:
             payload_position=pos, payload_velocity=relative_velocity + self._tip_velocity,
             platform_pose=platform_pose, platform_rate=platform_rate, platform_accel=platform_accel,
             diverged=bool(diverged),
-        )
+        ), relative_velocity
 
     def payload_energy(self) -> float:
         """Kinetic plus potential energy of the payload (J) in the inertial frame, for conservation checks."""
@@ -359,6 +390,20 @@ class CraneScene:
 
     def __del__(self):
         self.close()
+
+
+def _bullet_steps_exactly(n: int, tau: float) -> bool:
+    """Whether ``stepSimulation`` with ``fixedTimeStep=tau, numSubSteps=n`` runs exactly n substeps
+    and leaves Bullet's time accumulator at zero, call after call.
+
+    PyBullet passes (tau, n, tau / n) to btDiscreteDynamicsWorld::stepSimulation, which adds tau to
+    an accumulator and takes int(accumulator / (tau / n)) substeps, clamped to n. For some rates
+    (e.g. 810/30 Hz, 420/30 Hz) rounding makes that n - 1, and the clamp later loses a substep for
+    good; the scene then steps one substep per call instead. (Doubles as in Bullet's build.)
+    """
+    fixed = tau / n
+    steps = int(tau / fixed)
+    return steps == n and tau - steps * fixed == 0.0
 
 
 def _sway_rates(offset: np.ndarray, offset_rate: np.ndarray, radial: np.ndarray) -> tuple[float, float]:

@@ -109,8 +109,6 @@ class ShipCraneScene(CraneScene):
         )
         self.motion: MotionRecord | None = None
         self._boom_base = np.array(cfg.boom_base, dtype=float)
-        substeps = require_divides(cfg.physics_hz, cfg.control_hz)
-        self._end_fractions = np.array([(substeps - 1) / substeps, 1.0])  # one substep before the end, the end
         super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
                          cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
                          drives, cfg.solver_iterations, cfg.gravity, gui)
@@ -134,9 +132,11 @@ class ShipCraneScene(CraneScene):
         grid = motion.t0 + self.control_dt * np.arange(n_steps + 1)
         self._pose, self._rate, self._accel = motion.evaluate(grid)
         self._rotation, self._rotation_rate = ship_rotation_and_rate(self._pose[:, 3:], self._rate[:, 3:])
-        # The ship one physics substep before each control instant (the backward difference there).
+        # The ship one physics substep before each control instant (the backward difference there;
+        # only its attitude matrices are needed, so the rates passed are zeros).
         before = motion.position(np.maximum(grid - self.physics_dt, motion.t0))
-        self._before_position, self._before_rotation = before[:, :3], ship_rotation_and_rate(before[:, 3:], np.zeros_like(before[:, 3:]))[0]
+        self._before_position = before[:, :3]
+        self._before_rotation = ship_rotation_and_rate(before[:, 3:], np.zeros_like(before[:, 3:]))[0]
         self._step_index = 0
         self.drives.reset(np.array([luff, slew]))
         r, r_rate = self._boom_in_ship(self.drives.position, self.drives.rate)

@@ -106,7 +106,6 @@ class TowerCraneScene(CraneScene):
         super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
                          cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
                          drives, cfg.solver_iterations, cfg.gravity, gui)
-        self._end_fractions = np.array([(self.substeps - 1) / self.substeps, 1.0])  # a substep before the end, the end
 
     def reset(self, jib_angle: float = 0.0, trolley: float | None = None, cable_length: float | None = None,
               sway_in: float = 0.0, sway_out: float = 0.0, payload_mass: float | None = None) -> SceneState:
