@@ -37,8 +37,11 @@ class RateLimitedDrives:
     def __init__(self, limits: DriveLimits, dt: float):
         self.limits = limits
         self.dt = float(dt)
-        self._max_change = limits.accel_max * self.dt  # largest rate change in one control step
-        self._rate_min = -np.asarray(limits.rate_max, dtype=float)
+        # per-drive limits as floats: largest rate, largest rate change in one control step, travel
+        self._rate_max = np.asarray(limits.rate_max, dtype=float).tolist()
+        self._max_change = (np.asarray(limits.accel_max, dtype=float) * self.dt).tolist()
+        self._low = np.asarray(limits.position_min, dtype=float).tolist()
+        self._high = np.asarray(limits.position_max, dtype=float).tolist()
         n = len(limits.rate_max)
         self.position = np.zeros(n)
         self.rate = np.zeros(n)
@@ -56,26 +59,32 @@ class RateLimitedDrives:
         scenes ask for one physics substep before the end, and the end). Returns arrays of shape
         (len(substep_fractions), n_drives).
         """
-        lim = self.limits
-        command = np.asarray(rate_command, dtype=float)
-        clipped = np.minimum(np.maximum(command, self._rate_min), lim.rate_max)
-        start_rate = self.rate
-        new_rate = np.minimum(np.maximum(clipped, start_rate - self._max_change), start_rate + self._max_change)
-        saturated = (clipped != command) | (new_rate != clipped)
-        frac = substep_fractions[:, None]
-        change = (new_rate - start_rate) * frac
-        rates = start_rate + change
-        positions = self.position + (self.dt * frac) * (start_rate + 0.5 * change)
-        # End stops: hold the drive at its travel limit and cut its rate.
-        low, high = lim.position_min, lim.position_max
-        hit = (positions < low) | (positions > high)
-        if hit.any():
-            positions = np.clip(positions, low, high)
-            rates = np.where(hit, 0.0, rates)
-            stopped = hit[-1]
-            new_rate = np.where(stopped, 0.0, new_rate)
-            saturated |= hit.any(axis=0)
+        # Scalar arithmetic per drive (two drives; numpy's per-call cost dominated this method).
+        fractions = [float(f) for f in substep_fractions]
+        rows_position = [[0.0] * len(self.rate) for _ in fractions]
+        rows_rate = [[0.0] * len(self.rate) for _ in fractions]
+        new_rates, saturated = [], []
+        for i, (command, start_rate, position, rate_max, max_change, low, high) in enumerate(zip(
+                np.asarray(rate_command, dtype=float).tolist(), self.rate.tolist(), self.position.tolist(),
+                self._rate_max, self._max_change, self._low, self._high)):
+            clipped = min(max(command, -rate_max), rate_max)
+            new_rate = min(max(clipped, start_rate - max_change), start_rate + max_change)
+            flagged = clipped != command or new_rate != clipped
+            for j, f in enumerate(fractions):
+                change = (new_rate - start_rate) * f
+                x = position + (self.dt * f) * (start_rate + 0.5 * change)
+                # End stops: hold the drive at its travel limit and cut its rate.
+                if x < low or x > high:
+                    rows_position[j][i], rows_rate[j][i] = min(max(x, low), high), 0.0
+                    flagged = True
+                    if j == len(fractions) - 1:
+                        new_rate = 0.0
+                else:
+                    rows_position[j][i], rows_rate[j][i] = x, start_rate + change
+            new_rates.append(new_rate)
+            saturated.append(flagged)
+        positions, rates = np.array(rows_position), np.array(rows_rate)
         self.position = positions[-1].copy()
-        self.rate = new_rate
-        self.saturated = saturated
+        self.rate = np.array(new_rates)
+        self.saturated = np.array(saturated)
         return positions, rates

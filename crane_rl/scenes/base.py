@@ -246,7 +246,11 @@ class CraneScene:
         """Advance one control period with commanded drive rates and hoist rate (m/s, + pays out)."""
         if self.state is None:
             raise RuntimeError("call reset(...) before step()")
-        self.drive_command = np.asarray(drive_rate_command, dtype=float)
+        command = np.asarray(drive_rate_command, dtype=float)
+        if command.shape != self.drives.rate.shape or not np.isfinite(command).all() or not math.isfinite(hoist_rate):
+            raise ValueError(f"drive rate command must be {self.drives.rate.shape[0]} finite numbers and the hoist "
+                             f"rate finite, got {command.tolist()} and {hoist_rate}")
+        self.drive_command = command
         self.hoist_command = float(hoist_rate)
         return self.advance()
 
