@@ -230,6 +230,8 @@ class CraneScene:
         self.drive_command = np.zeros(len(self.drives.position))
         self.external_force = np.zeros(3)
         self.state, self._relative_velocity = self._measure()
+        if self.gui:
+            self._place_visuals()
         return self.state
 
     def set_payload_mass(self, mass: float) -> None:
