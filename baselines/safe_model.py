@@ -37,7 +37,6 @@ import io
 import json
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -647,18 +646,3 @@ def add_export_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
     p.set_defaults(func=_run_export)
     return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="crane-rl")
-    add_export_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["export-weights", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl export-weights: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

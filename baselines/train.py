@@ -54,7 +54,7 @@ import yaml
 from crane_rl.gitstate import git_state
 
 __all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
-           "load_trained", "main", "train", "TrainedPolicy", "TrainResult"]
+           "load_trained", "train", "TrainedPolicy", "TrainResult"]
 
 ALGOS = ("ppo", "sac")
 
@@ -858,16 +858,3 @@ def add_train_parser(subparsers) -> argparse.ArgumentParser:
 def build_parser() -> argparse.ArgumentParser:
     return _configure(argparse.ArgumentParser(prog="crane-rl train", description=__doc__,
                                               formatter_class=argparse.RawDescriptionHelpFormatter))
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl train: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

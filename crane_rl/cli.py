@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl: error: {exc}", file=sys.stderr)
+        print(f"crane-rl {args.command}: error: {exc}", file=sys.stderr)
         return 2
 
 

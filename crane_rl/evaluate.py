@@ -69,7 +69,7 @@ from crane_rl import metrics as M
 from crane_rl.gitstate import git_state
 from crane_rl.suites import Suite, load_suite
 
-__all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser", "main",
+__all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser",
            "run_name", "default_label", "provenance", "SUMMARY_FORMAT"]
 
 SUMMARY_FORMAT = "crane-rl-eval/1"
@@ -511,14 +511,3 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
                         "arbitrary code, so only for your own runs. Weights-only folders never need it")
     p.set_defaults(func=_run_cli)
     return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="crane-rl")
-    add_evaluate_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["evaluate", *(sys.argv[1:] if argv is None else argv)])
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

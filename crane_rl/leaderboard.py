@@ -54,7 +54,7 @@ from crane_rl import metrics as M
 from crane_rl import stats
 from crane_rl.suites import available_suites, load_suite
 
-__all__ = ["LeaderboardError", "collect", "build_leaderboard", "add_leaderboard_parser", "entry_and_seed", "main"]
+__all__ = ["LeaderboardError", "collect", "build_leaderboard", "add_leaderboard_parser", "entry_and_seed"]
 
 REFERENCES = ("zero", "dpf")
 _SEED_RE = re.compile(r"^(?P<entry>.+)-seed(?P<seed>\d+)$")
@@ -390,14 +390,3 @@ def add_leaderboard_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.set_defaults(func=_run_cli)
     return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="crane-rl")
-    add_leaderboard_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["leaderboard", *(sys.argv[1:] if argv is None else argv)])
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -77,8 +77,7 @@ from typing import Any, Callable
 
 import yaml
 
-__all__ = ["SweepConfig", "SweepError", "SweepResult", "add_sweep_parser", "job_specs", "load_sweep_config",
-           "main", "run_job", "run_sweep", "VALID_KEYS", "EVAL_KEYS"]
+__all__ = ["SweepConfig", "SweepError", "SweepResult", "add_sweep_parser", "job_specs", "load_sweep_config", "run_job", "run_sweep", "VALID_KEYS", "EVAL_KEYS"]
 
 VALID_KEYS = ("name", "out", "algos", "envs", "seeds", "residual", "timesteps", "train_args", "algo_args", "eval")
 EVAL_KEYS = ("suites", "episodes")
@@ -1026,14 +1025,3 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--dry-run", action="store_true", help="validate and list the jobs and their state; run nothing")
     p.set_defaults(func=_run_cli)
     return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="crane-rl")
-    add_sweep_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -247,13 +247,13 @@ def test_corrupt_tampered_and_mismatched_folders_refused(runs, env, tmp_path):
 
 
 def test_export_cli_refuses_non_empty_out(runs, tmp_path):
-    from crane_rl.baselines.safe_model import main
+    from crane_rl.cli import main
 
     out = tmp_path / "w"
-    assert main([str(runs[0]["sac"]), str(out)]) == 0
+    assert main(["export-weights", str(runs[0]["sac"]), str(out)]) == 0
     assert json.loads((out / "model.json").read_text())["algo"] == "sac"
-    assert main([str(runs[0]["sac"]), str(out)]) == 2  # not empty, no --force
-    assert main([str(runs[0]["sac"]), str(out), "--force"]) == 0
+    assert main(["export-weights", str(runs[0]["sac"]), str(out)]) == 2  # not empty, no --force
+    assert main(["export-weights", str(runs[0]["sac"]), str(out), "--force"]) == 0
     parser = argparse.ArgumentParser()
     add_export_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(["export-weights", "RUN", "OUT"])

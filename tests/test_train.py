@@ -19,10 +19,15 @@ from crane_rl.baselines.train import (  # noqa: E402
     latest_checkpoint,
     load_hyperparams,
     load_trained,
-    main,
     resolve_hyperparams,
     train,
 )
+from crane_rl.cli import main as cli_main  # noqa: E402
+
+
+def main(argv: list[str]) -> int:
+    """``crane-rl train ARGV`` through the one command-line entry point."""
+    return cli_main(["train", *argv])
 
 TOWER = "crane_rl/TowerCrane-v0"
 SHORT = json.dumps({"episode_s": 2.0})  # 40 control steps per episode
