@@ -3,7 +3,7 @@
 # (tau_in/tau_out are unused then and kept at the thesis's values).
 tower_crane:
   description: DPF tuned on tower_val + 16 train-sampler scenarios (crane-rl tune-dpf
-    --crane tower); mean rms_sway_deg 2.5276
+    --crane tower); mean rms_sway_deg 2.5318
   k_in: 0.6
   k_out: 0.6
   tau_in: 0.56
@@ -18,7 +18,7 @@ tower_crane:
     lead_s: null
 ship_crane:
   description: DPF tuned on ship_val + 4 train-sampler scenarios (crane-rl tune-dpf
-    --crane ship); mean rms_sway_deg 8.6861
+    --crane ship); mean rms_sway_deg 8.6884
   k_in: 0.3
   k_out: 0.3
   tau_in: 2.5
