@@ -42,6 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from crane_rl.atomic import write_file
+
 __all__ = ["ACTIVATIONS", "FORMAT", "WeightsFormatError", "WeightsPolicy", "add_export_parser", "export_model",
            "export_weights", "is_weights_folder", "load_weights", "pickle_refusal"]
 
@@ -481,12 +483,6 @@ def _normalization_of(vec_normalize, obs_dim: int) -> dict:
             "epsilon": float(vec_normalize.epsilon), "clip_obs": float(vec_normalize.clip_obs)}
 
 
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 def _json_bytes(value) -> bytes:
     return (json.dumps(value, indent=1, allow_nan=False) + "\n").encode("utf-8")
 
@@ -582,9 +578,9 @@ def export_model(model, vec_normalize, config: dict, out_dir: str | os.PathLike,
     _check_manifest(Path(MODEL_FILE), json.loads(_json_bytes(manifest)))  # what we write must load
 
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_write_bytes(out / POLICY_FILE, policy_bytes)
-    _atomic_write_bytes(out / NORM_FILE, norm_bytes)
-    _atomic_write_bytes(out / MODEL_FILE, _json_bytes(manifest))  # last: the folder is complete once it exists
+    write_file(out / POLICY_FILE, policy_bytes)
+    write_file(out / NORM_FILE, norm_bytes)
+    write_file(out / MODEL_FILE, _json_bytes(manifest))  # last: the folder is complete once it exists
     exported = _load_learned(out)  # the learned part; a residual's base policy is the same code on both sides
     try:
         _self_check(_InMemory(model, vec_normalize), exported, obs_shape, normalization)

@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from crane_rl.atomic import write_file
 from crane_rl.gitstate import git_state
 
 __all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
@@ -346,13 +347,6 @@ def _make_vec_env(env_id, env_kwargs, residual, n_envs: int, vec_env: str = "sub
 # ----------------------------------------------------------------------------------------------
 # Files
 # ----------------------------------------------------------------------------------------------
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _to_plain(obj):
     if isinstance(obj, dict):
         return {str(k): _to_plain(v) for k, v in obj.items()}
@@ -368,11 +362,11 @@ def _to_plain(obj):
 
 
 def write_yaml(path: Path, data) -> None:
-    _atomic_write_text(Path(path), yaml.safe_dump(_to_plain(data), sort_keys=False))
+    write_file(Path(path), yaml.safe_dump(_to_plain(data), sort_keys=False))
 
 
 def write_json(path: Path, data) -> None:
-    _atomic_write_text(Path(path), json.dumps(_to_plain(data), indent=2) + "\n")
+    write_file(Path(path), json.dumps(_to_plain(data), indent=2) + "\n")
 
 
 def _save_atomic(save_fn, path: Path) -> None:

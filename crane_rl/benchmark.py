@@ -29,6 +29,7 @@ from statistics import median
 import numpy as np
 import pybullet
 
+from crane_rl.atomic import write_file
 from crane_rl.motion import worst_case_motion
 from crane_rl.scenes.ship_crane import ShipCraneScene
 from crane_rl.scenes.tower_crane import TowerCraneScene
@@ -234,12 +235,6 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
             extra = f" ({', '.join(r['params'])})" if r["params"] else ""
             lines.append(f"| {r['algo']}{extra} | {r['env_id']} | {r['n_envs']} | {r['vec_env']} | {r['timesteps']} | "
                          f"{r['env_steps_per_s']:.0f} |")
-    _atomic_write(outdir / "perf.json", json.dumps(data, indent=2))
-    _atomic_write(outdir / "perf.md", "\n".join(lines) + "\n")
+    write_file(outdir / "perf.json", json.dumps(data, indent=2))
+    write_file(outdir / "perf.md", "\n".join(lines) + "\n")
     return data
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)

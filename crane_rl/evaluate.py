@@ -55,7 +55,6 @@ import os
 import platform
 import re
 import sys
-import tempfile
 import time
 from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -66,8 +65,10 @@ from typing import Any
 import numpy as np
 
 from crane_rl import metrics as M
+from crane_rl.atomic import write_files
 from crane_rl.gitstate import git_state
 from crane_rl.suites import Suite, load_suite
+from crane_rl.validation import int_at_least
 
 __all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser",
            "run_name", "default_label", "provenance", "SUMMARY_FORMAT"]
@@ -295,26 +296,6 @@ def _json_safe(v: Any) -> Any:
     return v
 
 
-def _atomic_write(files: list[tuple[Path, str]]) -> None:
-    """Write every (path, text) to a temporary file in its folder, then ``os.replace`` them all."""
-    temps = []
-    try:
-        for path, text in files:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            temps.append(tmp)
-            with os.fdopen(fd, "w", newline="") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-        for (path, _), tmp in zip(files, temps):
-            os.replace(tmp, path)
-    finally:
-        for tmp in temps:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-
-
 # ----------------------------------------------------------------------------- evaluate
 
 def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
@@ -449,7 +430,7 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
         folder = Path(out_dir) / s.name / ("" if complete else "partial")
         csv_path, json_path = folder / f"{name}.csv", folder / f"{name}.json"
         # CSV first, the JSON (what the leaderboard reads) last.
-        _atomic_write([(csv_path, csv_text), (json_path, json.dumps(summary, indent=1) + "\n")])
+        write_files([(csv_path, csv_text), (json_path, json.dumps(summary, indent=1) + "\n")])
     return EvalResult(rows=rows, summary=summary, csv_path=csv_path, json_path=json_path)
 
 
@@ -476,20 +457,6 @@ def _run_cli(args: argparse.Namespace) -> int:
     return 0
 
 
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _nonneg_int(text: str) -> int:
-    v = int(text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
 def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl evaluate`` (``set_defaults(func=...)``; the func returns an exit code)."""
     p = subparsers.add_parser("evaluate", help="run a policy on every scenario of a frozen suite (CSV + JSON)",
@@ -497,13 +464,13 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("policy", help="zero, dpf, dpf-tuned, a weights-only model folder (crane-rl export-weights), "
                                   "a saved model (model.zip or run folder; needs --allow-pickle) or module:factory")
     p.add_argument("--suite", required=True, help="suite name, e.g. tower_test, ship_test, tower_ood, ship_quick")
-    p.add_argument("--episodes", type=_positive_int, default=None,
+    p.add_argument("--episodes", type=int_at_least(1), default=None,
                    help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)")
-    p.add_argument("--workers", type=_positive_int, default=max(1, min(8, os.cpu_count() or 1)),
+    p.add_argument("--workers", type=int_at_least(1), default=max(1, min(8, os.cpu_count() or 1)),
                    help="parallel worker processes (default: min(8, CPUs))")
     p.add_argument("--out", default=DEFAULT_OUT, help="output root (files go to <out>/<suite>/)")
     p.add_argument("--label", default=None, help="entry name (default: the policy name or model name)")
-    p.add_argument("--seed-label", type=_nonneg_int, default=None,
+    p.add_argument("--seed-label", type=int_at_least(0), default=None,
                    help="training seed of a learned entry: the run is named <label>-seed<N>")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--allow-pickle", action="store_true",

@@ -40,10 +40,8 @@ import argparse
 import csv
 import io
 import json
-import os
 import re
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -52,6 +50,7 @@ import numpy as np
 
 from crane_rl import metrics as M
 from crane_rl import stats
+from crane_rl.atomic import write_file
 from crane_rl.suites import available_suites, load_suite
 
 __all__ = ["LeaderboardError", "collect", "build_leaderboard", "add_leaderboard_parser", "entry_and_seed"]
@@ -317,18 +316,6 @@ def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: 
     return paths
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def build_leaderboard(results_dir: str | Path = "results/eval", out_dir: str | Path | None = "results",
                       n_boot: int = 2000, seed: int = 0, plots: bool = True) -> dict[str, Any]:
     """Aggregate, check and (with ``out_dir``) write the leaderboard; returns rows, scores, notes, paths."""
@@ -358,8 +345,8 @@ def build_leaderboard(results_dir: str | Path = "results/eval", out_dir: str | P
         if plots:
             out.mkdir(parents=True, exist_ok=True)
             paths += _plots(mats, rows, out, n_boot, seed)
-        _atomic_text(out / "leaderboard.csv", buf.getvalue())
-        _atomic_text(out / "leaderboard.md", _markdown(rows, notes, n_boot, Path(results_dir), plots))
+        write_file(out / "leaderboard.csv", buf.getvalue())
+        write_file(out / "leaderboard.md", _markdown(rows, notes, n_boot, Path(results_dir), plots))
         paths = [out / "leaderboard.md", out / "leaderboard.csv"] + paths
     return {"rows": rows, "scores": mats, "notes": notes, "paths": paths}
 

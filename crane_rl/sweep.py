@@ -77,6 +77,9 @@ from typing import Any, Callable
 
 import yaml
 
+from crane_rl.atomic import write_file
+from crane_rl.validation import int_at_least
+
 __all__ = ["SweepConfig", "SweepError", "SweepResult", "add_sweep_parser", "job_specs", "load_sweep_config", "run_job", "run_sweep", "VALID_KEYS", "EVAL_KEYS"]
 
 VALID_KEYS = ("name", "out", "algos", "envs", "seeds", "residual", "timesteps", "train_args", "algo_args", "eval")
@@ -214,10 +217,12 @@ def _check_train_args(value, where: str) -> dict:
                 raise SweepError(f"{where}.params must be a mapping of hyperparameter -> value, got {v!r}")
         if dest == "env_kwargs":
             if isinstance(v, str):
+                from crane_rl.baselines.train import _parse_env_kwargs
+
                 try:
-                    v = json.loads(v)
-                except json.JSONDecodeError as exc:
-                    raise SweepError(f"{where}.env_kwargs: not a JSON object: {exc}") from None
+                    v = _parse_env_kwargs(v)
+                except ValueError as exc:
+                    raise SweepError(f"{where}.env_kwargs: {exc}") from None
             if not isinstance(v, dict):
                 raise SweepError(f"{where}.env_kwargs must be a mapping of env keyword arguments, got {v!r}")
         if dest == "hyperparams" and isinstance(v, str):
@@ -449,11 +454,7 @@ def _read_json(path: Path) -> dict | None:
 
 
 def _write_json(path: Path, data: dict) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(json.dumps(data, indent=2, default=str) + "\n")
-    os.replace(tmp, path)
+    write_file(Path(path), json.dumps(data, indent=2, default=str) + "\n")
 
 
 def job_state(spec: dict) -> str:
@@ -984,13 +985,6 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
 # ----------------------------------------------------------------------------------------------
 # CLI
 # ----------------------------------------------------------------------------------------------
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
 def _run_cli(args: argparse.Namespace) -> int:
     try:
         result = run_sweep(args.config, backend=args.backend, workers=args.workers, address=args.address,
@@ -1013,13 +1007,13 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("config", help=f"sweep YAML file, or a packaged sweep name ({', '.join(packaged_sweeps())})")
     p.add_argument("--backend", choices=BACKENDS, default="local",
                    help="local: a process pool (default); ray: one Ray task per job on --address")
-    p.add_argument("--workers", type=_positive_int, default=None,
+    p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="local: parallel worker processes (default 1); ray: most jobs in flight (default: all; "
                         "with --address local also the CPUs of the started instance)")
     p.add_argument("--address", default=None,
                    help="--backend ray: 'auto' (default: RAY_ADDRESS or the `ray start` cluster), 'local' (start "
                         "Ray here), HOST:PORT or ray://HOST:PORT")
-    p.add_argument("--cpus-per-job", type=_positive_int, default=1, help="Ray CPUs reserved per job (default 1)")
+    p.add_argument("--cpus-per-job", type=int_at_least(1), default=1, help="Ray CPUs reserved per job (default 1)")
     p.add_argument("--connect-timeout", type=float, default=15.0,
                    help="seconds to wait for the Ray address to answer (default 15)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the jobs and their state; run nothing")

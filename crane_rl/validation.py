@@ -51,3 +51,17 @@ def require_divides(physics_hz: float, control_hz: float) -> int:
             f"their ratio is {ratio:.6g}"
         )
     return substeps
+
+
+def int_at_least(minimum: int):
+    """An argparse ``type``: an integer >= ``minimum``, with a message naming the bound."""
+    import argparse
+
+    def parse(text: str) -> int:
+        value = int(text)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        return value
+
+    parse.__name__ = f"int>={minimum}"
+    return parse
