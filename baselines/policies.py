@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.dpf import DPFGains, DPFMeasurement, ShipCraneDPF, TowerCraneDPF, TrackingGains, load_dpf_entry
+from crane_rl.control.dpf import DPFGains, DPFMeasurement, ShipCraneDPF, TowerCraneDPF, TrackingGains, load_dpf_entry
 
 POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
 

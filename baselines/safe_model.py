@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.atomic import write_file
+from crane_rl.util.atomic import write_file
 
 __all__ = ["ACTIVATIONS", "FORMAT", "WeightsFormatError", "WeightsPolicy", "add_export_parser", "export_model",
            "export_weights", "is_weights_folder", "load_weights", "pickle_refusal"]

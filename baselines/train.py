@@ -51,8 +51,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from crane_rl.atomic import write_file
-from crane_rl.gitstate import git_state
+from crane_rl.util.atomic import write_file
+from crane_rl.util.provenance import git_state
 
 __all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
            "load_trained", "train", "TrainedPolicy", "TrainResult"]
@@ -93,7 +93,7 @@ def eval_scenarios(env_id: str, n_episodes: int) -> list[dict]:
     """
     if n_episodes < 0:
         raise ValueError(f"--eval-episodes must be >= 0, got {n_episodes}")
-    from crane_rl.suites import available_suites, load_suite
+    from crane_rl.tasks.suites import available_suites, load_suite
 
     for name in available_suites():
         if name.endswith("_val"):

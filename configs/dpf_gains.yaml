@@ -1,4 +1,4 @@
-# Delayed-position feedback gains (seed thesis, chapters 4-5). Loaded by crane_rl.dpf.load_dpf_gains.
+# Delayed-position feedback gains (seed thesis, chapters 4-5). Loaded by crane_rl.control.dpf.load_dpf_gains.
 # Each entry: k_in, k_out (gains, |k| < 1), tau_in, tau_out (delays, s), optional tracking
 # (PD tracking of the reference drive positions: kp in 1/s per drive, feedforward, brake_fraction).
 # Kp is kept at or below ~1/3 of the pendulation frequency: with the reference-rate feedforward it

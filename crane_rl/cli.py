@@ -11,7 +11,7 @@ from pathlib import Path
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from crane_rl.verification import write_verification
+    from crane_rl.reports.verification import write_verification
 
     summary = write_verification(Path(args.out), worst_case_s=args.worst_case_s, section_2_2_s=args.section_2_2_s)
     w = summary["worst_case"]
@@ -22,7 +22,7 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _benchmark(args: argparse.Namespace) -> int:
-    from crane_rl.benchmark import write_perf
+    from crane_rl.reports.throughput import write_perf
 
     data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats, training=args.training)
     print(json.dumps({key: data[key] for key in ("scenes", "envs", "training")}, indent=2))
@@ -30,7 +30,7 @@ def _benchmark(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from crane_rl.reproduce import run_reproduction
+    from crane_rl.reports.reproduction import run_reproduction
 
     run_reproduction(Path(args.out), quick=args.quick)
     print(f"wrote {args.out}/REPORT.md")
@@ -38,7 +38,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _quickstart(args: argparse.Namespace) -> int:
-    from crane_rl.quickstart import run_quickstart
+    from crane_rl.evaluation.quickstart import run_quickstart
 
     print(run_quickstart(Path(args.out), Path(args.models), workers=args.workers, progress=not args.no_progress))
     print(f"wrote {args.out}/leaderboard.md")
@@ -78,21 +78,21 @@ def build_parser() -> argparse.ArgumentParser:
     from crane_rl.baselines.train import add_train_parser
 
     add_train_parser(sub)
-    from crane_rl.baselines.tune_dpf import add_tune_parser
+    from crane_rl.evaluation.tune_dpf import add_tune_parser
 
     add_tune_parser(sub)
-    from crane_rl.evaluate import add_evaluate_parser
-    from crane_rl.leaderboard import add_leaderboard_parser
+    from crane_rl.evaluation.evaluate import add_evaluate_parser
+    from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 
     add_evaluate_parser(sub)
     add_leaderboard_parser(sub)
     from crane_rl.baselines.safe_model import add_export_parser
 
     add_export_parser(sub)
-    from crane_rl.baselines.curves import add_curves_parser
+    from crane_rl.reports.learning_curves import add_curves_parser
 
     add_curves_parser(sub)
-    from crane_rl.sweep import add_sweep_parser
+    from crane_rl.evaluation.sweep import add_sweep_parser
 
     add_sweep_parser(sub)
     return parser

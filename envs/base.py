@@ -29,7 +29,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from crane_rl.scenes.base import SceneState
+from crane_rl.physics.scenes.base import SceneState
 
 
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from crane_rl.kinematics import boom_tip_target_stationary
-from crane_rl.scenarios import ShipScenario, sample_ship_scenario
-from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
+from crane_rl.physics.kinematics import boom_tip_target_stationary
+from crane_rl.tasks.scenarios import ShipScenario, sample_ship_scenario
+from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.envs.base import CraneEnv
 
 #: The thesis's chapter 4 worst case as a pinned scenario (ShipCraneResonance-v0).
@@ -18,7 +18,7 @@ class ShipCraneEnv(CraneEnv):
     """Ship-mounted boom crane driven by sea-state ship motion. Drives: (luff, slew).
 
     ``randomize=True`` samples a scenario from the training distribution at every reset (see
-    ``crane_rl.scenarios.sample_ship_scenario``); ``randomize=False`` replays ``scenario``.
+    ``crane_rl.tasks.scenarios.sample_ship_scenario``); ``randomize=False`` replays ``scenario``.
     ``reset(options={"scenario": {...}})`` pins one scenario either way.
     """
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from crane_rl.kinematics import polar_target
-from crane_rl.scenarios import TowerScenario, sample_tower_scenario
-from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.kinematics import polar_target
+from crane_rl.tasks.scenarios import TowerScenario, sample_tower_scenario
+from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 from crane_rl.envs.base import CraneEnv
 
 #: Thesis Fig. 5.11: in- and out-of-plane initial disturbances, no manoeuvre.

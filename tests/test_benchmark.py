@@ -2,7 +2,7 @@
 
 import json
 
-from crane_rl.benchmark import write_perf
+from crane_rl.reports.throughput import write_perf
 
 
 def test_benchmark_writes_consistent_figures(tmp_path):

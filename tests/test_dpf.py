@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from crane_rl.dpf import (
+from crane_rl.control.dpf import (
     DPFController,
     DPFGains,
     DPFMeasurement,
@@ -25,11 +25,11 @@ from crane_rl.dpf import (
     load_dpf_gains,
     load_dpf_settings,
 )
-from crane_rl.kinematics import boom_tip_inertial, boom_tip_target_stationary, solve_luff_slew
-from crane_rl.motion import worst_case_motion
-from crane_rl.operator import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
-from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.kinematics import boom_tip_inertial, boom_tip_target_stationary, solve_luff_slew
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
+from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 
 DEG = math.pi / 180.0
 
@@ -107,7 +107,7 @@ def test_gain_at_or_beyond_one_raises(k):
 
 
 def test_negative_delay_raises_and_unstable_pair_warns():
-    from crane_rl.stability import UnstableGainWarning
+    from crane_rl.control.stability import UnstableGainWarning
 
     with pytest.raises(ValueError, match=">= 0"):
         DPFGains(0.1, 0.1, -1.0, 2.5)
@@ -276,7 +276,7 @@ def test_zero_gain_holds_the_operator_target_under_ship_motion():
     """k = 0: DPF reduces to inertial target tracking, so the boom tip stays on eqs. 3.22-3.23 while
     the ship rolls 2 deg, pitches 1 deg and heaves 0.305 m (measured < 5 mm; tolerance 1 cm, against a
     1.6 m excursion of the uncompensated tip)."""
-    from crane_rl.reproduce import reproduction_ship_config, simulate
+    from crane_rl.reports.reproduction import reproduction_ship_config, simulate
 
     cfg = reproduction_ship_config()
     law = ShipCraneDPF(DPFGains(0.0, 0.0, 2.5, 2.5), cfg, load_dpf_settings("ship_crane")[1])
@@ -300,7 +300,7 @@ def test_zero_gain_holds_the_operator_target_under_ship_motion():
 def test_tower_initial_swing_decays_below_half_degree_within_5s():
     """Seed 5.4 / Fig. 5.11: in- and out-of-plane disturbances drop below 0.5 deg within 5 s
     (measured here: 5 + 5 deg released at rest settle in about 3.2 s)."""
-    from crane_rl.reproduce import simulate
+    from crane_rl.reports.reproduction import simulate
 
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
@@ -318,15 +318,15 @@ def test_tower_initial_swing_decays_below_half_degree_within_5s():
 
 @pytest.mark.parametrize("which", ["in", "out"])
 def test_tower_decay_matches_the_delay_equation(which):
-    """PyBullet tower crane under DPF vs the linearised loop eq. 3.10 (crane_rl.stability).
+    """PyBullet tower crane under DPF vs the linearised loop eq. 3.10 (crane_rl.control.stability).
 
     The trolley starts at the DPF target (operator radius + k L sin(mu0)), so the suspension point
     is continuous at t = 0 and the run is eq. 3.10 with a resting history. Measured: the trace stays
     within 0.7 % of mu0 of the delay equation's over 8 s, the envelope slope is within 1.5 % of the
     rightmost root's decay rate (0.790 1/s) and within 0.6 % of the slope fitted the same way to
     the delay equation's own trace."""
-    from crane_rl.reproduce import simulate
-    from crane_rl.stability import decay_rate, envelope_growth_rate, simulate_delay_equation
+    from crane_rl.reports.reproduction import simulate
+    from crane_rl.control.stability import decay_rate, envelope_growth_rate, simulate_delay_equation
 
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
@@ -384,7 +384,7 @@ def test_unreachable_target_raises_when_strict_and_saturates_otherwise():
     the benchmark policy (strict_reach=False) takes the closest reachable reference instead."""
     import numpy as np
     import pytest
-    from crane_rl.dpf import DPFMeasurement, ShipCraneDPF, load_dpf_settings
+    from crane_rl.control.dpf import DPFMeasurement, ShipCraneDPF, load_dpf_settings
 
     gains, tracking = load_dpf_settings("ship_crane")
     m = DPFMeasurement(operator_position=[np.radians(5.0), 0.0], operator_rate=[0.0, 0.0],

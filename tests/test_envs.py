@@ -170,9 +170,9 @@ def test_physics_blow_up_terminates_with_flag(monkeypatch):
 
 def test_dpf_through_env_matches_the_controller_on_the_scene():
     """ShipCraneResonance-v0 with the DPF policy = the DPF law driving the bare scene (first 60 s)."""
-    from crane_rl.dpf import DPFController, ShipCraneDPF, load_dpf_settings
+    from crane_rl.control.dpf import DPFController, ShipCraneDPF, load_dpf_settings
     from crane_rl.envs.ship_crane import RESONANCE_SCENARIO
-    from crane_rl.scenes.ship_crane import ShipCraneScene
+    from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 
     env = gym.make("crane_rl/ShipCraneResonance-v0")
     policy = make_policy("dpf", env)

@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_rl import metrics as M
-from crane_rl.evaluate import EvaluationError, add_evaluate_parser, evaluate
-from crane_rl.leaderboard import LeaderboardError, add_leaderboard_parser, build_leaderboard, entry_and_seed
-from crane_rl.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
+from crane_rl.scoring import metrics as M
+from crane_rl.evaluation.evaluate import EvaluationError, add_evaluate_parser, evaluate
+from crane_rl.evaluation.leaderboard import LeaderboardError, add_leaderboard_parser, build_leaderboard, entry_and_seed
+from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
 
 QUICK = "tower_quick"
 RESULTS_EVAL = Path(__file__).resolve().parents[1] / "results" / "eval"

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from crane_rl.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, ship_rotation, ship_rotation_and_rate
+from crane_rl.physics.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, ship_rotation, ship_rotation_and_rate
 
 
 def test_ship_rotation_rate_matches_finite_difference():

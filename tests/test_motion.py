@@ -1,4 +1,4 @@
-"""Tests of crane_rl.motion: interpolation, ramp, CSV I/O, the seed's worst case."""
+"""Tests of crane_rl.physics.sea.records: interpolation, ramp, CSV I/O, the seed's worst case."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from crane_rl.motion import CHANNELS, CSV_COLUMNS, MotionRecord, smoothstep5, worst_case_motion
+from crane_rl.physics.sea.records import CHANNELS, CSV_COLUMNS, MotionRecord, smoothstep5, worst_case_motion
 
 
 def _sine_record(w: float = 0.6, dt: float = 0.05, duration: float = 60.0) -> MotionRecord:

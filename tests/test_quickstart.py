@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from crane_rl.quickstart import committed_models, run_quickstart
+from crane_rl.evaluation.quickstart import committed_models, run_quickstart
 
 
 def test_committed_models_are_weights_only_folders(tmp_path):

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from crane_rl.reproduce import EXPERIMENTS, run_reproduction, ship_scale_model_config
+from crane_rl.reports.reproduction import EXPERIMENTS, run_reproduction, ship_scale_model_config
 
 
 def test_scale_model_config_is_the_1_to_24_model():

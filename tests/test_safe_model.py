@@ -128,7 +128,7 @@ def test_make_policy_gates_pickles(runs, env):
 
 
 def test_evaluate_threads_allow_pickle(runs, tmp_path):
-    from crane_rl import evaluate as ev
+    from crane_rl.evaluation import evaluate as ev
 
     run = str(runs[0]["ppo"])
     with pytest.raises(ev.EvaluationError, match="export-weights"):

@@ -2,7 +2,7 @@
 
 ``tests/data/scene_golden.npz`` was recorded (``tests/data/make_scene_golden.py``) when every
 ship and crane joint was a motor-driven link of one 11-link multibody. The current scenes simulate
-only the pendulum, in the frame translating with the suspension point (``crane_rl.scenes.base``).
+only the pendulum, in the frame translating with the suspension point (``crane_rl.physics.scenes.base``).
 Both integrate the same equations, so their trajectories must agree; the tolerances are stated
 per quantity and time window (the ship's worst case reaches 40 deg of sway, where differences of
 integration grow as in any chaotic swing).
@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_rl.motion import worst_case_motion
-from crane_rl.scenes.ship_crane import ShipCraneScene
-from crane_rl.scenes.tower_crane import TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 
 DATA = Path(__file__).parent / "data"
 _spec = importlib.util.spec_from_file_location("make_scene_golden", DATA / "make_scene_golden.py")

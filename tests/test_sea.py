@@ -1,4 +1,4 @@
-"""Tests of crane_rl.sea: spectrum, sea states, RAO limits, irregular synthesis."""
+"""Tests of crane_rl.physics.sea.waves: spectrum, sea states, RAO limits, irregular synthesis."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from crane_rl import sea
-from crane_rl.motion import MotionRecord
-from crane_rl.sea import (
+from crane_rl.physics.sea import waves as sea
+from crane_rl.physics.sea.records import MotionRecord
+from crane_rl.physics.sea.waves import (
     SYNTHESIS_BAND,
     WMO_SEA_STATES,
     ShipHull,

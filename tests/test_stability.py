@@ -1,4 +1,4 @@
-"""Tests for crane_rl.stability (seed thesis section 3.2, eqs. 3.10-3.18)."""
+"""Tests for crane_rl.control.stability (seed thesis section 3.2, eqs. 3.10-3.18)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from crane_rl import stability as st
+from crane_rl.control import stability as st
 
 G = 9.81
 TWO_PI = 2 * math.pi

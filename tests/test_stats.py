@@ -1,10 +1,10 @@
-"""crane_rl.stats: IQM, the stratified bootstrap, probability of improvement, performance profiles."""
+"""crane_rl.scoring.stats: IQM, the stratified bootstrap, probability of improvement, performance profiles."""
 
 import numpy as np
 import pytest
 from scipy.stats import mannwhitneyu
 
-from crane_rl import stats
+from crane_rl.scoring import stats
 
 
 def test_iqm_known_arrays():

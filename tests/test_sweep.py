@@ -17,8 +17,8 @@ from importlib.resources import files
 
 pytest.importorskip("stable_baselines3")
 
-from crane_rl import sweep as S  # noqa: E402
-from crane_rl.sweep import SweepError, add_sweep_parser, job_specs, load_sweep_config, run_sweep  # noqa: E402
+from crane_rl.evaluation import sweep as S  # noqa: E402
+from crane_rl.evaluation.sweep import SweepError, add_sweep_parser, job_specs, load_sweep_config, run_sweep  # noqa: E402
 
 TINY = yaml.safe_load((files("crane_rl.configs") / "sweeps" / "tiny.yaml").read_text())  # the installed copy
 IDS = ["ppo/TowerCrane-v0/seed0", "ppo/TowerCrane-v0/seed1", "sac/TowerCrane-v0/seed0", "sac/TowerCrane-v0/seed1"]

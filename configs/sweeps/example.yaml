@@ -5,7 +5,7 @@
 #   crane-rl sweep example --backend ray --address HOST:6379 # an existing Ray cluster
 # Results: runs/sweeps/example/eval/<suite>/<algo>[-residual]-seed<N>.json (the leaderboard layout:
 #   crane-rl leaderboard can read runs/sweeps/example/eval).
-# Keys: name, out, algos, envs, seeds, residual, timesteps, train_args, algo_args, eval (crane_rl.sweep).
+# Keys: name, out, algos, envs, seeds, residual, timesteps, train_args, algo_args, eval (crane_rl.evaluation.sweep).
 name: example
 out: runs/sweeps/example
 algos: [ppo, sac]

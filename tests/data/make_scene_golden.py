@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.motion import worst_case_motion
-from crane_rl.scenes.ship_crane import ShipCraneScene
-from crane_rl.scenes.tower_crane import TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 
 DURATION_S = 60.0
 

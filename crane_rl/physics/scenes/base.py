@@ -43,9 +43,9 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
-from crane_rl.actuators import RateLimitedDrives
-from crane_rl.kinematics import heading_radial, payload_offset_from_angles, rot_z, sway_angles
-from crane_rl.validation import require_divides, require_range
+from crane_rl.physics.drives import RateLimitedDrives
+from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, rot_z, sway_angles
+from crane_rl.util.checks import require_divides, require_range
 
 # The hoist is a stiff servo: its force limit is far above any cable tension, so the cable length
 # follows its target exactly (the thesis's inextensible cable).

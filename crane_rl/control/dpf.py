@@ -74,7 +74,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from crane_rl.kinematics import (
+from crane_rl.physics.kinematics import (
     boom_tip_inertial,
     boom_tip_target_stationary,
     polar_target,
@@ -82,7 +82,7 @@ from crane_rl.kinematics import (
     solve_luff_slew,
     solve_radius_angle,
 )
-from crane_rl.operator import OperatorCommand
+from crane_rl.tasks.operator_profiles import OperatorCommand
 
 __all__ = [
     "delayed_value",
@@ -282,10 +282,10 @@ class DPFGains:
     def check(self, omega_n: float, c: float = 0.0, history_s: float | None = None) -> tuple[float, float]:
         """Predicted decay rates (1/s) of the in-plane and out-of-plane loops (eq. 3.10).
 
-        Uses :func:`crane_rl.stability.check_gain_delay`: ValueError if a delay exceeds
+        Uses :func:`crane_rl.control.stability.check_gain_delay`: ValueError if a delay exceeds
         ``history_s``, ``UnstableGainWarning`` (with the growth rate) for an unstable pair.
         """
-        from crane_rl.stability import check_gain_delay
+        from crane_rl.control.stability import check_gain_delay
 
         rates = []
         for k, tau in ((self.k_in, self.tau_in), (self.k_out, self.tau_out)):
@@ -503,7 +503,7 @@ class ShipCraneDPF(_DPFLaw):
         """``strict_reach=False``: an unreachable boom-tip target is replaced by the closest reachable
         one (bounded least squares, ``DPFOutput.clipped``) instead of raising -- what a policy in a
         benchmark must do in heavy seas."""
-        from crane_rl.scenes.ship_crane import ShipCraneConfig
+        from crane_rl.physics.scenes.ship_crane import ShipCraneConfig
 
         self.strict_reach = strict_reach
         self.config = config or ShipCraneConfig()
@@ -578,7 +578,7 @@ class TowerCraneDPF(_DPFLaw):
 
     def __init__(self, gains: DPFGains, config=None, tracking: TrackingGains | None = None,
                  history_dt: float | None = None, check_stability: bool = True):
-        from crane_rl.scenes.tower_crane import TowerCraneConfig
+        from crane_rl.physics.scenes.tower_crane import TowerCraneConfig
 
         self.config = config or TowerCraneConfig()
         cfg = self.config
@@ -703,7 +703,7 @@ class DPFController:
 # --------------------------------------------------------------------------------------------
 # configuration
 # --------------------------------------------------------------------------------------------
-DEFAULT_GAINS_FILE = Path(__file__).resolve().parent.parent / "configs" / "dpf_gains.yaml"
+DEFAULT_GAINS_FILE = Path(__file__).resolve().parents[2] / "configs" / "dpf_gains.yaml"
 
 
 def _gains_file(path: str | Path | None) -> Path | Any:

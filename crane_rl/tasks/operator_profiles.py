@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crane_rl.validation import require_range
+from crane_rl.util.checks import require_range
 
 __all__ = ["Hold", "SinusoidalSweep", "Trapezoid", "OperatorCommand", "OperatorProfile"]
 

@@ -16,12 +16,12 @@ import numpy as np
 import pybullet
 from scipy.spatial.transform import Rotation
 
-from crane_rl.actuators import DriveLimits, RateLimitedDrives
+from crane_rl.physics.drives import DriveLimits, RateLimitedDrives
 
-from crane_rl.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
-from crane_rl.motion import MotionRecord
-from crane_rl.scenes.base import CraneScene, SceneState
-from crane_rl.validation import from_mapping, require_divides, require_range
+from crane_rl.physics.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
+from crane_rl.physics.sea.records import MotionRecord
+from crane_rl.physics.scenes.base import CraneScene, SceneState
+from crane_rl.util.checks import from_mapping, require_divides, require_range
 
 @dataclass(frozen=True)
 class ShipCraneConfig:

@@ -7,13 +7,13 @@ never used for training or tuning) and ``ood`` (harder seas, longer cables) are 
 
 The files were generated ONCE by :func:`generate_suites` (seed :data:`GENERATOR_SEED`) and
 committed; from then on **the files are the truth**: evaluation never regenerates them, and a
-change to the samplers in ``crane_rl.scenarios`` does not change a suite. Every result records
+change to the samplers in ``crane_rl.tasks.scenarios`` does not change a suite. Every result records
 :func:`suite_hash` (sha256 of the file's bytes) and the leaderboard refuses results whose suite
 file has changed since.
 
 Each frozen file holds ``name``, ``env_id``, ``crane``, ``split``, ``description``, ``generator``
 (how it was made) and ``scenarios``: a list of scenario dicts (the keys of
-:class:`~crane_rl.scenarios.ShipScenario` / :class:`~crane_rl.scenarios.TowerScenario`) plus
+:class:`~crane_rl.tasks.scenarios.ShipScenario` / :class:`~crane_rl.tasks.scenarios.TowerScenario`) plus
 ``seed``, the ``reset(seed=...)`` of that episode (it seeds the env's ``np_random``: the sensor
 noise). The evaluator runs ``env.reset(seed=seed, options={"scenario": scenario})``.
 
@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from crane_rl.scenarios import ShipScenario, TowerScenario, sample_ship_scenario, sample_tower_scenario
+from crane_rl.tasks.scenarios import ShipScenario, TowerScenario, sample_ship_scenario, sample_tower_scenario
 
 __all__ = ["Suite", "available_suites", "load_suite", "suite_hash", "suite_path", "generate_suites",
            "GENERATOR_SEED", "SUITE_SPECS", "SHIP_ENV_ID", "TOWER_ENV_ID"]
@@ -91,12 +91,12 @@ _DESCRIPTIONS = {
 _TRAIN_SPECS = {
     "ship_train": {
         "env_id": SHIP_ENV_ID, "crane": "ship",
-        "sampler": "crane_rl.scenarios:sample_ship_scenario",
+        "sampler": "crane_rl.tasks.scenarios:sample_ship_scenario",
         "params": {"duration_s": _SHIP_DURATION_S, "sea_states": [3, 4, 5, 6]},
     },
     "tower_train": {
         "env_id": TOWER_ENV_ID, "crane": "tower",
-        "sampler": "crane_rl.scenarios:sample_tower_scenario",
+        "sampler": "crane_rl.tasks.scenarios:sample_tower_scenario",
         "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(_TOWER_TROLLEY_RANGE)},
     },
 }
@@ -226,7 +226,7 @@ def _sample(name: str, rng: np.random.Generator, scenario_id: str):
 
 def _header(name: str) -> str:
     return (f"# crane-rl evaluation suite {name!r}: FROZEN. Generated once by\n"
-            f"# crane_rl.suites.generate_suites(seed={GENERATOR_SEED}) and committed; never regenerated at\n"
+            f"# crane_rl.tasks.suites.generate_suites(seed={GENERATOR_SEED}) and committed; never regenerated at\n"
             f"# evaluation time. Editing this file changes its hash and invalidates stored results.\n")
 
 
@@ -257,7 +257,7 @@ def generate_suites(seed: int = GENERATOR_SEED, out_dir: str | Path | None = Non
         doc = {
             "name": name, "kind": "frozen", "env_id": SHIP_ENV_ID if crane == "ship" else TOWER_ENV_ID,
             "crane": crane, "split": split, "description": _DESCRIPTIONS.get(name, _DESCRIPTIONS.get(split, "")),
-            "generator": {"function": "crane_rl.suites:generate_suites", "seed": seed, "spawn_key": key,
+            "generator": {"function": "crane_rl.tasks.suites:generate_suites", "seed": seed, "spawn_key": key,
                           "episode_seed_base": seed_base},
             "scenarios": items,
         }

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet
 
-from crane_rl.actuators import DriveLimits, RateLimitedDrives
-from crane_rl.scenes.base import CraneScene, SceneState
-from crane_rl.validation import from_mapping, require_divides, require_range
+from crane_rl.physics.drives import DriveLimits, RateLimitedDrives
+from crane_rl.physics.scenes.base import CraneScene, SceneState
+from crane_rl.util.checks import from_mapping, require_divides, require_range
 
 INCH = 0.0254
 

@@ -7,13 +7,13 @@ Usage::
 Reads ``<results>/<suite>/*.json`` (written by ``crane-rl evaluate``; ``partial/`` sub-folders are
 not read) and, per suite (= task), for every entry:
 
-- the per-episode normalised score of :mod:`crane_rl.metrics` (0 = zero policy, 1 = DPF, higher is
+- the per-episode normalised score of :mod:`crane_rl.scoring.metrics` (0 = zero policy, 1 = DPF, higher is
   better), built from the entry's score metric S (RMS sway) and the ``zero`` and ``dpf`` references
   on the same scenarios (paired by ``scenario_id``);
 - its IQM over training seeds x scenarios with a 95% two-stage stratified-bootstrap interval
-  (:func:`crane_rl.stats.stratified_bootstrap_ci`);
+  (:func:`crane_rl.scoring.stats.stratified_bootstrap_ci`);
 - the probability of improvement over DPF, P(entry > DPF), per scenario and averaged, with its
-  bootstrap interval (:func:`crane_rl.stats.probability_of_improvement_ci`);
+  bootstrap interval (:func:`crane_rl.scoring.stats.probability_of_improvement_ci`);
 - physical metrics: median peak sway, median RMS sway, mean workability, mean saturation time,
   median tracking RMS, divergence / sway-limit counts.
 
@@ -22,7 +22,7 @@ several seeds of one entry become the rows of its score matrix. Zero must score 
 construction: this is asserted.
 
 Refusals (a clear message listing the offending files, nothing written): a summary computed with
-another metrics module (``metrics_hash`` != :data:`crane_rl.metrics.METRICS_HASH`), or on a suite
+another metrics module (``metrics_hash`` != :data:`crane_rl.scoring.metrics.METRICS_HASH`), or on a suite
 file that has changed since (``suite_hash`` != the shipped file's hash), mixed hashes in one
 folder, a partial run, or a run whose scenarios do not match its suite. A suite without both the
 ``zero`` and ``dpf`` references cannot be normalised and is skipped with a note. Runs of one suite made with
@@ -48,10 +48,10 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl import metrics as M
-from crane_rl import stats
-from crane_rl.atomic import write_file
-from crane_rl.suites import available_suites, load_suite
+from crane_rl.scoring import metrics as M
+from crane_rl.scoring import stats
+from crane_rl.util.atomic import write_file
+from crane_rl.tasks.suites import available_suites, load_suite
 
 __all__ = ["LeaderboardError", "collect", "build_leaderboard", "add_leaderboard_parser", "entry_and_seed"]
 

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.motion import MotionRecord, worst_case_motion
-from crane_rl.operator import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
-from crane_rl.sea import ShipHull, irregular_ship_motion, sample_sea
-from crane_rl.validation import from_mapping, require_range
+from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
+from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
+from crane_rl.physics.sea.waves import ShipHull, irregular_ship_motion, sample_sea
+from crane_rl.util.checks import from_mapping, require_range
 
 SEA_KINDS = ("worst_case", "irregular", "still", "csv")
 SHIP_TASKS = ("hold", "slew", "luff")

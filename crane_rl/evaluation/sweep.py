@@ -77,8 +77,8 @@ from typing import Any, Callable
 
 import yaml
 
-from crane_rl.atomic import write_file
-from crane_rl.validation import int_at_least
+from crane_rl.util.atomic import write_file
+from crane_rl.util.checks import int_at_least
 
 __all__ = ["SweepConfig", "SweepError", "SweepResult", "add_sweep_parser", "job_specs", "load_sweep_config", "run_job", "run_sweep", "VALID_KEYS", "EVAL_KEYS"]
 
@@ -349,7 +349,7 @@ def load_sweep_config(config: str | os.PathLike | dict, *, check_runtime: bool =
     suites = ev.get("suites") or []
     episodes = _check_int(ev.get("episodes"), "eval.episodes", source, 1)
     if suites:
-        from crane_rl.suites import available_suites, load_suite
+        from crane_rl.tasks.suites import available_suites, load_suite
 
         frozen = [s for s in available_suites() if not s.endswith("_train")]
         suites = _unique_list(suites, "suites", f"{source}: eval", lambda s: s in frozen, str(frozen))
@@ -415,7 +415,7 @@ def _fingerprint(data: dict) -> str:
 
 def job_specs(cfg: SweepConfig) -> list[dict]:
     """One plain-data spec per (algo, env, residual, seed), in the config's order (picklable for workers)."""
-    from crane_rl.suites import load_suite
+    from crane_rl.tasks.suites import load_suite
 
     suite_env = {s: load_suite(s).env_id for s in cfg.suites}
     specs = []
@@ -522,8 +522,8 @@ def _train_stage(spec: dict) -> dict:
 
 
 def _eval_stage(spec: dict) -> tuple[dict, dict]:
-    from crane_rl import metrics as M
-    from crane_rl.evaluate import evaluate
+    from crane_rl.scoring import metrics as M
+    from crane_rl.evaluation.evaluate import evaluate
 
     results, timings = {}, {}
     for suite in spec["suites"]:
@@ -852,7 +852,7 @@ def _fmt_s(v) -> str:
 
 
 def summary_table(records: list[dict]) -> str:
-    from crane_rl import metrics as M
+    from crane_rl.scoring import metrics as M
 
     rows = [("job", "status", "train_s", "eval_s", "total_s", "result")]
     for r in records:

@@ -21,11 +21,11 @@ import pandas as pd
 import yaml
 
 from crane_rl.baselines.policies import DPFPolicy
-from crane_rl.dpf import DPFGains, load_dpf_entry
-from crane_rl.evaluate import run_episode
-from crane_rl.metrics import SCORE_METRIC
-from crane_rl.scenarios import sample_ship_scenario, sample_tower_scenario
-from crane_rl.suites import load_suite
+from crane_rl.control.dpf import DPFGains, load_dpf_entry
+from crane_rl.evaluation.evaluate import run_episode
+from crane_rl.scoring.metrics import SCORE_METRIC
+from crane_rl.tasks.scenarios import sample_ship_scenario, sample_tower_scenario
+from crane_rl.tasks.suites import load_suite
 
 CRANES = {
     "ship": {"env_id": "crane_rl/ShipCrane-v0", "gains": "ship_crane", "val": "ship_val",

@@ -1,7 +1,7 @@
 """Sea states, wave spectra, closed-form ship RAOs and irregular ship motion.
 
 This module turns a sea state (significant wave height ``Hs``, peak period ``Tp``, peak
-enhancement ``gamma``, heading ``beta``) into a :class:`~crane_rl.motion.MotionRecord`
+enhancement ``gamma``, heading ``beta``) into a :class:`~crane_rl.physics.sea.records.MotionRecord`
 of the crane ship (DESIGN section 4):
 
 1. WMO sea-state code -> ``Hs`` range (:data:`WMO_SEA_STATES`), ``Tp`` range for that
@@ -41,7 +41,7 @@ from typing import NamedTuple, Union, overload, Literal
 import numpy as np
 from scipy import integrate
 
-from crane_rl.motion import MotionRecord
+from crane_rl.physics.sea.records import MotionRecord
 
 __all__ = [
     "GRAVITY",

@@ -20,7 +20,7 @@ Outputs (default ``--out results/eval``)::
 
     <out>/<suite>/<run>.csv     one row per episode, paired by scenario_id: run, label, seed_label,
                                 policy, suite, scenario_id, episode_seed, every metric of
-                                crane_rl.metrics.METRIC_NAMES
+                                crane_rl.scoring.metrics.METRIC_NAMES
     <out>/<suite>/<run>.json    summary: the same episodes, aggregates and provenance (package
                                 version, git commit, METRICS_HASH, suite hash, seeds, library
                                 versions, command line)
@@ -64,11 +64,11 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl import metrics as M
-from crane_rl.atomic import write_files
-from crane_rl.gitstate import git_state
-from crane_rl.suites import Suite, load_suite
-from crane_rl.validation import int_at_least
+from crane_rl.scoring import metrics as M
+from crane_rl.util.atomic import write_files
+from crane_rl.util.provenance import git_state
+from crane_rl.tasks.suites import Suite, load_suite
+from crane_rl.util.checks import int_at_least
 
 __all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser",
            "run_name", "default_label", "provenance", "SUMMARY_FORMAT"]
@@ -79,8 +79,8 @@ DEFAULT_OUT = "results/eval"
 SUMMARY_METRICS = ("rms_sway_deg", "peak_sway_deg", "residual_sway_deg", "workability", "tracking_rms_m",
                    "tracking_max_m", "effort_action", "effort_rate", "saturation", "episode_return")
 #: modules that cannot change an episode's numbers, left out of the provenance ``source_hash``
-_NOT_EPISODE_CODE = frozenset({"leaderboard.py", "stats.py", "cli.py", "verification.py", "reproduce.py",
-                               "benchmark.py"})
+_NOT_EPISODE_CODE = frozenset({"evaluation/leaderboard.py", "scoring/stats.py", "cli.py"})
+_NOT_EPISODE_FOLDERS = frozenset({"reports"})
 _SUBPACKAGES = frozenset({"envs", "baselines", "configs"})
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
 
@@ -143,7 +143,7 @@ def _as_action(action, shape: tuple[int, ...], policy_name: str) -> np.ndarray:
 
 
 def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "policy") -> dict[str, Any]:
-    """One pinned episode; returns its metrics (:func:`crane_rl.metrics.episode_metrics`)."""
+    """One pinned episode; returns its metrics (:func:`crane_rl.scoring.metrics.episode_metrics`)."""
     base = env.unwrapped
     obs, _ = env.reset(seed=int(seed), options={"scenario": dict(scenario)})
     shape = tuple(env.action_space.shape)
@@ -204,7 +204,7 @@ def provenance() -> dict[str, Any]:
         root = Path(package.__file__).resolve().parent
         for f in sorted(root.rglob("*.py")):
             relative = f.relative_to(root).as_posix()
-            if package is crane_rl and (relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES):
+            if package is crane_rl and (relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES | _NOT_EPISODE_FOLDERS):
                 continue  # (a regular install nests the subpackages; they are hashed on their own)
             src.update(f"{package.__name__}/{relative}".encode())
             src.update(f.read_bytes())
@@ -299,7 +299,7 @@ def _json_safe(v: Any) -> Any:
 # ----------------------------------------------------------------------------- evaluate
 
 def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
-    from crane_rl.stats import iqm
+    from crane_rl.scoring.stats import iqm
 
     out = {}
     for key in SUMMARY_METRICS:

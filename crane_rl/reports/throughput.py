@@ -29,10 +29,10 @@ from statistics import median
 import numpy as np
 import pybullet
 
-from crane_rl.atomic import write_file
-from crane_rl.motion import worst_case_motion
-from crane_rl.scenes.ship_crane import ShipCraneScene
-from crane_rl.scenes.tower_crane import TowerCraneScene
+from crane_rl.util.atomic import write_file
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 
 
 def _ship_scene(duration_s: float):

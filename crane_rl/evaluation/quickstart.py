@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crane_rl.evaluate import evaluate
-from crane_rl.leaderboard import build_leaderboard
+from crane_rl.evaluation.evaluate import evaluate
+from crane_rl.evaluation.leaderboard import build_leaderboard
 
 QUICK_SUITES = {"tower": "tower_quick", "ship": "ship_quick"}
 REFERENCES = ("zero", "dpf", "dpf-tuned")

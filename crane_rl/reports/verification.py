@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.motion import MotionRecord, worst_case_motion
-from crane_rl.kinematics import heading_radial, payload_offset_from_angles, sway_angles
-from crane_rl.pendulum import SuspensionPath, boom_tip_path, simulate_pendulum
-from crane_rl.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
+from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, sway_angles
+from crane_rl.physics.analytic_pendulum import SuspensionPath, boom_tip_path, simulate_pendulum
+from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 
 #: Thesis chapter 4: boom over the side at 45 deg luff.
 WORST_CASE_LUFF = np.radians(45.0)
