@@ -47,9 +47,15 @@ class DPFPolicy(_BatchPolicy):
     the drive rate limits and clipped to [-1, 1] (the env's action convention).
     """
 
-    def __init__(self, env, gains_name: str | None = None, gains_file: str | Path | None = None,
-                 gains: DPFGains | None = None, tracking: TrackingGains | None = None,
-                 delay_fraction: float | None = None):
+    def __init__(
+        self,
+        env,
+        gains_name: str | None = None,
+        gains_file: str | Path | None = None,
+        gains: DPFGains | None = None,
+        tracking: TrackingGains | None = None,
+        delay_fraction: float | None = None,
+    ):
         base = env.unwrapped
         self.index = base.obs_index
         self.rate_max = np.asarray(base.scene.drives.limits.rate_max, dtype=float)
@@ -75,11 +81,19 @@ class DPFPolicy(_BatchPolicy):
                 tau = self.delay_fraction * 2.0 * np.pi * np.sqrt(max(key, 1e-3) / self._gravity)
                 gains = dataclasses.replace(gains, tau_in=tau, tau_out=tau)
             extra = {"strict_reach": False} if self.is_ship else {}
-            law = self._law_cls(gains, self._config, self.tracking, history_dt=self._dt,
-                                check_stability=self.delay_fraction is None, **extra)
+            law = self._law_cls(
+                gains,
+                self._config,
+                self.tracking,
+                history_dt=self._dt,
+                check_stability=self.delay_fraction is None,
+                **extra,
+            )
             if law.history_samples > self._history_len:
-                raise ValueError(f"the DPF delays need {law.history_samples} history samples but the env's "
-                                 f"observation holds {self._history_len}; raise the env's history_s")
+                raise ValueError(
+                    f"the DPF delays need {law.history_samples} history samples but the env's "
+                    f"observation holds {self._history_len}; raise the env's history_s"
+                )
             self._laws[key] = law
         return law
 
@@ -87,8 +101,10 @@ class DPFPolicy(_BatchPolicy):
         ix = self.index
         operator_rate = obs[ix["operator_rate"]]
         measurement = DPFMeasurement(
-            operator_position=obs[ix["operator_position"]], operator_rate=operator_rate,
-            drive_position=obs[ix["drive_position"]], drive_rate=obs[ix["drive_rate"]],
+            operator_position=obs[ix["operator_position"]],
+            operator_rate=operator_rate,
+            drive_position=obs[ix["drive_position"]],
+            drive_rate=obs[ix["drive_rate"]],
             cable_length=float(obs[ix["cable_length"]][0]),
             platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
             platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
@@ -135,5 +151,6 @@ def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):
         from crane_rl.baselines.train import load_trained
 
         return load_trained(path, env, **kwargs)
-    raise ValueError(f"unknown policy {name!r}: use one of {list(POLICY_NAMES)}, a path to a saved model, "
-                     f"or 'module:factory'")
+    raise ValueError(
+        f"unknown policy {name!r}: use one of {list(POLICY_NAMES)}, a path to a saved model, or 'module:factory'"
+    )

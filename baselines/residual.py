@@ -27,8 +27,7 @@ __all__ = ["BasePolicy", "ResidualActionWrapper", "ResidualPolicy", "zero_init_r
 
 
 class BasePolicy(Protocol):
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        ...
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
 
 
 def _check_box(space: gym.Space) -> None:
@@ -66,7 +65,8 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def base_action(self, obs) -> np.ndarray:
         action, self._base_state = self.base_policy.predict(
-            obs, state=self._base_state, episode_start=np.array([self._episode_start]), deterministic=True)
+            obs, state=self._base_state, episode_start=np.array([self._episode_start]), deterministic=True
+        )
         return np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
 
     def step(self, action):
@@ -102,10 +102,12 @@ class ResidualPolicy:
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         base_state, res_state = state if state is not None else (None, None)
-        base, base_state = self.base_policy.predict(obs, state=base_state, episode_start=episode_start,
-                                                    deterministic=True)
-        res, res_state = self.residual.predict(obs, state=res_state, episode_start=episode_start,
-                                               deterministic=deterministic)
+        base, base_state = self.base_policy.predict(
+            obs, state=base_state, episode_start=episode_start, deterministic=True
+        )
+        res, res_state = self.residual.predict(
+            obs, state=res_state, episode_start=episode_start, deterministic=deterministic
+        )
         base = np.asarray(base, dtype=np.float64)
         action = np.clip(base + self.scale * np.asarray(res, dtype=np.float64).reshape(base.shape), self.low, self.high)
         new_state = None if base_state is None and res_state is None else (base_state, res_state)
@@ -146,5 +148,7 @@ def zero_init_residual(model) -> None:
             if target is not None:
                 target.load_state_dict(actor.state_dict())
             return
-    raise ValueError(f"zero_init_residual does not know the output layer of {type(policy).__name__}; "
-                     "supported: PPO/A2C (action_net), SAC (actor.mu), TD3/DDPG (actor.mu[-2])")
+    raise ValueError(
+        f"zero_init_residual does not know the output layer of {type(policy).__name__}; "
+        "supported: PPO/A2C (action_net), SAC (actor.mu), TD3/DDPG (actor.mu[-2])"
+    )

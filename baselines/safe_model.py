@@ -44,8 +44,18 @@ import numpy as np
 
 from crane_rl.util.atomic import write_file
 
-__all__ = ["ACTIVATIONS", "FORMAT", "WeightsFormatError", "WeightsPolicy", "add_export_parser", "export_model",
-           "export_weights", "is_weights_folder", "load_weights", "pickle_refusal"]
+__all__ = [
+    "ACTIVATIONS",
+    "FORMAT",
+    "WeightsFormatError",
+    "WeightsPolicy",
+    "add_export_parser",
+    "export_model",
+    "export_weights",
+    "is_weights_folder",
+    "load_weights",
+    "pickle_refusal",
+]
 
 FORMAT = "crane-rl-weights/1"
 POLICY_FILE, NORM_FILE, MODEL_FILE = "policy.pt", "normalization.json", "model.json"
@@ -57,18 +67,46 @@ RESIDUAL_BASES = ("dpf", "dpf-tuned", "zero")
 MAX_POLICY_BYTES = 256 * 2**20
 MAX_JSON_BYTES = 16 * 2**20
 
-_MODEL_KEYS_REQUIRED = ("format", "algo", "env_id", "crane_rl_version", "observation_shape", "action_shape",
-                        "action_low", "action_high", "policy_kwargs", "residual", "sha256")
+_MODEL_KEYS_REQUIRED = (
+    "format",
+    "algo",
+    "env_id",
+    "crane_rl_version",
+    "observation_shape",
+    "action_shape",
+    "action_low",
+    "action_high",
+    "policy_kwargs",
+    "residual",
+    "sha256",
+)
 _MODEL_KEYS_OPTIONAL = ("source",)  # informational only, never interpreted
 _BOOL, _FLOAT, _INT = "bool", "float", "int"
 #: policy_kwargs model.json may carry, per algo, with their JSON types
 _POLICY_KWARGS = {
-    "ppo": {"net_arch": "net_arch", "activation_fn": "activation", "log_std_init": _FLOAT, "ortho_init": _BOOL,
-            "use_sde": _BOOL, "full_std": _BOOL, "use_expln": _BOOL, "squash_output": _BOOL,
-            "share_features_extractor": _BOOL, "normalize_images": _BOOL},
-    "sac": {"net_arch": "net_arch", "activation_fn": "activation", "log_std_init": _FLOAT, "use_sde": _BOOL,
-            "use_expln": _BOOL, "clip_mean": _FLOAT, "n_critics": _INT, "share_features_extractor": _BOOL,
-            "normalize_images": _BOOL},
+    "ppo": {
+        "net_arch": "net_arch",
+        "activation_fn": "activation",
+        "log_std_init": _FLOAT,
+        "ortho_init": _BOOL,
+        "use_sde": _BOOL,
+        "full_std": _BOOL,
+        "use_expln": _BOOL,
+        "squash_output": _BOOL,
+        "share_features_extractor": _BOOL,
+        "normalize_images": _BOOL,
+    },
+    "sac": {
+        "net_arch": "net_arch",
+        "activation_fn": "activation",
+        "log_std_init": _FLOAT,
+        "use_sde": _BOOL,
+        "use_expln": _BOOL,
+        "clip_mean": _FLOAT,
+        "n_critics": _INT,
+        "share_features_extractor": _BOOL,
+        "normalize_images": _BOOL,
+    },
 }
 _NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf")}
 _NORM_KEYS = ("norm_obs", "mean", "var", "epsilon", "clip_obs")
@@ -80,11 +118,13 @@ class WeightsFormatError(ValueError):
 
 def pickle_refusal(path: str | os.PathLike) -> str:
     """The message for a model that can only be loaded by unpickling it."""
-    return (f"refusing to load {str(path)!r}: it is a pickled Stable-Baselines3 model (model.zip keeps "
-            "cloudpickle data, vecnormalize.pkl is a pickle), and unpickling a file can run arbitrary code on "
-            "this machine. Load pickles only from runs you trust (your own): make_policy(..., allow_pickle=True) "
-            "or `crane-rl evaluate ... --allow-pickle`. To share or submit a model, convert your run with "
-            "`crane-rl export-weights RUN_DIR OUT_DIR` and evaluate the weights-only folder instead.")
+    return (
+        f"refusing to load {str(path)!r}: it is a pickled Stable-Baselines3 model (model.zip keeps "
+        "cloudpickle data, vecnormalize.pkl is a pickle), and unpickling a file can run arbitrary code on "
+        "this machine. Load pickles only from runs you trust (your own): make_policy(..., allow_pickle=True) "
+        "or `crane-rl evaluate ... --allow-pickle`. To share or submit a model, convert your run with "
+        "`crane-rl export-weights RUN_DIR OUT_DIR` and evaluate the weights-only folder instead."
+    )
 
 
 def is_weights_folder(path: str | os.PathLike) -> bool:
@@ -113,8 +153,11 @@ def _fail(where: Path | str, problem: str) -> WeightsFormatError:
 
 def _read_bytes(path: Path, limit: int) -> bytes:
     if not path.is_file():
-        raise _fail(path, "missing (a weights-only model folder holds policy.pt, normalization.json and model.json; "
-                          "make one with `crane-rl export-weights RUN_DIR OUT_DIR`)")
+        raise _fail(
+            path,
+            "missing (a weights-only model folder holds policy.pt, normalization.json and model.json; "
+            "make one with `crane-rl export-weights RUN_DIR OUT_DIR`)",
+        )
     size = path.stat().st_size
     if size > limit:
         raise _fail(path, f"{size} bytes, more than the {limit} allowed")
@@ -158,15 +201,21 @@ def _float_list(where, name: str, value, length: int | None = None) -> np.ndarra
 
 
 def _shape(where, name: str, value) -> tuple[int, ...]:
-    if (not isinstance(value, list) or not value or
-            not all(isinstance(x, int) and not isinstance(x, bool) and 0 < x <= 10**6 for x in value)):
+    if (
+        not isinstance(value, list)
+        or not value
+        or not all(isinstance(x, int) and not isinstance(x, bool) and 0 < x <= 10**6 for x in value)
+    ):
         raise _fail(where, f"{name} must be a non-empty list of positive integers, got {value!r}")
     return tuple(value)
 
 
 def _layers(where, name: str, value) -> list[int]:
-    if (not isinstance(value, list) or len(value) > 32 or
-            not all(isinstance(x, int) and not isinstance(x, bool) and 0 < x <= 65536 for x in value)):
+    if (
+        not isinstance(value, list)
+        or len(value) > 32
+        or not all(isinstance(x, int) and not isinstance(x, bool) and 0 < x <= 65536 for x in value)
+    ):
         raise _fail(where, f"{name} must be a list of at most 32 positive layer sizes, got {value!r}")
     return list(value)
 
@@ -177,8 +226,10 @@ def _check_policy_kwargs(where, algo: str, kwargs) -> dict:
     allowed = _POLICY_KWARGS[algo]
     unknown = sorted(set(kwargs) - set(allowed))
     if unknown:
-        raise _fail(where, f"unknown policy_kwargs key(s) {unknown} for {algo}; the weights-only format allows "
-                           f"{sorted(allowed)}")
+        raise _fail(
+            where,
+            f"unknown policy_kwargs key(s) {unknown} for {algo}; the weights-only format allows {sorted(allowed)}",
+        )
     out = {}
     for key, value in kwargs.items():
         kind = allowed[key]
@@ -194,8 +245,9 @@ def _check_policy_kwargs(where, algo: str, kwargs) -> dict:
             if isinstance(value, dict):
                 bad = sorted(set(value) - set(_NET_ARCH_KEYS[algo]))
                 if bad:
-                    raise _fail(where, f"policy_kwargs.net_arch has unknown key(s) {bad}; allowed "
-                                       f"{list(_NET_ARCH_KEYS[algo])}")
+                    raise _fail(
+                        where, f"policy_kwargs.net_arch has unknown key(s) {bad}; allowed {list(_NET_ARCH_KEYS[algo])}"
+                    )
                 value = {k: _layers(where, f"policy_kwargs.net_arch.{k}", v) for k, v in value.items()}
             else:
                 value = _layers(where, "policy_kwargs.net_arch", value)
@@ -227,11 +279,14 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
     residual = manifest["residual"]
     if residual is not None:
         if not isinstance(residual, dict):
-            raise _fail(path, "residual must be null or {\"base\": ..., \"scale\": ...}")
+            raise _fail(path, 'residual must be null or {"base": ..., "scale": ...}')
         _check_keys(f"{path} [residual]", residual, ("base", "scale"))
         if residual["base"] not in RESIDUAL_BASES:
-            raise _fail(path, f"residual base {residual['base']!r} is not a built-in policy {list(RESIDUAL_BASES)} "
-                              "(a weights-only model never imports code)")
+            raise _fail(
+                path,
+                f"residual base {residual['base']!r} is not a built-in policy {list(RESIDUAL_BASES)} "
+                "(a weights-only model never imports code)",
+            )
         if not _is_number(residual["scale"]) or residual["scale"] <= 0:
             raise _fail(path, f"residual scale must be a positive number, got {residual['scale']!r}")
     if not isinstance(manifest.get("source", {}), dict):
@@ -243,8 +298,16 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
     for name, digest in hashes.items():
         if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
             raise _fail(path, f"sha256 of {name} must be 64 lowercase hex digits")
-    return {"algo": algo, "obs_shape": obs_shape, "act_shape": act_shape, "low": low, "high": high,
-            "policy_kwargs": kwargs, "residual": residual, "sha256": hashes}
+    return {
+        "algo": algo,
+        "obs_shape": obs_shape,
+        "act_shape": act_shape,
+        "low": low,
+        "high": high,
+        "policy_kwargs": kwargs,
+        "residual": residual,
+        "sha256": hashes,
+    }
 
 
 def _check_normalization(path: Path, norm: dict, obs_dim: int) -> dict | None:
@@ -302,8 +365,14 @@ def _build_module(algo: str, obs_shape, low, high, policy_kwargs: dict):
             kwargs.pop("n_critics", None)  # critic-only settings: the actor is all predict needs
             kwargs.pop("share_features_extractor", None)
             extractor = FlattenExtractor(obs_space)
-            module = Actor(obs_space, act_space, net_arch=actor_arch, features_extractor=extractor,
-                           features_dim=extractor.features_dim, **kwargs)
+            module = Actor(
+                obs_space,
+                act_space,
+                net_arch=actor_arch,
+                features_extractor=extractor,
+                features_dim=extractor.features_dim,
+                **kwargs,
+            )
     module.set_training_mode(False)
     return module
 
@@ -315,19 +384,24 @@ def _load_state_dict(path: Path, data: bytes, module) -> None:
         state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any failure means a corrupt or non-weights file
         raise _fail(path, f"corrupt or not a weights-only torch state_dict ({type(exc).__name__}: {exc})") from None
-    if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor)
-                                              for k, v in state.items()):
+    if not isinstance(state, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()
+    ):
         raise _fail(path, "expected a state_dict {name: tensor}")
     expected = module.state_dict()
     missing, unexpected = sorted(set(expected) - set(state)), sorted(set(state) - set(expected))
     if missing or unexpected:
-        raise _fail(path, f"tensors do not match the policy model.json describes: missing {missing}, "
-                          f"unexpected {unexpected}")
+        raise _fail(
+            path, f"tensors do not match the policy model.json describes: missing {missing}, unexpected {unexpected}"
+        )
     for key, ref in expected.items():
         got = state[key]
         if tuple(got.shape) != tuple(ref.shape) or got.dtype != ref.dtype:
-            raise _fail(path, f"tensor {key!r} has shape {tuple(got.shape)} {got.dtype}, the policy model.json "
-                              f"describes needs {tuple(ref.shape)} {ref.dtype}")
+            raise _fail(
+                path,
+                f"tensor {key!r} has shape {tuple(got.shape)} {got.dtype}, the policy model.json "
+                f"describes needs {tuple(ref.shape)} {ref.dtype}",
+            )
         if got.is_floating_point() and not bool(torch.isfinite(got).all()):
             raise _fail(path, f"tensor {key!r} holds non-finite values")
     module.load_state_dict(state, strict=True)
@@ -340,8 +414,9 @@ class WeightsPolicy:
     (VecNormalize's clip((obs - mean) / sqrt(var + eps)) as float32, then the SB3 policy's predict).
     """
 
-    def __init__(self, policy, normalization: dict | None = None, manifest: dict | None = None,
-                 path: Path | None = None):
+    def __init__(
+        self, policy, normalization: dict | None = None, manifest: dict | None = None, path: Path | None = None
+    ):
         self.policy = policy
         self.normalization = normalization
         self.manifest = manifest or {}
@@ -353,12 +428,14 @@ class WeightsPolicy:
         n = self.normalization
         if n is None:
             return obs
-        return np.clip((obs - n["mean"]) / np.sqrt(n["var"] + n["epsilon"]), -n["clip_obs"],
-                       n["clip_obs"]).astype(np.float32)
+        return np.clip((obs - n["mean"]) / np.sqrt(n["var"] + n["epsilon"]), -n["clip_obs"], n["clip_obs"]).astype(
+            np.float32
+        )
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        return self.policy.predict(self.normalize(obs), state=state, episode_start=episode_start,
-                                   deterministic=deterministic)
+        return self.policy.predict(
+            self.normalize(obs), state=state, episode_start=episode_start, deterministic=deterministic
+        )
 
 
 def _check_env(folder: Path, spec: dict, env) -> None:
@@ -366,15 +443,24 @@ def _check_env(folder: Path, spec: dict, env) -> None:
 
     obs_space, act_space = env.observation_space, env.action_space
     if tuple(obs_space.shape or ()) != spec["obs_shape"]:
-        raise _fail(folder, f"the model expects observations of shape {list(spec['obs_shape'])}, the env gives "
-                            f"{list(obs_space.shape or ())}")
+        raise _fail(
+            folder,
+            f"the model expects observations of shape {list(spec['obs_shape'])}, the env gives "
+            f"{list(obs_space.shape or ())}",
+        )
     if not isinstance(act_space, gym.spaces.Box) or tuple(act_space.shape) != spec["act_shape"]:
-        raise _fail(folder, f"the model outputs actions of shape {list(spec['act_shape'])}, the env expects "
-                            f"{act_space}")
-    if not (np.array_equal(np.asarray(act_space.low, dtype=np.float32), spec["low"].astype(np.float32)) and
-            np.array_equal(np.asarray(act_space.high, dtype=np.float32), spec["high"].astype(np.float32))):
-        raise _fail(folder, f"the model's action bounds {spec['low'].tolist()} .. {spec['high'].tolist()} differ "
-                            f"from the env's {act_space.low.tolist()} .. {act_space.high.tolist()}")
+        raise _fail(
+            folder, f"the model outputs actions of shape {list(spec['act_shape'])}, the env expects {act_space}"
+        )
+    if not (
+        np.array_equal(np.asarray(act_space.low, dtype=np.float32), spec["low"].astype(np.float32))
+        and np.array_equal(np.asarray(act_space.high, dtype=np.float32), spec["high"].astype(np.float32))
+    ):
+        raise _fail(
+            folder,
+            f"the model's action bounds {spec['low'].tolist()} .. {spec['high'].tolist()} differ "
+            f"from the env's {act_space.low.tolist()} .. {act_space.high.tolist()}",
+        )
 
 
 def _load_learned(folder: Path, env=None) -> WeightsPolicy:
@@ -388,8 +474,10 @@ def _load_learned(folder: Path, env=None) -> WeightsPolicy:
     policy_bytes = _read_bytes(folder / POLICY_FILE, MAX_POLICY_BYTES)
     for name, data in ((NORM_FILE, norm_bytes), (POLICY_FILE, policy_bytes)):
         if _sha256(data) != spec["sha256"][name]:
-            raise _fail(folder / name, f"sha256 {_sha256(data)} does not match model.json's {spec['sha256'][name]} "
-                                       "(file changed or corrupt)")
+            raise _fail(
+                folder / name,
+                f"sha256 {_sha256(data)} does not match model.json's {spec['sha256'][name]} (file changed or corrupt)",
+            )
     norm, _ = _read_json(folder / NORM_FILE)
     normalization = _check_normalization(folder / NORM_FILE, norm, int(np.prod(spec["obs_shape"])))
     if normalization is not None and len(spec["obs_shape"]) != 1:
@@ -399,8 +487,10 @@ def _load_learned(folder: Path, env=None) -> WeightsPolicy:
     try:
         module = _build_module(spec["algo"], spec["obs_shape"], spec["low"], spec["high"], spec["policy_kwargs"])
     except (TypeError, ValueError, AssertionError) as exc:
-        raise _fail(folder / MODEL_FILE, f"cannot build the {spec['algo']} policy from policy_kwargs "
-                                         f"{spec['policy_kwargs']}: {exc}") from None
+        raise _fail(
+            folder / MODEL_FILE,
+            f"cannot build the {spec['algo']} policy from policy_kwargs {spec['policy_kwargs']}: {exc}",
+        ) from None
     _load_state_dict(folder / POLICY_FILE, policy_bytes, module)
     return WeightsPolicy(module, normalization, manifest, folder)
 
@@ -420,8 +510,9 @@ def load_weights(folder: str | os.PathLike, env=None, device: str = "cpu"):
     residual = policy.manifest["residual"]
     if residual:
         if env is None:
-            raise _fail(policy.path, f"a residual policy on {residual['base']!r}: pass the env to build its base "
-                                     "policy")
+            raise _fail(
+                policy.path, f"a residual policy on {residual['base']!r}: pass the env to build its base policy"
+            )
         from crane_rl.baselines.policies import make_policy
         from crane_rl.baselines.residual import ResidualPolicy
 
@@ -441,12 +532,15 @@ def _policy_kwargs_of(algo: str, policy) -> dict:
 
     expected = {"ppo": sb3.common.policies.ActorCriticPolicy, "sac": sb3.sac.policies.SACPolicy}[algo]
     if type(policy) is not expected:
-        raise WeightsFormatError(f"the weights-only format supports {algo} with {expected.__name__} (MlpPolicy), "
-                                 f"not {type(policy).__name__}")
+        raise WeightsFormatError(
+            f"the weights-only format supports {algo} with {expected.__name__} (MlpPolicy), not {type(policy).__name__}"
+        )
     params = policy._get_constructor_parameters()
     if params.get("features_extractor_class") is not FlattenExtractor or params.get("features_extractor_kwargs"):
-        raise WeightsFormatError("the weights-only format supports the default FlattenExtractor only, not "
-                                 f"{params.get('features_extractor_class')} {params.get('features_extractor_kwargs')}")
+        raise WeightsFormatError(
+            "the weights-only format supports the default FlattenExtractor only, not "
+            f"{params.get('features_extractor_class')} {params.get('features_extractor_kwargs')}"
+        )
     names = {nn.Tanh: "tanh", nn.ReLU: "relu"}
     act = params["activation_fn"]
     if act not in names:
@@ -454,18 +548,26 @@ def _policy_kwargs_of(algo: str, policy) -> dict:
     net_arch = params["net_arch"]
     out: dict[str, Any] = {
         "net_arch": {k: list(v) for k, v in net_arch.items()} if isinstance(net_arch, dict) else list(net_arch),
-        "activation_fn": names[act], "log_std_init": float(params["log_std_init"]), "use_sde": bool(params["use_sde"]),
+        "activation_fn": names[act],
+        "log_std_init": float(params["log_std_init"]),
+        "use_sde": bool(params["use_sde"]),
         "share_features_extractor": bool(policy.share_features_extractor),
         "normalize_images": bool(params["normalize_images"]),
     }
     if algo == "ppo":
         out["ortho_init"] = bool(params["ortho_init"])
         if out["use_sde"]:
-            out.update(full_std=bool(params["full_std"]), use_expln=bool(params["use_expln"]),
-                       squash_output=bool(params["squash_output"]))
+            out.update(
+                full_std=bool(params["full_std"]),
+                use_expln=bool(params["use_expln"]),
+                squash_output=bool(params["squash_output"]),
+            )
     else:
-        out.update(use_expln=bool(params["use_expln"]), clip_mean=float(params["clip_mean"]),
-                   n_critics=int(params["n_critics"]))
+        out.update(
+            use_expln=bool(params["use_expln"]),
+            clip_mean=float(params["clip_mean"]),
+            n_critics=int(params["n_critics"]),
+        )
     return out
 
 
@@ -477,10 +579,16 @@ def _normalization_of(vec_normalize, obs_dim: int) -> dict:
         raise WeightsFormatError("dict observation normalisation is not supported by the weights-only format")
     mean, var = np.asarray(rms.mean, dtype=np.float64), np.asarray(rms.var, dtype=np.float64)
     if mean.shape != (obs_dim,) or var.shape != (obs_dim,):
-        raise WeightsFormatError(f"normalisation statistics of shape {mean.shape} do not fit observations of "
-                                 f"dimension {obs_dim}")
-    return {"norm_obs": True, "mean": [float(x) for x in mean], "var": [float(x) for x in var],
-            "epsilon": float(vec_normalize.epsilon), "clip_obs": float(vec_normalize.clip_obs)}
+        raise WeightsFormatError(
+            f"normalisation statistics of shape {mean.shape} do not fit observations of dimension {obs_dim}"
+        )
+    return {
+        "norm_obs": True,
+        "mean": [float(x) for x in mean],
+        "var": [float(x) for x in var],
+        "epsilon": float(vec_normalize.epsilon),
+        "clip_obs": float(vec_normalize.clip_obs),
+    }
 
 
 def _json_bytes(value) -> bytes:
@@ -526,12 +634,21 @@ def _self_check(original, exported: WeightsPolicy, obs_shape, normalization: dic
         want, _ = original.predict(batch, deterministic=True)
         got, _ = exported.predict(batch, deterministic=True)
         if np.shape(want) != np.shape(got) or not np.allclose(want, got, rtol=0.0, atol=1e-6):
-            raise WeightsFormatError("export self-check failed: the weights-only policy acts differently from the "
-                                     f"original (max |diff| {np.max(np.abs(np.asarray(want) - np.asarray(got)))})")
+            raise WeightsFormatError(
+                "export self-check failed: the weights-only policy acts differently from the "
+                f"original (max |diff| {np.max(np.abs(np.asarray(want) - np.asarray(got)))})"
+            )
 
 
-def export_model(model, vec_normalize, config: dict, out_dir: str | os.PathLike, *, source: dict | None = None,
-                 overwrite: bool = False) -> Path:
+def export_model(
+    model,
+    vec_normalize,
+    config: dict,
+    out_dir: str | os.PathLike,
+    *,
+    source: dict | None = None,
+    overwrite: bool = False,
+) -> Path:
     """Write an in-memory SB3 model (PPO or SAC MlpPolicy) and its VecNormalize as a weights-only folder.
 
     ``config``: the run's config.yaml contents (``algo``, ``env_id``, ``residual``). Checks that
@@ -548,8 +665,10 @@ def export_model(model, vec_normalize, config: dict, out_dir: str | os.PathLike,
     residual = config.get("residual")
     if residual:
         if residual.get("base") not in RESIDUAL_BASES:
-            raise WeightsFormatError(f"residual base {residual.get('base')!r} is not a built-in policy "
-                                     f"{list(RESIDUAL_BASES)}; the weights-only format cannot reference other models")
+            raise WeightsFormatError(
+                f"residual base {residual.get('base')!r} is not a built-in policy "
+                f"{list(RESIDUAL_BASES)}; the weights-only format cannot reference other models"
+            )
         residual = {"base": str(residual["base"]), "scale": float(residual["scale"])}
     if out.exists() and not out.is_dir():
         raise WeightsFormatError(f"{out} exists and is not a folder")
@@ -567,11 +686,16 @@ def export_model(model, vec_normalize, config: dict, out_dir: str | os.PathLike,
     normalization = _normalization_of(vec_normalize, int(np.prod(obs_shape)))
     norm_bytes = _json_bytes(normalization)
     manifest = {
-        "format": FORMAT, "algo": algo, "env_id": str(config.get("env_id", "")),
+        "format": FORMAT,
+        "algo": algo,
+        "env_id": str(config.get("env_id", "")),
         "crane_rl_version": crane_rl.__version__,
-        "observation_shape": obs_shape, "action_shape": [int(x) for x in act_space.shape],
-        "action_low": [float(x) for x in act_space.low], "action_high": [float(x) for x in act_space.high],
-        "policy_kwargs": policy_kwargs, "residual": residual,
+        "observation_shape": obs_shape,
+        "action_shape": [int(x) for x in act_space.shape],
+        "action_low": [float(x) for x in act_space.low],
+        "action_high": [float(x) for x in act_space.high],
+        "policy_kwargs": policy_kwargs,
+        "residual": residual,
         "sha256": {POLICY_FILE: _sha256(policy_bytes), NORM_FILE: _sha256(norm_bytes)},
         "source": _plain(source or {}),
     }
@@ -599,9 +723,13 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     from crane_rl.baselines.train import load_run_files
 
     model, vec_normalize, config, model_path = load_run_files(Path(run_dir))
-    source = {"model_file": model_path.name, "num_timesteps": int(getattr(model, "num_timesteps", 0)),
-              "seed": config.get("seed"), "env_kwargs": config.get("env_kwargs"),
-              "hyperparams": config.get("hyperparams")}
+    source = {
+        "model_file": model_path.name,
+        "num_timesteps": int(getattr(model, "num_timesteps", 0)),
+        "seed": config.get("seed"),
+        "env_kwargs": config.get("env_kwargs"),
+        "hyperparams": config.get("hyperparams"),
+    }
     for d in (model_path.parent, model_path.parent.parent):
         prov = d / "provenance.json"
         if prov.is_file():
@@ -612,8 +740,10 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
             source.update({k: p.get(k) for k in ("version", "git_commit", "git_dirty", "libraries", "timestamp")})
             break
     if not config:
-        raise WeightsFormatError(f"{model_path}: no config.yaml next to it (or one level up); the export needs the "
-                                 "run's algo, env id and residual settings")
+        raise WeightsFormatError(
+            f"{model_path}: no config.yaml next to it (or one level up); the export needs the "
+            "run's algo, env id and residual settings"
+        )
     return export_model(model, vec_normalize, config, out_dir, source=source, overwrite=overwrite)
 
 
@@ -623,9 +753,11 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
 def _run_export(args: argparse.Namespace) -> int:
     out = export_weights(args.run_dir, args.out_dir, overwrite=args.force)
     manifest = json.loads((out / MODEL_FILE).read_text())
-    print(f"wrote {out}/ ({POLICY_FILE}, {NORM_FILE}, {MODEL_FILE}): {manifest['algo']} on {manifest['env_id']}"
-          f"{' (residual on ' + manifest['residual']['base'] + ')' if manifest['residual'] else ''}; "
-          "deterministic actions checked identical to the run's")
+    print(
+        f"wrote {out}/ ({POLICY_FILE}, {NORM_FILE}, {MODEL_FILE}): {manifest['algo']} on {manifest['env_id']}"
+        f"{' (residual on ' + manifest['residual']['base'] + ')' if manifest['residual'] else ''}; "
+        "deterministic actions checked identical to the run's"
+    )
     print(f"evaluate it with: crane-rl evaluate {out} --suite <crane>_test  (and <crane>_ood)")
     return 0
 
@@ -633,10 +765,12 @@ def _run_export(args: argparse.Namespace) -> int:
 def add_export_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl export-weights RUN_DIR OUT_DIR`` (``set_defaults(func=...)`` -> exit code)."""
     p = subparsers.add_parser(
-        "export-weights", help="convert a trained run to a weights-only folder (safe to share and evaluate)",
+        "export-weights",
+        help="convert a trained run to a weights-only folder (safe to share and evaluate)",
         description="Convert a crane-rl train run (model.zip + vecnormalize.pkl, which are pickles: export only your "
-                    "own runs) into a weights-only folder (policy.pt read with torch.load(weights_only=True), "
-                    "normalization.json, model.json) that crane-rl evaluate loads without unpickling anything.")
+        "own runs) into a weights-only folder (policy.pt read with torch.load(weights_only=True), "
+        "normalization.json, model.json) that crane-rl evaluate loads without unpickling anything.",
+    )
     p.add_argument("run_dir", help="run folder (model.zip), its best/ folder, or a model zip")
     p.add_argument("out_dir", help="output folder, e.g. results/models/<entry>/<crane>/seed<N>")
     p.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")

@@ -54,8 +54,18 @@ import yaml
 from crane_rl.util.atomic import write_file
 from crane_rl.util.provenance import git_state
 
-__all__ = ["ALGOS", "add_train_parser", "build_parser", "eval_scenarios", "load_hyperparams", "load_run_files",
-           "load_trained", "train", "TrainedPolicy", "TrainResult"]
+__all__ = [
+    "ALGOS",
+    "add_train_parser",
+    "build_parser",
+    "eval_scenarios",
+    "load_hyperparams",
+    "load_run_files",
+    "load_trained",
+    "train",
+    "TrainedPolicy",
+    "TrainResult",
+]
 
 ALGOS = ("ppo", "sac")
 
@@ -99,8 +109,10 @@ def eval_scenarios(env_id: str, n_episodes: int) -> list[dict]:
         if name.endswith("_val"):
             suite = load_suite(name)
             if suite.env_id == env_id:
-                return [{"seed": seed, "options": {"scenario": scenario}}
-                        for scenario, seed in zip(suite.scenarios, suite.seeds)][:n_episodes]
+                return [
+                    {"seed": seed, "options": {"scenario": scenario}}
+                    for scenario, seed in zip(suite.scenarios, suite.seeds)
+                ][:n_episodes]
     return [{"seed": EVAL_SEED_BASE + i} for i in range(n_episodes)]
 
 
@@ -143,8 +155,9 @@ def valid_hyperparam_keys(algo: str) -> list[str]:
     return sorted(set(sb3_keys) | set(ZOO_KEYS_SUPPORTED) | set(ZOO_KEYS_UNSUPPORTED) | {"policy"})
 
 
-def load_hyperparams(algo: str, env_id: str, path: str | os.PathLike | None = None,
-                     overrides: dict | None = None) -> dict:
+def load_hyperparams(
+    algo: str, env_id: str, path: str | os.PathLike | None = None, overrides: dict | None = None
+) -> dict:
     """The (validated, not yet interpreted) hyperparameter entry of ``env_id`` for ``algo``."""
     _algo_class(algo)
     source = packaged_hyperparams_path(algo) if path is None else Path(path)
@@ -156,8 +169,9 @@ def load_hyperparams(algo: str, env_id: str, path: str | os.PathLike | None = No
     if not isinstance(table, dict):
         raise ValueError(f"{source}: expected a mapping of env id -> hyperparameters")
     if env_id not in table:
-        raise ValueError(f"unknown env id {env_id!r} for {algo} in {source}; env ids with hyperparameters: "
-                         f"{sorted(table)}")
+        raise ValueError(
+            f"unknown env id {env_id!r} for {algo} in {source}; env ids with hyperparameters: {sorted(table)}"
+        )
     hp = dict(table[env_id] or {})
     hp.update(overrides or {})
     validate_hyperparams(algo, hp, where=f"{source} [{env_id}]")
@@ -171,12 +185,19 @@ def validate_hyperparams(algo: str, hp: dict, where: str = "hyperparameters") ->
         raise ValueError(f"{where}: unknown hyperparameter key(s) {unknown} for {algo}; valid keys are {valid}")
     refused = sorted(k for k in ZOO_KEYS_UNSUPPORTED if hp.get(k) not in (None, False, 0, [], {}))
     if refused:
-        raise ValueError(f"{where}: rl-zoo3 key(s) {refused} are not supported by crane-rl train (the evaluator "
-                         "feeds policies raw env observations); remove them")
+        raise ValueError(
+            f"{where}: rl-zoo3 key(s) {refused} are not supported by crane-rl train (the evaluator "
+            "feeds policies raw env observations); remove them"
+        )
 
 
-_SAFE_MODULES = {"nn": "torch.nn", "th.nn": "torch.nn", "torch.nn": "torch.nn",
-                 "th.optim": "torch.optim", "torch.optim": "torch.optim"}
+_SAFE_MODULES = {
+    "nn": "torch.nn",
+    "th.nn": "torch.nn",
+    "torch.nn": "torch.nn",
+    "th.optim": "torch.optim",
+    "torch.optim": "torch.optim",
+}
 
 
 def _safe_eval(text: str) -> Any:
@@ -201,8 +222,10 @@ def _safe_eval(text: str) -> Any:
             owner = ast.unparse(node.value)
             if owner in _SAFE_MODULES:
                 return getattr(importlib.import_module(_SAFE_MODULES[owner]), node.attr)
-        raise ValueError(f"cannot evaluate {ast.unparse(node)!r} in {text!r}: only literals, dict(...) and "
-                         "torch.nn / torch.optim names are allowed")
+        raise ValueError(
+            f"cannot evaluate {ast.unparse(node)!r} in {text!r}: only literals, dict(...) and "
+            "torch.nn / torch.optim names are allowed"
+        )
 
     try:
         tree = ast.parse(text.strip(), mode="eval")
@@ -300,8 +323,9 @@ def make_base_policy(name: str, env):
     return make_policy(name, env, allow_pickle=True)
 
 
-def make_env(env_id: str, env_kwargs: dict | None = None, residual: dict | None = None,
-             scenarios: list[dict] | None = None):
+def make_env(
+    env_id: str, env_kwargs: dict | None = None, residual: dict | None = None, scenarios: list[dict] | None = None
+):
     """One env with episode statistics; ``residual`` = {"base": name, "scale": s}; ``scenarios`` = eval resets.
 
     Training envs get gymnasium's RecordEpisodeStatistics (same ``info["episode"]`` SB3 logs),
@@ -398,9 +422,16 @@ def provenance(seed: int) -> dict:
         "command": sys.argv,
         "python": platform.python_version(),
         "platform": platform.platform(),
-        "libraries": {name: _version(dist) for name, dist in [
-            ("torch", "torch"), ("stable_baselines3", "stable-baselines3"), ("gymnasium", "gymnasium"),
-            ("pybullet", "pybullet"), ("numpy", "numpy")]},
+        "libraries": {
+            name: _version(dist)
+            for name, dist in [
+                ("torch", "torch"),
+                ("stable_baselines3", "stable-baselines3"),
+                ("gymnasium", "gymnasium"),
+                ("pybullet", "pybullet"),
+                ("numpy", "numpy"),
+            ]
+        },
     }
 
 
@@ -517,8 +548,11 @@ def save_checkpoint(model, path: Path) -> Path:
 
 
 def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
-    found = [(int(m.group(1)), p) for p in (Path(run_dir) / "checkpoints").glob("model_*_steps.zip")
-             if (m := CHECKPOINT_RE.match(p.name))]
+    found = [
+        (int(m.group(1)), p)
+        for p in (Path(run_dir) / "checkpoints").glob("model_*_steps.zip")
+        if (m := CHECKPOINT_RE.match(p.name))
+    ]
     return max(found) if found else None
 
 
@@ -573,25 +607,38 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
     if args.resume:
         found = latest_checkpoint(run_dir)
         if found is None or not config_path.exists():
-            raise FileNotFoundError(f"--resume: no checkpoint in {run_dir / 'checkpoints'} (or no config.yaml); "
-                                    "start the run without --resume")
+            raise FileNotFoundError(
+                f"--resume: no checkpoint in {run_dir / 'checkpoints'} (or no config.yaml); "
+                "start the run without --resume"
+            )
         stored = yaml.safe_load(config_path.read_text())
-        for key, mine in (("algo", algo), ("env_id", args.env), ("seed", args.seed), ("residual", residual),
-                          ("env_kwargs", env_kwargs)):
+        for key, mine in (
+            ("algo", algo),
+            ("env_id", args.env),
+            ("seed", args.seed),
+            ("residual", residual),
+            ("env_kwargs", env_kwargs),
+        ):
             if stored.get(key) != mine:
-                raise ValueError(f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} "
-                                 f"in {config_path}")
+                raise ValueError(
+                    f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} in {config_path}"
+                )
         hp = dict(stored["hyperparams"])
         if args.hyperparams or args.params:
             given = load_hyperparams(algo, args.env, args.hyperparams, _parse_params(args.params))
             if any(given.get(k) != hp.get(k) for k in set(given) | set(hp) if k not in ("n_timesteps", "n_envs")):
-                print(f"crane-rl train: --resume uses the run's stored hyperparameters ({config_path}); "
-                      "the different --hyperparams/--params are ignored", file=sys.stderr)
+                print(
+                    f"crane-rl train: --resume uses the run's stored hyperparameters ({config_path}); "
+                    "the different --hyperparams/--params are ignored",
+                    file=sys.stderr,
+                )
         validate_hyperparams(algo, hp, where=str(config_path))
     else:
         if config_path.exists():
-            raise ValueError(f"{run_dir} already holds a run (config.yaml); pass --resume to continue it, "
-                             "or choose another --run-dir")
+            raise ValueError(
+                f"{run_dir} already holds a run (config.yaml); pass --resume to continue it, "
+                "or choose another --run-dir"
+            )
         hp = load_hyperparams(algo, args.env, args.hyperparams, _parse_params(args.params))
     if args.timesteps is not None:
         hp["n_timesteps"] = int(args.timesteps)
@@ -633,8 +680,15 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
                 model.load_replay_buffer(str(buffer))
             model.set_random_seed(args.seed + model.num_timesteps)  # fresh episodes, reproducibly
         else:
-            model = cls(res.policy, venv, seed=args.seed, tensorboard_log=tb_dir, verbose=args.verbose,
-                        device="cpu", **res.model_kwargs)
+            model = cls(
+                res.policy,
+                venv,
+                seed=args.seed,
+                tensorboard_log=tb_dir,
+                verbose=args.verbose,
+                device="cpu",
+                **res.model_kwargs,
+            )
             if residual:
                 from crane_rl.baselines.residual import zero_init_residual
 
@@ -642,11 +696,21 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
         start_steps = model.num_timesteps
 
         config = {
-            "algo": algo, "env_id": args.env, "seed": args.seed, "residual": residual, "env_kwargs": env_kwargs,
+            "algo": algo,
+            "env_id": args.env,
+            "seed": args.seed,
+            "residual": residual,
+            "env_kwargs": env_kwargs,
             "hyperparams": hp,
-            "resolved": {"n_timesteps": res.n_timesteps, "n_envs": res.n_envs, "policy": res.policy,
-                         "vec_normalize": res.normalize, "model_kwargs": res.model_kwargs},
-            "eval": {"every": every_eval, "scenarios": scenarios}, "checkpoint_every": every_ckpt,
+            "resolved": {
+                "n_timesteps": res.n_timesteps,
+                "n_envs": res.n_envs,
+                "policy": res.policy,
+                "vec_normalize": res.normalize,
+                "model_kwargs": res.model_kwargs,
+            },
+            "eval": {"every": every_eval, "scenarios": scenarios},
+            "checkpoint_every": every_ckpt,
             "cli": _cli_record(args),
         }
         write_yaml(config_path, config)
@@ -660,17 +724,30 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
         AtomicCheckpoint, SaveVecNormalize, ScenarioEval = _callbacks_module()
         callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
         if eval_env is not None:
-            callbacks.append(ScenarioEval(
-                eval_env, every_eval, previous=(run_dir / "evaluations.npz") if args.resume else None,
-                n_eval_episodes=len(scenarios), log_path=str(run_dir), best_model_save_path=str(run_dir / "best"),
-                callback_on_new_best=SaveVecNormalize(run_dir / "best" / "vecnormalize.pkl"),
-                deterministic=True, verbose=args.verbose))
+            callbacks.append(
+                ScenarioEval(
+                    eval_env,
+                    every_eval,
+                    previous=(run_dir / "evaluations.npz") if args.resume else None,
+                    n_eval_episodes=len(scenarios),
+                    log_path=str(run_dir),
+                    best_model_save_path=str(run_dir / "best"),
+                    callback_on_new_best=SaveVecNormalize(run_dir / "best" / "vecnormalize.pkl"),
+                    deterministic=True,
+                    verbose=args.verbose,
+                )
+            )
 
         remaining = res.n_timesteps - start_steps
         t0 = time.perf_counter()
         if remaining > 0:
-            model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=args.progress,
-                        reset_num_timesteps=not args.resume, tb_log_name=algo)
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                progress_bar=args.progress,
+                reset_num_timesteps=not args.resume,
+                tb_log_name=algo,
+            )
         elif args.verbose:
             print(f"crane-rl train: {run_dir} is already at {start_steps} >= {res.n_timesteps} timesteps")
         wall = time.perf_counter() - t0
@@ -684,26 +761,42 @@ def train(args: argparse.Namespace | list[str]) -> TrainResult:
         if latest is None or latest[0] != model.num_timesteps:
             save_checkpoint(model, run_dir / "checkpoints")
         prov = json.loads(prov_path.read_text())
-        segment = {"from_timesteps": start_steps, "to_timesteps": model.num_timesteps, "wall_s": round(wall, 2),
-                   "env_steps_per_s": round(steps_per_s, 1),
-                   "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+        segment = {
+            "from_timesteps": start_steps,
+            "to_timesteps": model.num_timesteps,
+            "wall_s": round(wall, 2),
+            "env_steps_per_s": round(steps_per_s, 1),
+            "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        }
         prov["training"] = prov.get("training", []) + [segment]
         write_json(prov_path, prov)
         if args.export_weights:
             from crane_rl.baselines.safe_model import export_model
 
-            export_model(model, vn, config, args.export_weights, overwrite=True,
-                         source={"model_file": "model.zip", "num_timesteps": model.num_timesteps, "seed": args.seed,
-                                 "env_kwargs": env_kwargs, "hyperparams": hp,
-                                 **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries",
-                                                             "timestamp")}})
+            export_model(
+                model,
+                vn,
+                config,
+                args.export_weights,
+                overwrite=True,
+                source={
+                    "model_file": "model.zip",
+                    "num_timesteps": model.num_timesteps,
+                    "seed": args.seed,
+                    "env_kwargs": env_kwargs,
+                    "hyperparams": hp,
+                    **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries", "timestamp")},
+                },
+            )
     finally:
         venv.close()
         if eval_env is not None:
             eval_env.close()
     if args.verbose:
-        print(f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
-              + (f" and the weights-only {args.export_weights}" if args.export_weights else ""))
+        print(
+            f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
+            + (f" and the weights-only {args.export_weights}" if args.export_weights else "")
+        )
     return TrainResult(model, vn, run_dir, model.num_timesteps, steps_per_s)
 
 
@@ -727,8 +820,9 @@ class TrainedPolicy:
         return obs if self.vec_normalize is None else self.vec_normalize.normalize_obs(obs)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        return self.model.predict(self.normalize(obs), state=state, episode_start=episode_start,
-                                  deterministic=deterministic)
+        return self.model.predict(
+            self.normalize(obs), state=state, episode_start=episode_start, deterministic=deterministic
+        )
 
 
 def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
@@ -744,8 +838,9 @@ def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
         raise FileNotFoundError(f"no trained model at {path} (expected a run folder with model.zip, or a .zip)")
     m = CHECKPOINT_RE.match(model_path.name)
     vn = model_path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
-    config = next((d / "config.yaml" for d in (model_path.parent, model_path.parent.parent)
-                   if (d / "config.yaml").exists()), None)
+    config = next(
+        (d / "config.yaml" for d in (model_path.parent, model_path.parent.parent) if (d / "config.yaml").exists()), None
+    )
     return model_path, (vn if vn.exists() else None), config
 
 
@@ -770,8 +865,10 @@ def load_run_files(path: str | os.PathLike, device: str = "cpu"):
         with open(vn_path, "rb") as fh:
             vec_normalize = pickle.load(fh)
     elif config and wants_norm:
-        raise FileNotFoundError(f"{model_path} was trained with VecNormalize but its statistics "
-                                f"({model_path.with_name('vecnormalize.pkl').name}) are missing")
+        raise FileNotFoundError(
+            f"{model_path} was trained with VecNormalize but its statistics "
+            f"({model_path.with_name('vecnormalize.pkl').name}) are missing"
+        )
     return model, vec_normalize, config, model_path
 
 
@@ -790,14 +887,17 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
     """
     model, vec_normalize, config, model_path = load_run_files(path, device)
     if env is not None and model.observation_space.shape != env.observation_space.shape:
-        raise ValueError(f"{model_path} expects observations of shape {model.observation_space.shape}, "
-                         f"the env gives {env.observation_space.shape}")
+        raise ValueError(
+            f"{model_path} expects observations of shape {model.observation_space.shape}, "
+            f"the env gives {env.observation_space.shape}"
+        )
     policy = TrainedPolicy(model, vec_normalize, config, model_path)
     residual = config.get("residual")
     if residual:
         if env is None:
-            raise ValueError(f"{model_path} is a residual policy on {residual['base']!r}; pass the env to build "
-                             "its base policy")
+            raise ValueError(
+                f"{model_path} is a residual policy on {residual['base']!r}; pass the env to build its base policy"
+            )
         from crane_rl.baselines.residual import ResidualPolicy
 
         base = make_base_policy(residual["base"], env)
@@ -812,26 +912,33 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--algo", required=True, choices=ALGOS)
     p.add_argument("--env", required=True, help="env id, e.g. crane_rl/ShipCrane-v0")
     p.add_argument("--seed", type=int, required=True)
-    p.add_argument("--residual", action="store_true",
-                   help="learn a residual on top of a base policy: clip(a_base + scale * a)")
+    p.add_argument(
+        "--residual", action="store_true", help="learn a residual on top of a base policy: clip(a_base + scale * a)"
+    )
     p.add_argument("--residual-base", default="dpf", help="base policy name for make_policy (default: dpf)")
     p.add_argument("--residual-scale", type=float, default=0.5, help="residual scale (default: 0.5)")
     p.add_argument("--timesteps", type=int, help="total env steps (default: the YAML's n_timesteps)")
     p.add_argument("--n-envs", type=int, help="parallel envs (default: the YAML's n_envs)")
-    p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
-                   help="n_envs > 1: one subprocess per env (default) or all in this process")
+    p.add_argument(
+        "--vec-env",
+        choices=("subproc", "dummy"),
+        default="subproc",
+        help="n_envs > 1: one subprocess per env (default) or all in this process",
+    )
     p.add_argument("--run-dir", help="run folder (default: runs/{algo}[-residual]/{env-name}/seed{N})")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the run folder")
     p.add_argument("--hyperparams", help="rl-zoo3-style YAML (default: the packaged configs/hyperparams/{algo}.yaml)")
     p.add_argument("--params", nargs="+", metavar="KEY=VALUE", help="override hyperparameters (values in YAML)")
-    p.add_argument("--env-kwargs", help='JSON object of env keyword arguments, e.g. \'{"episode_s": 2.0}\'')
+    p.add_argument("--env-kwargs", help="JSON object of env keyword arguments, e.g. '{\"episode_s\": 2.0}'")
     p.add_argument("--eval-episodes", type=int, default=10, help="validation episodes per evaluation (0: none)")
     p.add_argument("--eval-freq", type=int, help="evaluate every N env steps (default: n_timesteps / 10)")
     p.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default: n_timesteps / 10)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=False, help="progress bar")
-    p.add_argument("--export-weights", metavar="DIR",
-                   help="also write the final model as a weights-only folder (safe to share; see "
-                        "crane-rl export-weights)")
+    p.add_argument(
+        "--export-weights",
+        metavar="DIR",
+        help="also write the final model as a weights-only folder (safe to share; see crane-rl export-weights)",
+    )
     p.add_argument("--verbose", type=int, default=1)
     p.set_defaults(func=_run)
     return p
@@ -844,11 +951,18 @@ def _run(args: argparse.Namespace) -> int:
 
 def add_train_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``train`` on a ``parser.add_subparsers()`` object (``set_defaults(func=...)`` -> int)."""
-    p = subparsers.add_parser("train", help="train PPO/SAC (optionally residual on DPF) with Stable-Baselines3",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser(
+        "train",
+        help="train PPO/SAC (optionally residual on DPF) with Stable-Baselines3",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     return _configure(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    return _configure(argparse.ArgumentParser(prog="crane-rl train", description=__doc__,
-                                              formatter_class=argparse.RawDescriptionHelpFormatter))
+    return _configure(
+        argparse.ArgumentParser(
+            prog="crane-rl train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        )
+    )

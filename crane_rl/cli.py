@@ -15,8 +15,10 @@ def _verify(args: argparse.Namespace) -> int:
 
     summary = write_verification(Path(args.out), worst_case_s=args.worst_case_s, section_2_2_s=args.section_2_2_s)
     w = summary["worst_case"]
-    print(f"worst case, uncontrolled: peak in-plane {w['peak_in_deg']:.1f} deg (thesis ~70), "
-          f"out-of-plane {w['peak_out_deg']:.1f} deg (thesis ~65)")
+    print(
+        f"worst case, uncontrolled: peak in-plane {w['peak_in_deg']:.1f} deg (thesis ~70), "
+        f"out-of-plane {w['peak_out_deg']:.1f} deg (thesis ~65)"
+    )
     print(f"wrote {args.out}/REPORT.md")
     return 0
 
@@ -49,7 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="crane-rl", description=__doc__)
     sub = parser.add_subparsers(dest="command")
 
-    p = sub.add_parser("quickstart", help="the main job: quick-suite leaderboard of the references and committed agents")
+    p = sub.add_parser(
+        "quickstart", help="the main job: quick-suite leaderboard of the references and committed agents"
+    )
     p.add_argument("--out", default="results/quick")
     p.add_argument("--models", default="results/models", help="folder of committed weights-only agents")
     p.add_argument("--workers", type=int, default=2)
@@ -66,8 +70,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results")
     p.add_argument("--duration-s", type=float, default=60.0)
     p.add_argument("--repeats", type=int, default=5)
-    p.add_argument("--training", action=argparse.BooleanOptionalAction, default=True,
-                   help="also measure PPO and SAC training throughput (needs the rl extra)")
+    p.add_argument(
+        "--training",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="also measure PPO and SAC training throughput (needs the rl extra)",
+    )
     p.set_defaults(func=_benchmark)
 
     p = sub.add_parser("reproduce", help="the thesis's DPF simulations and experiments, controlled vs uncontrolled")

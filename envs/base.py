@@ -31,11 +31,19 @@ from gymnasium import spaces
 
 from crane_rl.physics.scenes.base import SceneState
 
-
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
-OBS_BOUNDS = {"sway": np.pi, "sway_rate": 50.0, "drive_position": 100.0, "drive_rate": 10.0,
-              "operator_position": 100.0, "operator_rate": 10.0, "ship_pose": 100.0, "ship_rate": 10.0, "ship_accel": 100.0,
-              "cable_length": 100.0}
+OBS_BOUNDS = {
+    "sway": np.pi,
+    "sway_rate": 50.0,
+    "drive_position": 100.0,
+    "drive_rate": 10.0,
+    "operator_position": 100.0,
+    "operator_rate": 10.0,
+    "ship_pose": 100.0,
+    "ship_rate": 10.0,
+    "ship_accel": 100.0,
+    "cable_length": 100.0,
+}
 
 
 @dataclass(frozen=True)
@@ -54,8 +62,18 @@ class CraneEnv(gym.Env):
     #: names and sizes of the observation's leading (non-history) fields
     obs_fields: tuple[tuple[str, int], ...] = ()
     #: keyword arguments every env accepts
-    env_kwargs: tuple[str, ...] = ("render_mode", "history_s", "reward", "sway_limit_deg", "scenario",
-                                   "randomize", "physics_hz", "control_hz", "scene", "episode_s")
+    env_kwargs: tuple[str, ...] = (
+        "render_mode",
+        "history_s",
+        "reward",
+        "sway_limit_deg",
+        "scenario",
+        "randomize",
+        "physics_hz",
+        "control_hz",
+        "scene",
+        "episode_s",
+    )
     config_cls: type
     scene_cls: type
     scenario_cls: type
@@ -65,8 +83,9 @@ class CraneEnv(gym.Env):
     def __init__(self, **kwargs):
         unknown = sorted(set(kwargs) - set(self.env_kwargs))
         if unknown:
-            raise ValueError(f"unknown {type(self).__name__} option(s) {unknown}; "
-                             f"valid options are {sorted(self.env_kwargs)}")
+            raise ValueError(
+                f"unknown {type(self).__name__} option(s) {unknown}; valid options are {sorted(self.env_kwargs)}"
+            )
         options = {**self.defaults, **kwargs}
         scene_cfg = dict(options.get("scene") or {})
         scene_cfg.setdefault("control_hz", options["control_hz"])
@@ -98,7 +117,7 @@ class CraneEnv(gym.Env):
         high = np.array(bounds, dtype=np.float32)
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self._n_leading = sum(size for _, size in self.obs_fields)
-        self._leading_low, self._leading_high = -high[:self._n_leading], high[:self._n_leading]
+        self._leading_low, self._leading_high = -high[: self._n_leading], high[: self._n_leading]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._history = np.zeros((2, self.history_len))
         self._last_obs: np.ndarray | None = None
@@ -222,7 +241,7 @@ class CraneEnv(gym.Env):
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
         for name, _ in self.obs_fields:
             obs[self.obs_index[name]] = fields[name]
-        leading = obs[:self._n_leading]  # the history needs no clipping: angles lie within +-pi
+        leading = obs[: self._n_leading]  # the history needs no clipping: angles lie within +-pi
         np.minimum(np.maximum(leading, self._leading_low, out=leading), self._leading_high, out=leading)
         obs[self.obs_index["sway_in_history"]] = self._history[0]
         obs[self.obs_index["sway_out_history"]] = self._history[1]
@@ -255,4 +274,3 @@ class CraneEnv(gym.Env):
         if self.scene is not None:
             self.scene.close()
             self.scene = None
-

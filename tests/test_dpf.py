@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from crane_rl.control.dpf import (
+    DelayLine,
     DPFController,
     DPFGains,
     DPFMeasurement,
-    DelayLine,
     OperatorOnly,
     ShipCraneDPF,
     TowerCraneDPF,
@@ -26,10 +26,10 @@ from crane_rl.control.dpf import (
     load_dpf_settings,
 )
 from crane_rl.physics.kinematics import boom_tip_inertial, boom_tip_target_stationary, solve_luff_slew
-from crane_rl.physics.sea.records import worst_case_motion
-from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 
 DEG = math.pi / 180.0
 
@@ -72,9 +72,9 @@ def test_delay_line_ring_buffer_matches_pure_function():
     for row in x:
         line.push(row)
     window = line.window()
-    np.testing.assert_array_equal(window, x[-len(line):])
+    np.testing.assert_array_equal(window, x[-len(line) :])
     for delay in [0.0, 0.011, 0.25, 0.56]:
-        np.testing.assert_allclose(line.read(delay), delayed_value(x[-len(line):], dt, delay), atol=0)
+        np.testing.assert_allclose(line.read(delay), delayed_value(x[-len(line) :], dt, delay), atol=0)
     with pytest.raises(ValueError, match="longer than the history"):
         line.read(0.6)
 
@@ -177,15 +177,21 @@ def test_reference_rate_is_the_time_derivative_of_the_reference():
     """Feedforward check: the law's reference rate equals d/dt of its reference (moving ship,
     moving operator, swinging payload)."""
     cfg = ShipCraneConfig()
-    law = ShipCraneDPF(DPFGains(0.1, 0.1, 2.5, 2.5), cfg, TrackingGains(lead_s=0.0),
-                       history_dt=1e-3)
+    law = ShipCraneDPF(DPFGains(0.1, 0.1, 2.5, 2.5), cfg, TrackingGains(lead_s=0.0), history_dt=1e-3)
     motion = worst_case_motion(law.omega_n, duration_s=40.0)
     op = OperatorProfile(Hold(45 * DEG), SinusoidalSweep(0.0, 90 * DEG, 40.0))
 
     def evaluate(t, drive_slew_rate=0.0):
         c = op(t)
-        m = DPFMeasurement(c.position, c.rate, np.array([45 * DEG, c.position[1]]),
-                           np.array([0.0, c.rate[1]]), 27.1, motion.position(t), motion.velocity(t))
+        m = DPFMeasurement(
+            c.position,
+            c.rate,
+            np.array([45 * DEG, c.position[1]]),
+            np.array([0.0, c.rate[1]]),
+            27.1,
+            motion.position(t),
+            motion.velocity(t),
+        )
         return law.evaluate(m, _swing_history(law, t))
 
     h = 1e-3
@@ -207,8 +213,7 @@ def test_passthrough_without_sway_on_a_still_ship():
         np.testing.assert_allclose(out.rate_command, rate, atol=1e-10)
         np.testing.assert_allclose(out.offset, 0.0, atol=0)
     tower = TowerCraneDPF(load_dpf_gains("tower_crane"))
-    m = DPFMeasurement(np.array([0.3, 0.7]), np.array([0.2, -0.1]), np.array([0.3, 0.7]),
-                       np.array([0.2, -0.1]), 1.0)
+    m = DPFMeasurement(np.array([0.3, 0.7]), np.array([0.2, -0.1]), np.array([0.3, 0.7]), np.array([0.2, -0.1]), 1.0)
     np.testing.assert_allclose(tower.command(m, np.zeros((tower.history_samples, 2))), [0.2, -0.1], atol=1e-10)
     np.testing.assert_allclose(OperatorOnly().command(m), [0.2, -0.1], atol=1e-12)
 
@@ -260,9 +265,12 @@ def test_operator_profiles_integrate_their_rates():
 
 def test_operator_profiles_scalar_and_array_calls_agree_exactly():
     """The env calls profiles with scalar times (fast paths); suites' numbers must not depend on it."""
-    profiles = [Trapezoid(start=0.254, distance=0.762, cruise_rate=0.25, accel=0.5, t_start=1.0),
-                Trapezoid(start=0.0, distance=-0.1, cruise_rate=1.0, accel=0.5), Hold(0.3),
-                SinusoidalSweep(0.0, 90 * DEG, 40.0, t_start=2.0)]
+    profiles = [
+        Trapezoid(start=0.254, distance=0.762, cruise_rate=0.25, accel=0.5, t_start=1.0),
+        Trapezoid(start=0.0, distance=-0.1, cruise_rate=1.0, accel=0.5),
+        Hold(0.3),
+        SinusoidalSweep(0.0, 90 * DEG, 40.0, t_start=2.0),
+    ]
     t = np.concatenate([np.linspace(-1.0, 12.0, 1301), [1.0, 1.5, 4.048]])
     for prof in profiles:
         rates, positions = prof(t)
@@ -307,8 +315,14 @@ def test_tower_initial_swing_decays_below_half_degree_within_5s():
     law = TowerCraneDPF(gains, cfg, tracking)
     scene = TowerCraneScene(cfg)
     try:
-        run = simulate(scene, lambda: scene.reset(0.0, 0.6, sway_in=5 * DEG, sway_out=5 * DEG),
-                       OperatorProfile.hold(0.0, 0.6), law, 8.0, True)
+        run = simulate(
+            scene,
+            lambda: scene.reset(0.0, 0.6, sway_in=5 * DEG, sway_out=5 * DEG),
+            OperatorProfile.hold(0.0, 0.6),
+            law,
+            8.0,
+            True,
+        )
     finally:
         scene.close()
     settle = run.settle_time(0.5)
@@ -325,8 +339,8 @@ def test_tower_decay_matches_the_delay_equation(which):
     within 0.7 % of mu0 of the delay equation's over 8 s, the envelope slope is within 1.5 % of the
     rightmost root's decay rate (0.790 1/s) and within 0.6 % of the slope fitted the same way to
     the delay equation's own trace."""
-    from crane_rl.reports.reproduction import simulate
     from crane_rl.control.stability import decay_rate, envelope_growth_rate, simulate_delay_equation
+    from crane_rl.reports.reproduction import simulate
 
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
@@ -349,8 +363,9 @@ def test_tower_decay_matches_the_delay_equation(which):
     finally:
         scene.close()
     mu = run.sway_in if which == "in" else run.sway_out
-    t_ref, mu_ref, _ = simulate_delay_equation(k, gains.tau_in, law.omega_n, cfg.damping, mu0, 8.0, 1e-3,
-                                               history="rest")
+    t_ref, mu_ref, _ = simulate_delay_equation(
+        k, gains.tau_in, law.omega_n, cfg.damping, mu0, 8.0, 1e-3, history="rest"
+    )
     assert np.max(np.abs(mu - np.interp(run.t, t_ref, mu_ref))) < 0.02 * mu0
     fitted = -envelope_growth_rate(run.t, mu, t_start=0.5)
     fitted_ref = -envelope_growth_rate(t_ref, mu_ref, t_start=0.5)
@@ -384,12 +399,18 @@ def test_unreachable_target_raises_when_strict_and_saturates_otherwise():
     the benchmark policy (strict_reach=False) takes the closest reachable reference instead."""
     import numpy as np
     import pytest
+
     from crane_rl.control.dpf import DPFMeasurement, ShipCraneDPF, load_dpf_settings
 
     gains, tracking = load_dpf_settings("ship_crane")
-    m = DPFMeasurement(operator_position=[np.radians(5.0), 0.0], operator_rate=[0.0, 0.0],
-                       drive_position=[np.radians(5.0), 0.0], drive_rate=[0.0, 0.0], cable_length=27.1,
-                       platform_pose=[0, 0, 0, np.radians(-30.0), 0, 0])
+    m = DPFMeasurement(
+        operator_position=[np.radians(5.0), 0.0],
+        operator_rate=[0.0, 0.0],
+        drive_position=[np.radians(5.0), 0.0],
+        drive_rate=[0.0, 0.0],
+        cable_length=27.1,
+        platform_pose=[0, 0, 0, np.radians(-30.0), 0, 0],
+    )
     strict = ShipCraneDPF(gains, tracking=tracking)
     history = np.zeros((strict.history_samples, 2))
     history[:, 0] = 0.5

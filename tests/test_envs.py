@@ -65,21 +65,28 @@ def test_same_seed_same_trajectory_different_seed_differs():
 
 
 def test_determinism_across_processes(tmp_path):
-    code = ("import numpy as np, gymnasium as gym, crane_rl, sys;"
-            "env = gym.make('crane_rl/ShipCrane-v0'); obs, _ = env.reset(seed=11);"
-            "[env.step(np.array([0.3, -0.2])) for _ in range(20)];"
-            "obs = env.step(np.array([0.3, -0.2]))[0]; sys.stdout.write(obs.tobytes().hex())")
+    code = (
+        "import numpy as np, gymnasium as gym, crane_rl, sys;"
+        "env = gym.make('crane_rl/ShipCrane-v0'); obs, _ = env.reset(seed=11);"
+        "[env.step(np.array([0.3, -0.2])) for _ in range(20)];"
+        "obs = env.step(np.array([0.3, -0.2]))[0]; sys.stdout.write(obs.tobytes().hex())"
+    )
     # cwd outside the repository: `python -c` puts cwd on sys.path, which would shadow the install.
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                           cwd=tmp_path).stdout for _ in range(2)]
+    runs = [
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path).stdout
+        for _ in range(2)
+    ]
     assert runs[0] == runs[1] and len(runs[0]) > 0
 
 
-@pytest.mark.parametrize("action, match", [
-    (np.zeros(3), "shape"),
-    (np.array([np.nan, 0.0]), "NaN"),
-    (np.zeros((1, 2)), "shape"),
-])
+@pytest.mark.parametrize(
+    "action, match",
+    [
+        (np.zeros(3), "shape"),
+        (np.array([np.nan, 0.0]), "NaN"),
+        (np.zeros((1, 2)), "shape"),
+    ],
+)
 def test_bad_action_raises_value_error(action, match):
     env = gym.make("crane_rl/TowerCrane-v0")
     env.reset(seed=0)

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_rl.scoring import metrics as M
 from crane_rl.evaluation.evaluate import EvaluationError, add_evaluate_parser, evaluate
 from crane_rl.evaluation.leaderboard import LeaderboardError, add_leaderboard_parser, build_leaderboard, entry_and_seed
+from crane_rl.scoring import metrics as M
 from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
 
 QUICK = "tower_quick"
@@ -21,10 +21,21 @@ RESULTS_EVAL = Path(__file__).resolve().parents[1] / "results" / "eval"
 
 # ----------------------------------------------------------------------------- suites
 
+
 def test_suites_load_sizes_and_disjoint_seeds():
     names = available_suites()
-    for required in ("ship_train", "ship_val", "ship_test", "ship_ood", "ship_quick", "tower_train", "tower_val",
-                     "tower_test", "tower_ood", "tower_quick"):
+    for required in (
+        "ship_train",
+        "ship_val",
+        "ship_test",
+        "ship_ood",
+        "ship_quick",
+        "tower_train",
+        "tower_val",
+        "tower_test",
+        "tower_ood",
+        "tower_quick",
+    ):
         assert required in names
     sizes = {"ship_val": 8, "ship_test": 16, "ship_ood": 8, "tower_val": 16, "tower_test": 32, "tower_ood": 16}
     seeds, sea_seeds, ids = [], [], []
@@ -58,6 +69,7 @@ def test_unknown_suite_refused(tmp_path):
 
 
 # ----------------------------------------------------------------------------- evaluate
+
 
 @pytest.fixture(scope="module")
 def quick_results(tmp_path_factory):
@@ -103,10 +115,13 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
         assert again.csv_path.read_text().splitlines() == first
 
 
-@pytest.mark.parametrize("policy, suite, row", [
-    ("dpf", "tower_test", "dpf"),
-    ("results/models/sac-residual/ship/seed0", "ship_test", "sac-residual-seed0"),
-])
+@pytest.mark.parametrize(
+    "policy, suite, row",
+    [
+        ("dpf", "tower_test", "dpf"),
+        ("results/models/sac-residual/ship/seed0", "ship_test", "sac-residual-seed0"),
+    ],
+)
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
     """Published leaderboard rows (results/eval) are what today's code computes: re-evaluating their
     first two episodes gives the committed CSV lines bit for bit. A change of the physics, the envs
@@ -137,7 +152,8 @@ def test_corrupt_and_missing_model_refused(tmp_path):
 
 @pytest.fixture
 def policy_module(tmp_path, monkeypatch):
-    (tmp_path / "crane_test_policies.py").write_text(textwrap.dedent("""
+    (tmp_path / "crane_test_policies.py").write_text(
+        textwrap.dedent("""
         import numpy as np
 
         class WrongShape:
@@ -157,7 +173,8 @@ def policy_module(tmp_path, monkeypatch):
 
         def fails_later(env):
             return FailsLater()
-    """))
+    """)
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     return "crane_test_policies"
 
@@ -172,6 +189,7 @@ def test_wrong_action_shape_and_failed_episode_write_nothing(policy_module, tmp_
 
 
 # ----------------------------------------------------------------------------- leaderboard
+
 
 def test_leaderboard_zero_is_0_dpf_is_1(quick_results, tmp_path):
     out, _ = quick_results

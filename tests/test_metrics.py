@@ -13,14 +13,20 @@ def _records(sway_in, sway_out=None, dt=0.05, rate=None, saturated=None, action=
     sway_out = np.zeros(n) if sway_out is None else sway_out
     rows = []
     for k in range(n):
-        rows.append({
-            "t": (k + 1) * dt, "sway_in_deg": float(sway_in[k]), "sway_out_deg": float(sway_out[k]),
-            "drive_rate": np.array([0.0, 0.0]) if rate is None else rate[k],
-            "operator_rate": np.zeros(2), "drive_saturated": np.array([False, False]) if saturated is None else saturated[k],
-            "action": np.zeros(2) if action is None else action[k],
-            "tracking_error": 0.0 if track is None else float(track[k]),
-            "diverged": False if diverged is None else bool(diverged[k]), "reward": -dt,
-        })
+        rows.append(
+            {
+                "t": (k + 1) * dt,
+                "sway_in_deg": float(sway_in[k]),
+                "sway_out_deg": float(sway_out[k]),
+                "drive_rate": np.array([0.0, 0.0]) if rate is None else rate[k],
+                "operator_rate": np.zeros(2),
+                "drive_saturated": np.array([False, False]) if saturated is None else saturated[k],
+                "action": np.zeros(2) if action is None else action[k],
+                "tracking_error": 0.0 if track is None else float(track[k]),
+                "diverged": False if diverged is None else bool(diverged[k]),
+                "reward": -dt,
+            }
+        )
     return rows
 
 
@@ -58,8 +64,12 @@ def test_effort_rates_saturation_tracking():
     sat = [np.array([k < 25, False]) for k in range(n)]
     action = [np.array([0.6, 0.8]) for _ in range(n)]
     track = np.linspace(0.0, 2.0, n)
-    m = M.episode_metrics(_records(np.zeros(n), dt=dt, rate=rate, saturated=sat, action=action, track=track),
-                          dt=dt, duration_s=n * dt, rate_limits=[1.0, 4.0])
+    m = M.episode_metrics(
+        _records(np.zeros(n), dt=dt, rate=rate, saturated=sat, action=action, track=track),
+        dt=dt,
+        duration_s=n * dt,
+        rate_limits=[1.0, 4.0],
+    )
     assert m["effort_action"] == pytest.approx(1.0)
     assert m["effort_rate"] == pytest.approx(0.5)
     assert m["peak_rate_0"] == pytest.approx(0.5) and m["peak_rate_1"] == pytest.approx(0.5)
@@ -83,8 +93,9 @@ def test_early_termination_is_charged():
     assert m["residual_sway_deg"] == pytest.approx(np.sqrt(2) * lim)
     # a blow-up: the diverged step is not used
     sway = np.r_[np.ones(50), 1e9]
-    m = M.episode_metrics(_records(sway, dt=dt, diverged=[False] * 50 + [True]), dt=dt, duration_s=T,
-                          rate_limits=[1.0, 1.0])
+    m = M.episode_metrics(
+        _records(sway, dt=dt, diverged=[False] * 50 + [True]), dt=dt, duration_s=T, rate_limits=[1.0, 1.0]
+    )
     assert m["diverged"] and m["completed"] == pytest.approx(0.25) and m["peak_sway_deg"] == lim
 
 

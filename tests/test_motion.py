@@ -163,12 +163,7 @@ def test_csv_round_trip(tmp_path) -> None:
 def test_csv_partial_channels_rad_case_comments(tmp_path) -> None:
     path = tmp_path / "m.csv"
     path.write_text(
-        "# measured on deck\n"
-        " T , Roll_rad, heave_m\n"
-        "0, 0.0, 0.0\n\n"
-        "0.5, 0.01, 0.1\n"
-        "1.0, 0.02, 0.2\n"
-        "1.5, 0.03, 0.3\n"
+        "# measured on deck\n T , Roll_rad, heave_m\n0, 0.0, 0.0\n\n0.5, 0.01, 0.1\n1.0, 0.02, 0.2\n1.5, 0.03, 0.3\n"
     )
     rec = MotionRecord.from_csv(path)
     np.testing.assert_allclose(rec.channels[:, 3], [0, 0.01, 0.02, 0.03])
@@ -219,8 +214,16 @@ def test_malformed_csv_errors_name_the_problem(tmp_path, content, pattern) -> No
 def test_unknown_column_lists_all_valid() -> None:
     # The message for an unknown column lists every accepted name.
     assert set(CSV_COLUMNS) == {
-        "t", "sway_m", "surge_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg",
-        "roll_rad", "pitch_rad", "yaw_rad",
+        "t",
+        "sway_m",
+        "surge_m",
+        "heave_m",
+        "roll_deg",
+        "pitch_deg",
+        "yaw_deg",
+        "roll_rad",
+        "pitch_rad",
+        "yaw_rad",
     }
 
 

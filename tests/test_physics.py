@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.reports import verification as v
 
 
@@ -106,6 +106,7 @@ def test_tower_trolley_move_matches_analytic():
     scene.close()
     rows = np.array(rows)
     from crane_rl.physics.analytic_pendulum import spline_path
+
     times = np.concatenate([[0.0], rows[:, 0]])
     points = np.vstack([[0.3, 0.0, cfg.tower_height], rows[:, 1:4]])
     sol = simulate_pendulum(spline_path(times, points), cfg.cable_length, cfg.damping, times)
@@ -113,13 +114,16 @@ def test_tower_trolley_move_matches_analytic():
     assert v.max_abs_deg(rows[:, 4] - sol.sway_in[1:]) < 0.05
 
 
-@pytest.mark.parametrize("bad, field", [
-    ({"cable_length": 0.0}, "cable_length"),
-    ({"cable_length": -3.0}, "cable_length"),
-    ({"luff_min_deg": 50.0, "luff_max_deg": 40.0}, "luff_max_deg"),
-    ({"physics_hz": 240.0, "control_hz": 7.0}, "control_hz"),
-    ({"boom_length": 0.0}, "boom_length"),
-])
+@pytest.mark.parametrize(
+    "bad, field",
+    [
+        ({"cable_length": 0.0}, "cable_length"),
+        ({"cable_length": -3.0}, "cable_length"),
+        ({"luff_min_deg": 50.0, "luff_max_deg": 40.0}, "luff_max_deg"),
+        ({"physics_hz": 240.0, "control_hz": 7.0}, "control_hz"),
+        ({"boom_length": 0.0}, "boom_length"),
+    ],
+)
 def test_bad_ship_config_names_the_field(bad, field):
     with pytest.raises(ValueError, match=field):
         ShipCraneConfig(**bad)
@@ -207,8 +211,13 @@ def _steady_force_error_deg(physics_hz: float) -> float:
     rows = [(s.t, s.sway_in, s.sway_out) for s in (scene.step(np.zeros(2)) for _ in range(int(10.0 * cfg.control_hz)))]
     scene.close()
     t, sway_in, sway_out = np.array(rows).T
-    ana = simulate_pendulum(lambda s: (0.5 * accel * s * s, accel * s, accel), cfg.cable_length, 0.0,
-                            np.concatenate([[0.0], t]), form="cartesian")
+    ana = simulate_pendulum(
+        lambda s: (0.5 * accel * s * s, accel * s, accel),
+        cfg.cable_length,
+        0.0,
+        np.concatenate([[0.0], t]),
+        form="cartesian",
+    )
     assert v.max_abs_deg(sway_in) > 20.0
     return v.max_abs_deg(np.concatenate([sway_in - ana.sway_in[1:], sway_out - ana.sway_out[1:]]))
 

@@ -42,8 +42,9 @@ def test_quick_reproduction_writes_report(tmp_path):
     ch4 = m["ch4_worst_case"]
     assert ch4["controlled_peak_deg"][0] < 0.2 * ch4["uncontrolled_peak_deg"][0]
     assert m["ch5_tower_disturbance"]["settle_0p5deg_s"] < 5.0
-    assert math.isclose(m["ch5_tower_disturbance"]["decay_measured"][0],
-                        m["ch5_tower_disturbance"]["decay_predicted"], rel_tol=0.05)
+    assert math.isclose(
+        m["ch5_tower_disturbance"]["decay_measured"][0], m["ch5_tower_disturbance"]["decay_predicted"], rel_tol=0.05
+    )
 
 
 def test_one_quick_experiment(tmp_path):

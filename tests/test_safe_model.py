@@ -30,17 +30,54 @@ TOWER = "crane_rl/TowerCrane-v0"
 SHIP = "crane_rl/ShipCrane-v0"
 SHORT = json.dumps({"episode_s": 2.0})
 PARAMS = {
-    "ppo": ["n_steps=64", "batch_size=64", "n_epochs=1",
-            "policy_kwargs=dict(net_arch=[16, 16], activation_fn=nn.ReLU)"],
-    "sac": ["learning_starts=32", "batch_size=32", "buffer_size=500", "train_freq=8", "gradient_steps=1",
-            "policy_kwargs=dict(net_arch=[16, 16])"],
+    "ppo": [
+        "n_steps=64",
+        "batch_size=64",
+        "n_epochs=1",
+        "policy_kwargs=dict(net_arch=[16, 16], activation_fn=nn.ReLU)",
+    ],
+    "sac": [
+        "learning_starts=32",
+        "batch_size=32",
+        "buffer_size=500",
+        "train_freq=8",
+        "gradient_steps=1",
+        "policy_kwargs=dict(net_arch=[16, 16])",
+    ],
 }
 
 
 def _train(run_dir, algo, timesteps, *extra, seed=0, params=()):
-    train(["--algo", algo, "--env", TOWER, "--seed", str(seed), "--timesteps", str(timesteps), "--n-envs", "1",
-           "--vec-env", "dummy", "--run-dir", str(run_dir), "--env-kwargs", SHORT, "--eval-episodes", "0",
-           "--checkpoint-freq", str(timesteps), "--verbose", "0", *extra, "--params", *PARAMS[algo], *params])
+    train(
+        [
+            "--algo",
+            algo,
+            "--env",
+            TOWER,
+            "--seed",
+            str(seed),
+            "--timesteps",
+            str(timesteps),
+            "--n-envs",
+            "1",
+            "--vec-env",
+            "dummy",
+            "--run-dir",
+            str(run_dir),
+            "--env-kwargs",
+            SHORT,
+            "--eval-episodes",
+            "0",
+            "--checkpoint-freq",
+            str(timesteps),
+            "--verbose",
+            "0",
+            *extra,
+            "--params",
+            *PARAMS[algo],
+            *params,
+        ]
+    )
     return run_dir
 
 
@@ -50,8 +87,16 @@ def runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("runs")
     out = {"ppo": _train(tmp / "ppo", "ppo", 128), "sac": _train(tmp / "sac", "sac", 64)}
     # residual on DPF; its train-time --export-weights hook writes a second export
-    out["residual"] = _train(tmp / "res", "ppo", 64, "--residual", "--export-weights", str(tmp / "res-hook"),
-                             seed=1, params=["learning_rate=0.0"])
+    out["residual"] = _train(
+        tmp / "res",
+        "ppo",
+        64,
+        "--residual",
+        "--export-weights",
+        str(tmp / "res-hook"),
+        seed=1,
+        params=["learning_rate=0.0"],
+    )
     weights = {k: export_weights(v, tmp / "weights" / k) for k, v in out.items()}
     weights["residual_hook"] = tmp / "res-hook"
     return out, weights
@@ -203,8 +248,10 @@ def test_corrupt_tampered_and_mismatched_folders_refused(runs, env, tmp_path):
         load_weights(norm, env)
 
     norm2 = _copy(src, tmp_path, "norm2")  # consistent hash, but an unknown key / wrong length
-    for content, match in ((dict(json.loads((src / "normalization.json").read_text()), extra=1), "unknown key"),
-                           (dict(json.loads((src / "normalization.json").read_text()), mean=[0.0]), "mean has 1")):
+    for content, match in (
+        (dict(json.loads((src / "normalization.json").read_text()), extra=1), "unknown key"),
+        (dict(json.loads((src / "normalization.json").read_text()), mean=[0.0]), "mean has 1"),
+    ):
         data = json.dumps(content).encode()
         (norm2 / "normalization.json").write_bytes(data)
         _edit_manifest(norm2, sha256={"normalization.json": hashlib.sha256(data).hexdigest()})

@@ -14,16 +14,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_rl.physics.sea.records import worst_case_motion
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
 
 DATA = Path(__file__).parent / "data"
 _spec = importlib.util.spec_from_file_location("make_scene_golden", DATA / "make_scene_golden.py")
 recorder = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(recorder)
-DURATION_S, record, ship_commands, tower_commands = (recorder.DURATION_S, recorder.record, recorder.ship_commands,
-                                                     recorder.tower_commands)
+DURATION_S, record, ship_commands, tower_commands = (
+    recorder.DURATION_S,
+    recorder.record,
+    recorder.ship_commands,
+    recorder.tower_commands,
+)
 GOLDEN = np.load(DATA / "scene_golden.npz")
 COLUMNS = list(GOLDEN["columns"])
 
@@ -53,8 +57,10 @@ def tower_rows():
 
 def _max_sway_error_deg(rows, golden, t_max):
     window = _column(golden, "t") <= t_max + 1e-9
-    return max(np.degrees(np.abs(_column(rows, name) - _column(golden, name))[window].max())
-               for name in ("sway_in", "sway_out"))
+    return max(
+        np.degrees(np.abs(_column(rows, name) - _column(golden, name))[window].max())
+        for name in ("sway_in", "sway_out")
+    )
 
 
 def test_ship_matches_full_chain_model(ship_rows):

@@ -25,7 +25,7 @@ def _sigma(k: float, delta: float, zeta: float = ZETA) -> float:
 def test_k0_rightmost_root_is_damped_pendulum(tau: float) -> None:
     om, c = 1.7, 0.05
     r = st.rightmost_root(0.0, tau, om, c)
-    assert r == pytest.approx(complex(-c, math.sqrt(om ** 2 - c ** 2)), abs=1e-12)
+    assert r == pytest.approx(complex(-c, math.sqrt(om**2 - c**2)), abs=1e-12)
     assert st.decay_rate(0.0, tau, om, c) == pytest.approx(c, abs=1e-12)
 
 
@@ -45,8 +45,9 @@ def test_first_order_sine_law(delta: float) -> None:
     assert abs(added - pred) < 0.05 * k * om / 2
 
 
-@pytest.mark.parametrize("k,delta", [(0.4, 0.28), (0.5, 0.75), (-0.3, 0.25), (0.95, 0.1),
-                                     (-0.9, 1.7), (0.7, 1.9), (0.2, 0.002)])
+@pytest.mark.parametrize(
+    "k,delta", [(0.4, 0.28), (0.5, 0.75), (-0.3, 0.25), (0.95, 0.1), (-0.9, 1.7), (0.7, 1.9), (0.2, 0.002)]
+)
 def test_roots_satisfy_characteristic_equation(k: float, delta: float) -> None:
     om, c = 0.6, 0.002
     tau = delta * TWO_PI / om
@@ -55,7 +56,7 @@ def test_roots_satisfy_characteristic_equation(k: float, delta: float) -> None:
         roots = st.characteristic_roots(k, tau, om, c, n_max=12)
     assert roots.size >= 2 + 2 * 12
     f = st.characteristic_function(roots, k, tau, om, c)
-    scale = np.abs(roots ** 2 + 2 * c * roots) * (1 + np.abs(k * np.exp(-roots * tau))) + om ** 2
+    scale = np.abs(roots**2 + 2 * c * roots) * (1 + np.abs(k * np.exp(-roots * tau))) + om**2
     assert np.max(np.abs(f) / scale) < 1e-11
     # conjugate symmetry, sorted by real part
     assert np.all(np.diff(roots.real) <= 1e-12)
@@ -72,7 +73,7 @@ def test_neutral_chain_asymptote() -> None:
     k, tau = 0.5, 1.3
     roots = st.characteristic_roots(k, tau, 1.0, 0.0, n_max=40, verify=False)
     hi = roots[np.abs(roots.imag) > 100]
-    pred = math.log(k) / tau + 1.0 / (tau * hi.imag ** 2)
+    pred = math.log(k) / tau + 1.0 / (tau * hi.imag**2)
     assert hi.size > 10
     assert np.max(np.abs(hi.real - pred)) < 1e-3
 
@@ -91,8 +92,17 @@ def _boundary_delay(k: float, lo: float, hi: float) -> float:
 
 def _time_domain_points() -> list[tuple[float, float]]:
     d_b = _boundary_delay(0.3, 0.3, 0.6)
-    return [(0.4, 0.28), (0.1, 0.25), (0.5, 0.75), (-0.3, 0.25), (0.95, 0.1),
-            (0.3, d_b - 0.02), (0.3, d_b + 0.02), (0.3, d_b - 0.005), (0.3, d_b + 0.005)]
+    return [
+        (0.4, 0.28),
+        (0.1, 0.25),
+        (0.5, 0.75),
+        (-0.3, 0.25),
+        (0.95, 0.1),
+        (0.3, d_b - 0.02),
+        (0.3, d_b + 0.02),
+        (0.3, d_b - 0.005),
+        (0.3, d_b + 0.005),
+    ]
 
 
 def test_chart_against_time_domain() -> None:
@@ -115,7 +125,7 @@ def test_simulation_dimensional_and_rest_history() -> None:
     assert growth == pytest.approx(st.rightmost_root(k, tau, om, c).real, abs=1e-3 * om)
     # tau = 0: ODE (1+k)(mu'' + 2c mu') + Omega^2 mu = 0
     t, mu, _ = st.simulate_delay_equation(0.3, 0.0, om, c, 1.0, 10.0, 0.002)
-    wd = math.sqrt(om ** 2 / 1.3 - c ** 2)
+    wd = math.sqrt(om**2 / 1.3 - c**2)
     exact = np.exp(-c * t) * (np.cos(wd * t) + c / wd * np.sin(wd * t))
     assert np.max(np.abs(mu - exact)) < 1e-6
 
@@ -152,8 +162,8 @@ def test_stability_boundary_satisfies_eqs_3_17_3_18() -> None:
     assert len(curves) >= 4
     for d, k, ws in curves:
         th = TWO_PI * ws * d
-        e317 = k * ws ** 2 * np.sin(th) + 2 * k * ZETA * ws * np.cos(th) + 2 * ZETA * ws
-        e318 = ws ** 2 * (1 + k * np.cos(th)) - 2 * k * ZETA * ws * np.sin(th) - 1
+        e317 = k * ws**2 * np.sin(th) + 2 * k * ZETA * ws * np.cos(th) + 2 * ZETA * ws
+        e318 = ws**2 * (1 + k * np.cos(th)) - 2 * k * ZETA * ws * np.sin(th) - 1
         assert np.max(np.abs(e317)) < 1e-8 and np.max(np.abs(e318)) < 1e-8
         assert np.all(np.abs(k) <= 0.999)
     # the chart's boundary at k = 0.3 lies on one of the curves
@@ -197,7 +207,6 @@ def test_check_gain_delay() -> None:
 @pytest.mark.slow
 def test_write_stability_results(tmp_path) -> None:
     out = st.write_stability_results(tmp_path)
-    for name in ("stability_chart.png", "damping_contours.png", "stability_chart.csv",
-                 "best_delay.csv", "README.md"):
+    for name in ("stability_chart.png", "damping_contours.png", "stability_chart.csv", "best_delay.csv", "README.md"):
         assert (tmp_path / name).stat().st_size > 0
     assert all(abs(a - b) < 1e-3 for *_, a, b in out["checks"])

@@ -9,11 +9,11 @@ import socket
 import sys
 import threading
 import types
+from importlib.resources import files
 from pathlib import Path
 
 import pytest
 import yaml
-from importlib.resources import files
 
 pytest.importorskip("stable_baselines3")
 
@@ -164,25 +164,31 @@ def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task
     assert not lost.exists()  # the task never ran: nothing was written in its folder
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"algoz": ["ppo"]}, "unknown key(s) ['algoz']; valid keys are ['name', 'out', 'algos'"),
-    ({"algos": ["ppo", "dqn"]}, "unknown algos ['dqn']; valid algos are ['ppo', 'sac']"),
-    ({"envs": ["crane_rl/Crane-v9"]}, "unknown envs ['crane_rl/Crane-v9']; valid envs are ['crane_rl/ShipCrane-v0'"),
-    ({"seeds": [0, 0]}, "duplicate seeds"),
-    ({"seeds": [-1]}, "unknown seeds [-1]"),
-    ({"residual": ["yes"]}, "unknown residual ['yes']"),
-    ({"timesteps": 0}, "'timesteps' must be an integer >= 1"),
-    ({"train_args": {"n_envz": 2}}, "train_args: unknown key 'n_envz'; valid keys are ["),
-    ({"train_args": {"seed": 3}}, "'seed' is set by the sweep itself"),
-    ({"train_args": {"n_envs": "two"}}, "argument --n-envs: invalid int value: 'two'"),
-    ({"train_args": {"env_kwargs": {"episode_z": 2.0}}}, "cannot make crane_rl/TowerCrane-v0 with env_kwargs"),
-    ({"algo_args": {"ppo": {"params": {"n_stepz": 64}}}}, "unknown hyperparameter key(s) ['n_stepz'] for ppo"),
-    ({"algo_args": {"dqn": {}}}, "algo_args: unknown algo(s) ['dqn']"),
-    ({"eval": {"suites": ["tower_nope"]}}, "unknown suites ['tower_nope']; valid suites are ["),
-    ({"eval": {"suites": ["ship_quick"]}}, "suite 'ship_quick' is for crane_rl/ShipCrane-v0, which is not in envs"),
-    ({"eval": {"suites": ["tower_quick"], "episodes": 99}}, "eval.episodes 99 is more than suite 'tower_quick'"),
-    ({"eval": {"suite": ["tower_quick"]}}, "eval: unknown key(s) ['suite']; valid keys are ['suites', 'episodes']"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"algoz": ["ppo"]}, "unknown key(s) ['algoz']; valid keys are ['name', 'out', 'algos'"),
+        ({"algos": ["ppo", "dqn"]}, "unknown algos ['dqn']; valid algos are ['ppo', 'sac']"),
+        (
+            {"envs": ["crane_rl/Crane-v9"]},
+            "unknown envs ['crane_rl/Crane-v9']; valid envs are ['crane_rl/ShipCrane-v0'",
+        ),
+        ({"seeds": [0, 0]}, "duplicate seeds"),
+        ({"seeds": [-1]}, "unknown seeds [-1]"),
+        ({"residual": ["yes"]}, "unknown residual ['yes']"),
+        ({"timesteps": 0}, "'timesteps' must be an integer >= 1"),
+        ({"train_args": {"n_envz": 2}}, "train_args: unknown key 'n_envz'; valid keys are ["),
+        ({"train_args": {"seed": 3}}, "'seed' is set by the sweep itself"),
+        ({"train_args": {"n_envs": "two"}}, "argument --n-envs: invalid int value: 'two'"),
+        ({"train_args": {"env_kwargs": {"episode_z": 2.0}}}, "cannot make crane_rl/TowerCrane-v0 with env_kwargs"),
+        ({"algo_args": {"ppo": {"params": {"n_stepz": 64}}}}, "unknown hyperparameter key(s) ['n_stepz'] for ppo"),
+        ({"algo_args": {"dqn": {}}}, "algo_args: unknown algo(s) ['dqn']"),
+        ({"eval": {"suites": ["tower_nope"]}}, "unknown suites ['tower_nope']; valid suites are ["),
+        ({"eval": {"suites": ["ship_quick"]}}, "suite 'ship_quick' is for crane_rl/ShipCrane-v0, which is not in envs"),
+        ({"eval": {"suites": ["tower_quick"], "episodes": 99}}, "eval.episodes 99 is more than suite 'tower_quick'"),
+        ({"eval": {"suite": ["tower_quick"]}}, "eval: unknown key(s) ['suite']; valid keys are ['suites', 'episodes']"),
+    ],
+)
 def test_bad_config_is_refused_before_any_job(tmp_path, change, message):
     cfg = _config(tmp_path, **change)
     with pytest.raises(SweepError) as err:
@@ -205,8 +211,10 @@ def test_cli_errors_exit_2_and_start_nothing(tmp_path, capsys):
 def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch, capsys):
     example = load_sweep_config("example")
     assert len(job_specs(example)) == 2 * 2 * 3 * 2
-    assert {s["id"]: s["suites"] for s in job_specs(example)}["sac-residual/ShipCrane-v0/seed2"] == ["ship_test",
-                                                                                                      "ship_ood"]
+    assert {s["id"]: s["suites"] for s in job_specs(example)}["sac-residual/ShipCrane-v0/seed2"] == [
+        "ship_test",
+        "ship_ood",
+    ]
     monkeypatch.chdir(tmp_path)
     result = run_sweep("tiny", dry_run=True)
     assert result.exit_code == 0 and [r["status"] for r in result.records] == ["to run (new)"] * 4

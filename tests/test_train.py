@@ -29,6 +29,7 @@ def main(argv: list[str]) -> int:
     """``crane-rl train ARGV`` through the one command-line entry point."""
     return cli_main(["train", *argv])
 
+
 TOWER = "crane_rl/TowerCrane-v0"
 SHORT = json.dumps({"episode_s": 2.0})  # 40 control steps per episode
 PPO_CI = ["n_steps=64", "batch_size=64", "n_epochs=2", "policy_kwargs=dict(net_arch=[16, 16])"]
@@ -36,9 +37,33 @@ SAC_CI = ["learning_starts=64", "batch_size=32", "buffer_size=1000", "policy_kwa
 
 
 def _argv(algo, run_dir, timesteps, params, *extra, n_envs=1):
-    return ["--algo", algo, "--env", TOWER, "--seed", "3", "--timesteps", str(timesteps), "--n-envs", str(n_envs),
-            "--run-dir", str(run_dir), "--env-kwargs", SHORT, "--eval-episodes", "1", "--eval-freq", "128",
-            "--checkpoint-freq", "128", "--verbose", "0", "--params", *params, *extra]
+    return [
+        "--algo",
+        algo,
+        "--env",
+        TOWER,
+        "--seed",
+        "3",
+        "--timesteps",
+        str(timesteps),
+        "--n-envs",
+        str(n_envs),
+        "--run-dir",
+        str(run_dir),
+        "--env-kwargs",
+        SHORT,
+        "--eval-episodes",
+        "1",
+        "--eval-freq",
+        "128",
+        "--checkpoint-freq",
+        "128",
+        "--verbose",
+        "0",
+        "--params",
+        *params,
+        *extra,
+    ]
 
 
 def _raw_obs(n=5, seed=0):
@@ -121,8 +146,22 @@ def test_resume_without_checkpoint_and_existing_run_errors(tmp_path, capsys):
 
 def test_residual_training_starts_from_base_and_reloads(tmp_path):
     run_dir = tmp_path / "res"
-    result = train(_argv("ppo", run_dir, 128, PPO_CI + ["learning_rate=0.0"], "--residual", "--residual-base", "dpf",
-                         "--eval-episodes", "0", "--vec-env", "dummy", n_envs=2))
+    result = train(
+        _argv(
+            "ppo",
+            run_dir,
+            128,
+            PPO_CI + ["learning_rate=0.0"],
+            "--residual",
+            "--residual-base",
+            "dpf",
+            "--eval-episodes",
+            "0",
+            "--vec-env",
+            "dummy",
+            n_envs=2,
+        )
+    )
     assert result.num_timesteps == 128
     config = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert config["residual"] == {"base": "dpf", "scale": 0.5}
@@ -138,7 +177,9 @@ def test_residual_training_starts_from_base_and_reloads(tmp_path):
     np.testing.assert_array_equal(residual, 0.0)
     np.testing.assert_allclose(policy.predict(obs)[0], dpf.predict(obs)[0], atol=1e-7)
     # make_policy(path) goes through load_trained
-    np.testing.assert_allclose(make_policy(str(run_dir), env, allow_pickle=True).predict(obs)[0], dpf.predict(obs)[0], atol=1e-7)
+    np.testing.assert_allclose(
+        make_policy(str(run_dir), env, allow_pickle=True).predict(obs)[0], dpf.predict(obs)[0], atol=1e-7
+    )
 
 
 class _ConstantBase:
@@ -214,8 +255,10 @@ def test_unknown_hyperparameter_key_lists_valid_keys(tmp_path, capsys):
 
 
 def test_unknown_env_id_lists_ids(tmp_path, capsys):
-    assert main(["--algo", "ppo", "--env", "crane_rl/NoSuchCrane-v0", "--seed", "0",
-                 "--run-dir", str(tmp_path / "x")]) == 2
+    assert (
+        main(["--algo", "ppo", "--env", "crane_rl/NoSuchCrane-v0", "--seed", "0", "--run-dir", str(tmp_path / "x")])
+        == 2
+    )
     err = capsys.readouterr().err
     assert "crane_rl/NoSuchCrane-v0" in err and TOWER in err and "crane_rl/ShipCrane-v0" in err
     other = tmp_path / "other.yaml"

@@ -68,17 +68,18 @@ report saturation.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from crane_rl.physics.kinematics import (
     boom_tip_inertial,
     boom_tip_target_stationary,
-    polar_target,
     closest_luff_slew,
+    polar_target,
     solve_luff_slew,
     solve_radius_angle,
 )
@@ -118,7 +119,8 @@ def _check_delay(n: int, dt: float, delay: float) -> None:
     if delay > span * (1 + _INDEX_EPS) + 1e-12:
         raise ValueError(
             f"delay {delay:.6g} s is longer than the history window: {n} samples at dt = {dt:.6g} s "
-            f"span only {span:.6g} s (need at least {math.ceil(delay / dt - _INDEX_EPS) + 1} samples)")
+            f"span only {span:.6g} s (need at least {math.ceil(delay / dt - _INDEX_EPS) + 1} samples)"
+        )
 
 
 def delayed_value(history: np.ndarray, dt: float, delay: float) -> np.ndarray | float:
@@ -189,7 +191,7 @@ class DelayLine:
         self._head = 0  # index of the newest sample
 
     @classmethod
-    def with_samples(cls, n_samples: int, dt: float) -> "DelayLine":
+    def with_samples(cls, n_samples: int, dt: float) -> DelayLine:
         line = cls((int(n_samples) - 1) * dt, dt)
         line.size = int(n_samples)
         return line
@@ -253,17 +255,18 @@ class DPFGains:
                 raise ValueError(
                     f"DPFGains.{name} = {getattr(self, name)}: |k| must be < 1. The controlled pendulum "
                     "(eq. 3.10) is a neutral delay equation; for |k| >= 1 its difference operator "
-                    "mu'(t) + k mu'(t - tau) is unstable and no delay stabilises the loop")
+                    "mu'(t) + k mu'(t - tau) is unstable and no delay stabilises the loop"
+                )
         for name in ("tau_in", "tau_out"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DPFGains.{name} must be >= 0 s, got {getattr(self, name)}")
 
     @classmethod
-    def uniform(cls, k: float, tau: float) -> "DPFGains":
+    def uniform(cls, k: float, tau: float) -> DPFGains:
         return cls(k, k, tau, tau)
 
     @classmethod
-    def from_dict(cls, values: Mapping[str, Any]) -> "DPFGains":
+    def from_dict(cls, values: Mapping[str, Any]) -> DPFGains:
         values = dict(values)
         if set(values) == {"k", "tau"}:
             return cls.uniform(float(values["k"]), float(values["tau"]))
@@ -271,8 +274,9 @@ class DPFGains:
         unknown = sorted(set(values) - names)
         missing = sorted(names - set(values))
         if unknown or missing:
-            raise ValueError(f"DPF gains: unknown keys {unknown}, missing keys {missing}; "
-                             f"give {sorted(names)} or just k and tau")
+            raise ValueError(
+                f"DPF gains: unknown keys {unknown}, missing keys {missing}; give {sorted(names)} or just k and tau"
+            )
         return cls(**{k: float(v) for k, v in values.items()})
 
     @property
@@ -324,7 +328,7 @@ class TrackingGains:
             raise ValueError(f"TrackingGains.lead_s must be None or a finite number >= 0 s, got {self.lead_s}")
 
     @classmethod
-    def from_dict(cls, values: Mapping[str, Any] | None) -> "TrackingGains":
+    def from_dict(cls, values: Mapping[str, Any] | None) -> TrackingGains:
         values = dict(values or {})
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - names)
@@ -380,13 +384,24 @@ class DPFMeasurement:
             raise ValueError(f"cable_length must be a positive number, got {self.cable_length}")
 
     @classmethod
-    def from_state(cls, state, operator: OperatorCommand, platform_rate: np.ndarray | None = None,
-                   platform_accel: np.ndarray | None = None                   ) -> "DPFMeasurement":
+    def from_state(
+        cls,
+        state,
+        operator: OperatorCommand,
+        platform_rate: np.ndarray | None = None,
+        platform_accel: np.ndarray | None = None,
+    ) -> DPFMeasurement:
         """From a scene's ``SceneState`` (its sensor fields only) and the operator command."""
-        return cls(operator_position=operator.position, operator_rate=operator.rate,
-                   drive_position=state.drive_position, drive_rate=state.drive_rate,
-                   cable_length=float(state.cable_length), platform_pose=state.platform_pose,
-                   platform_rate=platform_rate, platform_accel=platform_accel)
+        return cls(
+            operator_position=operator.position,
+            operator_rate=operator.rate,
+            drive_position=state.drive_position,
+            drive_rate=state.drive_rate,
+            cable_length=float(state.cable_length),
+            platform_pose=state.platform_pose,
+            platform_rate=platform_rate,
+            platform_accel=platform_accel,
+        )
 
 
 @dataclass(frozen=True)
@@ -394,14 +409,14 @@ class DPFOutput:
     """Everything one evaluation of the law produced (SI; inertial xy; references and targets are for
     t + lead, see the module docstring)."""
 
-    rate_command: np.ndarray        # drive rate commands (rad/s, or m/s for the trolley)
+    rate_command: np.ndarray  # drive rate commands (rad/s, or m/s for the trolley)
     reference_position: np.ndarray  # reference drive positions from the inverse kinematics
-    reference_rate: np.ndarray      # their time derivative (the feedforward)
-    operator_target: np.ndarray     # eqs. 3.22-3.23 / 3.26-3.27
-    offset: np.ndarray              # gain x delayed payload offset, eqs. 3.24-3.25
-    target: np.ndarray              # operator_target + offset
-    delayed_sway: np.ndarray        # (mu_in(t - tau_in), mu_out(t - tau_in), mu_out(t - tau_out))
-    clipped: bool = False           # the reference was clipped to the drive's travel (tower trolley)
+    reference_rate: np.ndarray  # their time derivative (the feedforward)
+    operator_target: np.ndarray  # eqs. 3.22-3.23 / 3.26-3.27
+    offset: np.ndarray  # gain x delayed payload offset, eqs. 3.24-3.25
+    target: np.ndarray  # operator_target + offset
+    delayed_sway: np.ndarray  # (mu_in(t - tau_in), mu_out(t - tau_in), mu_out(t - tau_out))
+    clipped: bool = False  # the reference was clipped to the drive's travel (tower trolley)
 
 
 # --------------------------------------------------------------------------------------------
@@ -422,8 +437,16 @@ def _braked_p(err: np.ndarray, tracking: TrackingGains, accel_max: np.ndarray) -
 class _DPFLaw:
     """Shared parts: history handling, delayed offset, PD tracking."""
 
-    def __init__(self, gains: DPFGains, tracking: TrackingGains | None, history_dt: float,
-                 accel_max: np.ndarray, omega_n: float, damping: float, check_stability: bool):
+    def __init__(
+        self,
+        gains: DPFGains,
+        tracking: TrackingGains | None,
+        history_dt: float,
+        accel_max: np.ndarray,
+        omega_n: float,
+        damping: float,
+        check_stability: bool,
+    ):
         if not isinstance(gains, DPFGains):
             raise TypeError(f"gains must be a DPFGains, got {type(gains).__name__}")
         if not (math.isfinite(history_dt) and history_dt > 0):
@@ -438,7 +461,8 @@ class _DPFLaw:
         # window: the longest delay plus half a sample for the central-difference rate
         self.history_samples = int(math.ceil(gains.max_delay / self.history_dt + 0.5 - _INDEX_EPS)) + 1
         self.predicted_decay_rate = (
-            gains.check(self.omega_n, self.damping) if check_stability else (float("nan"), float("nan")))
+            gains.check(self.omega_n, self.damping) if check_stability else (float("nan"), float("nan"))
+        )
 
     @property
     def history_s(self) -> float:
@@ -447,19 +471,22 @@ class _DPFLaw:
     def _history(self, sway_history: np.ndarray) -> np.ndarray:
         h = np.asarray(sway_history, dtype=float)
         if h.ndim != 2 or h.shape[1] != 2:
-            raise ValueError(f"sway_history must have shape (N, 2) (in-plane, out-of-plane; newest last), "
-                             f"got {h.shape}")
+            raise ValueError(
+                f"sway_history must have shape (N, 2) (in-plane, out-of-plane; newest last), got {h.shape}"
+            )
         if h.shape[0] < self.history_samples:
             raise ValueError(
                 f"sway_history holds {h.shape[0]} samples ({(h.shape[0] - 1) * self.history_dt:.4g} s at "
                 f"dt = {self.history_dt:.4g} s) but the delays (tau_in = {self.gains.tau_in} s, "
-                f"tau_out = {self.gains.tau_out} s) need {self.history_samples} samples")
-        if not np.all(np.isfinite(h[-self.history_samples:])):
+                f"tau_out = {self.gains.tau_out} s) need {self.history_samples} samples"
+            )
+        if not np.all(np.isfinite(h[-self.history_samples :])):
             raise ValueError("sway_history contains NaN or inf within the delay window")
-        return h[-self.history_samples:]
+        return h[-self.history_samples :]
 
-    def _offset(self, h: np.ndarray, length: float, heading: float, heading_rate: float
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _offset(
+        self, h: np.ndarray, length: float, heading: float, heading_rate: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gain x delayed payload offset (eqs. 3.24-3.25), its rate, and the delayed angles."""
         g, dt = self.gains, self.history_dt
         # evaluated for t + lead: the delayed part is read exactly from the window at tau - lead
@@ -477,8 +504,11 @@ class _DPFLaw:
         e_t = np.array([-e_r[1], e_r[0]])
         radial, tangential = g.k_in * length * a_in, g.k_out * length * a_out
         offset = radial * e_r + tangential * e_t
-        rate = (g.k_in * length * a_in_r * e_r + g.k_out * length * a_out_r * e_t
-                + heading_rate * (radial * e_t - tangential * e_r))
+        rate = (
+            g.k_in * length * a_in_r * e_r
+            + g.k_out * length * a_out_r * e_t
+            + heading_rate * (radial * e_t - tangential * e_r)
+        )
         return offset, rate, np.array([mi, mo, mo2])
 
     def _pd(self, ref: np.ndarray, ref_rate: np.ndarray, position: np.ndarray, rate: np.ndarray) -> np.ndarray:
@@ -498,8 +528,15 @@ class _DPFLaw:
 class ShipCraneDPF(_DPFLaw):
     """DPF for the ship-mounted boom crane (seed 3.3, Fig. 3.5). Drives: (luff, slew), rad."""
 
-    def __init__(self, gains: DPFGains, config=None, tracking: TrackingGains | None = None,
-                 history_dt: float | None = None, check_stability: bool = True, strict_reach: bool = True):
+    def __init__(
+        self,
+        gains: DPFGains,
+        config=None,
+        tracking: TrackingGains | None = None,
+        history_dt: float | None = None,
+        check_stability: bool = True,
+        strict_reach: bool = True,
+    ):
         """``strict_reach=False``: an unreachable boom-tip target is replaced by the closest reachable
         one (bounded least squares, ``DPFOutput.clipped``) instead of raising -- what a policy in a
         benchmark must do in heavy seas."""
@@ -510,15 +547,22 @@ class ShipCraneDPF(_DPFLaw):
         cfg = self.config
         self.boom_base = np.asarray(cfg.boom_base, dtype=float)
         self.boom_length = float(cfg.boom_length)
-        super().__init__(gains, tracking, 1.0 / cfg.control_hz if history_dt is None else history_dt,
-                         np.radians([cfg.luff_accel_max_deg, cfg.slew_accel_max_deg]),
-                         math.sqrt(cfg.gravity / cfg.cable_length), cfg.damping, check_stability)
+        super().__init__(
+            gains,
+            tracking,
+            1.0 / cfg.control_hz if history_dt is None else history_dt,
+            np.radians([cfg.luff_accel_max_deg, cfg.slew_accel_max_deg]),
+            math.sqrt(cfg.gravity / cfg.cable_length),
+            cfg.damping,
+            check_stability,
+        )
 
     def _tip_xy(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
         return boom_tip_inertial(q[0], q[1], pose, self.boom_base, self.boom_length)[:2]
 
-    def operator_target(self, luff: float, slew: float, luff_rate: float = 0.0, slew_rate: float = 0.0
-                        ) -> tuple[np.ndarray, np.ndarray]:
+    def operator_target(
+        self, luff: float, slew: float, luff_rate: float = 0.0, slew_rate: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Eqs. 3.22-3.23 and their time derivative."""
         xy = boom_tip_target_stationary(luff, slew, self.boom_base, self.boom_length)
         lb, cl, sl, cs, ss = self.boom_length, math.cos(luff), math.sin(luff), math.cos(slew), math.sin(slew)
@@ -542,50 +586,87 @@ class ShipCraneDPF(_DPFLaw):
         offset, offset_rate, delayed = self._offset(h, m.cable_length, heading, heading_rate)
         target = x_i + offset
         try:
-            q_ref = np.array(solve_luff_slew(target, pose, self.boom_base, self.boom_length,
-                                             initial=tuple(m.drive_position)))
+            q_ref = np.array(
+                solve_luff_slew(target, pose, self.boom_base, self.boom_length, initial=tuple(m.drive_position))
+            )
         except ValueError as exc:
             if not self.strict_reach:
                 cfg = self.config
-                q_ref = np.array(closest_luff_slew(target, pose, self.boom_base, self.boom_length,
-                                                   tuple(m.drive_position),
-                                                   (math.radians(cfg.luff_min_deg), math.radians(cfg.luff_max_deg))))
-                return DPFOutput(rate_command=self._pd(q_ref, np.zeros(2), m.drive_position, m.drive_rate),
-                                 reference_position=q_ref, reference_rate=np.zeros(2), operator_target=x_i,
-                                 offset=offset, target=target, delayed_sway=delayed, clipped=True)
+                q_ref = np.array(
+                    closest_luff_slew(
+                        target,
+                        pose,
+                        self.boom_base,
+                        self.boom_length,
+                        tuple(m.drive_position),
+                        (math.radians(cfg.luff_min_deg), math.radians(cfg.luff_max_deg)),
+                    )
+                )
+                return DPFOutput(
+                    rate_command=self._pd(q_ref, np.zeros(2), m.drive_position, m.drive_rate),
+                    reference_position=q_ref,
+                    reference_rate=np.zeros(2),
+                    operator_target=x_i,
+                    offset=offset,
+                    target=target,
+                    delayed_sway=delayed,
+                    clipped=True,
+                )
             raise ValueError(
                 f"DPF boom-tip target {np.round(target, 3).tolist()} m (operator target "
                 f"{np.round(x_i, 3).tolist()} m + delayed-offset {np.round(offset, 3).tolist()} m) is out "
-                f"of the boom's reach for ship pose {np.round(pose, 4).tolist()}: {exc}") from exc
+                f"of the boom's reach for ship pose {np.round(pose, 4).tolist()}: {exc}"
+            ) from exc
         # Jacobians by central differences (the kinematics are smooth; O(eps^2) error ~ 1e-12).
         eps = 1e-6
-        jac = np.column_stack([(self._tip_xy(q_ref + d, pose) - self._tip_xy(q_ref - d, pose)) / (2 * eps)
-                               for d in (np.array([eps, 0.0]), np.array([0.0, eps]))])
+        jac = np.column_stack(
+            [
+                (self._tip_xy(q_ref + d, pose) - self._tip_xy(q_ref - d, pose)) / (2 * eps)
+                for d in (np.array([eps, 0.0]), np.array([0.0, eps]))
+            ]
+        )
         target_rate = x_i_rate + offset_rate
         if pose_rate is not None and np.any(pose_rate):
-            ship_rate = (self._tip_xy(q_ref, pose + eps * pose_rate)
-                         - self._tip_xy(q_ref, pose - eps * pose_rate)) / (2 * eps)
+            ship_rate = (self._tip_xy(q_ref, pose + eps * pose_rate) - self._tip_xy(q_ref, pose - eps * pose_rate)) / (
+                2 * eps
+            )
             target_rate = target_rate - ship_rate
         q_ref_rate = np.linalg.solve(jac, target_rate)
-        return DPFOutput(rate_command=self._pd(q_ref, q_ref_rate, m.drive_position, m.drive_rate),
-                         reference_position=q_ref,
-                         reference_rate=q_ref_rate, operator_target=x_i, offset=offset, target=target,
-                         delayed_sway=delayed)
+        return DPFOutput(
+            rate_command=self._pd(q_ref, q_ref_rate, m.drive_position, m.drive_rate),
+            reference_position=q_ref,
+            reference_rate=q_ref_rate,
+            operator_target=x_i,
+            offset=offset,
+            target=target,
+            delayed_sway=delayed,
+        )
 
 
 class TowerCraneDPF(_DPFLaw):
     """DPF for the tower crane (seed 3.4). Drives: (jib angle rad, trolley radius m)."""
 
-    def __init__(self, gains: DPFGains, config=None, tracking: TrackingGains | None = None,
-                 history_dt: float | None = None, check_stability: bool = True):
+    def __init__(
+        self,
+        gains: DPFGains,
+        config=None,
+        tracking: TrackingGains | None = None,
+        history_dt: float | None = None,
+        check_stability: bool = True,
+    ):
         from crane_rl.physics.scenes.tower_crane import TowerCraneConfig
 
         self.config = config or TowerCraneConfig()
         cfg = self.config
-        super().__init__(gains, tracking or TrackingGains(kp=(10.0, 10.0)),
-                         1.0 / cfg.control_hz if history_dt is None else history_dt,
-                         np.array([math.radians(cfg.slew_accel_max_deg), cfg.trolley_accel_max]),
-                         math.sqrt(cfg.gravity / cfg.cable_length), cfg.damping, check_stability)
+        super().__init__(
+            gains,
+            tracking or TrackingGains(kp=(10.0, 10.0)),
+            1.0 / cfg.control_hz if history_dt is None else history_dt,
+            np.array([math.radians(cfg.slew_accel_max_deg), cfg.trolley_accel_max]),
+            math.sqrt(cfg.gravity / cfg.cable_length),
+            cfg.damping,
+            check_stability,
+        )
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
         m, cfg = measurement, self.config
@@ -600,8 +681,9 @@ class TowerCraneDPF(_DPFLaw):
         target_rate = x_i_rate + offset_rate
         radius, angle = solve_radius_angle(target, reference_angle=m.drive_position[0])
         if radius < 1e-6:
-            raise ValueError(f"DPF trolley target {target.tolist()} m lies on the slew axis: the jib angle "
-                             "is undefined there")
+            raise ValueError(
+                f"DPF trolley target {target.tolist()} m lies on the slew axis: the jib angle is undefined there"
+            )
         e_r = np.array([math.cos(angle), math.sin(angle)])
         e_t = np.array([-e_r[1], e_r[0]])
         ref_rate = np.array([float(e_t @ target_rate) / radius, float(e_r @ target_rate)])
@@ -610,9 +692,16 @@ class TowerCraneDPF(_DPFLaw):
             radius = min(max(radius, cfg.trolley_min), cfg.trolley_max)
             ref_rate[1] = 0.0
         ref = np.array([angle, radius])
-        return DPFOutput(rate_command=self._pd(ref, ref_rate, m.drive_position, m.drive_rate), reference_position=ref,
-                         reference_rate=ref_rate, operator_target=x_i, offset=offset, target=target,
-                         delayed_sway=delayed, clipped=clipped)
+        return DPFOutput(
+            rate_command=self._pd(ref, ref_rate, m.drive_position, m.drive_rate),
+            reference_position=ref,
+            reference_rate=ref_rate,
+            operator_target=x_i,
+            offset=offset,
+            target=target,
+            delayed_sway=delayed,
+            clipped=clipped,
+        )
 
 
 class OperatorOnly:
@@ -624,15 +713,16 @@ class OperatorOnly:
 
     history_samples = 1
 
-    def __init__(self, tracking: TrackingGains | None = None, accel_max: np.ndarray | None = None,
-                 history_dt: float = 1.0):
+    def __init__(
+        self, tracking: TrackingGains | None = None, accel_max: np.ndarray | None = None, history_dt: float = 1.0
+    ):
         self.tracking = tracking or TrackingGains()
         self.accel_max = np.full(2, np.inf) if accel_max is None else np.asarray(accel_max, dtype=float)
         self.history_dt = float(history_dt)
         self.lead = self.history_dt if self.tracking.lead_s is None else float(self.tracking.lead_s)
 
     @classmethod
-    def for_law(cls, law: _DPFLaw) -> "OperatorOnly":
+    def for_law(cls, law: _DPFLaw) -> OperatorOnly:
         """Operator-only tracking with the same PD gains and drive limits as ``law``."""
         return cls(law.tracking, law.accel_max, law.history_dt)
 
@@ -641,9 +731,15 @@ class OperatorOnly:
         err = m.operator_position + self.lead * m.operator_rate - (m.drive_position + self.lead * m.drive_rate)
         p = _braked_p(err, self.tracking, self.accel_max)
         z = np.zeros(2)
-        return DPFOutput(rate_command=m.operator_rate + p, reference_position=m.operator_position,
-                         reference_rate=m.operator_rate, operator_target=z, offset=z, target=z,
-                         delayed_sway=np.zeros(3))
+        return DPFOutput(
+            rate_command=m.operator_rate + p,
+            reference_position=m.operator_position,
+            reference_rate=m.operator_rate,
+            operator_target=z,
+            offset=z,
+            target=z,
+            delayed_sway=np.zeros(3),
+        )
 
     def command(self, measurement: DPFMeasurement, sway_history: np.ndarray | None = None) -> np.ndarray:
         return self.evaluate(measurement, sway_history).rate_command
@@ -683,8 +779,14 @@ class DPFController:
             return (p[-1] - p[-2]) / dt, np.zeros(6)
         return np.zeros(6), np.zeros(6)
 
-    def __call__(self, state, operator: OperatorCommand, platform_rate: np.ndarray | None = None,
-                 platform_accel: np.ndarray | None = None, push: bool = True) -> np.ndarray:
+    def __call__(
+        self,
+        state,
+        operator: OperatorCommand,
+        platform_rate: np.ndarray | None = None,
+        platform_accel: np.ndarray | None = None,
+        push: bool = True,
+    ) -> np.ndarray:
         if push:
             self.observe(state)
         if platform_rate is None:

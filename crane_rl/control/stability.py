@@ -108,15 +108,17 @@ def _scale(s: np.ndarray, k: float, tau: float, zeta: float) -> np.ndarray:
     return p * (1 + np.abs(k * np.exp(-s * tau))) + 1.0
 
 
-def characteristic_function(s: complex | np.ndarray, k: float, tau: float, omega_n: float,
-                            c: float = 0.0) -> complex | np.ndarray:
+def characteristic_function(
+    s: complex | np.ndarray, k: float, tau: float, omega_n: float, c: float = 0.0
+) -> complex | np.ndarray:
     """f(s) = s^2 + 2cs + Omega^2 + k (s^2 + 2cs) exp(-s tau) (eqs. 3.10, 3.13-3.14), dimensional."""
     s = np.asarray(s, dtype=complex)
-    return (s * s + 2 * c * s) * (1 + k * np.exp(-s * tau)) + omega_n ** 2
+    return (s * s + 2 * c * s) * (1 + k * np.exp(-s * tau)) + omega_n**2
 
 
-def _newton(s0: np.ndarray, k: float, tau: float | np.ndarray, zeta: float, iters: int = 60,
-            box: tuple | None = None) -> np.ndarray:
+def _newton(
+    s0: np.ndarray, k: float, tau: float | np.ndarray, zeta: float, iters: int = 60, box: tuple | None = None
+) -> np.ndarray:
     """Vectorised damped Newton.  ``tau`` and the ``box`` entries (re_min, re_max, im_max) may be
     arrays of the shape of s0 (one problem per element).  Iterates leaving the box, or not
     converged to |f| <= 1e-10 (relative to the size of f's terms), come back as NaN."""
@@ -168,7 +170,7 @@ def _real_part_bounds(k: float, tau: float, zeta: float) -> tuple[float, float]:
     |s|(|s| - 2 zeta) <= 1/(1 - |k|).
     """
     sig_l = min(-2.0, (math.log(abs(k)) - math.log(2.0)) / tau) - 0.37
-    sig_r = zeta + math.sqrt(zeta ** 2 + 1.0 / (1.0 - abs(k))) + 0.53
+    sig_r = zeta + math.sqrt(zeta**2 + 1.0 / (1.0 - abs(k))) + 0.53
     return sig_l, sig_r
 
 
@@ -212,7 +214,7 @@ _LOW_GRID = (np.linspace(-1.5, 1.0, 6)[None, :] + 1j * np.linspace(0.1, 3.0, 8)[
 
 def _starts(k: float, tau: float, zeta: float, w: float, extra: np.ndarray | None) -> np.ndarray:
     """Newton starts (Im >= 0) for the roots with |Im s| <= w (nondimensional; see module doc)."""
-    starts = [complex(-zeta, math.sqrt(max(1 - zeta ** 2, 0.0)))]
+    starts = [complex(-zeta, math.sqrt(max(1 - zeta**2, 0.0)))]
     # first-order guess: freeze exp(-s tau) at s = i
     starts += list(_quad_roots(1.0 + k * np.exp(-1j * tau), zeta))
     if extra is not None:
@@ -229,7 +231,7 @@ def _starts(k: float, tau: float, zeta: float, w: float, extra: np.ndarray | Non
     n_hi = int(math.ceil(w * tau / TWO_PI)) + 1
     n = np.arange(0, n_hi + 1)
     s0 = (math.log(abs(k)) + 1j * (TWO_PI * n + off)) / tau
-    corr = np.where(np.abs(s0) > 1.0, -1.0 / (tau * s0 ** 2 + 1e-300), 0.0)
+    corr = np.where(np.abs(s0) > 1.0, -1.0 / (tau * s0**2 + 1e-300), 0.0)
     starts += list(s0 + corr) + list(s0)
     # low chain strips (|Im| <= 4 Omega), where the chain is strongly perturbed: more real parts
     y = np.arange(0.0, min(4.0, w) + 1e-9, math.pi / tau) + 0.05  # off the real axis
@@ -240,8 +242,15 @@ def _starts(k: float, tau: float, zeta: float, w: float, extra: np.ndarray | Non
     return starts[starts.imag >= 0]  # real coefficients: search Im >= 0, mirror afterwards
 
 
-def _roots_nd(k: float, tau: float, zeta: float, n_chain: int = 10, im_min: float = 4.0,
-              verify: bool = True, extra: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+def _roots_nd(
+    k: float,
+    tau: float,
+    zeta: float,
+    n_chain: int = 10,
+    im_min: float = 4.0,
+    verify: bool = True,
+    extra: np.ndarray | None = None,
+) -> tuple[np.ndarray, float]:
     """All roots (nondimensional) with |Im s| <= W; returns (roots sorted by -Re, W).
 
     ``extra``: additional Newton starts (e.g. roots at a neighbouring grid point); when given,
@@ -266,18 +275,28 @@ def _roots_nd(k: float, tau: float, zeta: float, n_chain: int = 10, im_min: floa
             ny = 16 + int(16 * w * tau / math.pi)
             gx, gy = np.meshgrid(np.linspace(sig_l, sig_r, 24), np.linspace(-w, w, ny))
             hx, hy = np.meshgrid(np.linspace(max(sig_l, -4.0), sig_r, 24), np.linspace(-4.0, 4.0, 33))
-            extra = _newton(np.concatenate([(gx + 1j * gy).ravel(), (hx + 1j * hy).ravel()]),
-                            k, tau, zeta)
+            extra = _newton(np.concatenate([(gx + 1j * gy).ravel(), (hx + 1j * hy).ravel()]), k, tau, zeta)
             extra = extra[np.isfinite(extra)]
             roots = inside(_dedupe(np.concatenate([roots, extra])))
             if roots.size != expected:
-                warnings.warn(f"characteristic_roots: found {roots.size} roots, argument principle "
-                              f"says {expected} (k={k}, tau~={tau:.4g})", RuntimeWarning, stacklevel=3)
+                warnings.warn(
+                    f"characteristic_roots: found {roots.size} roots, argument principle "
+                    f"says {expected} (k={k}, tau~={tau:.4g})",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
     return roots[np.argsort(-roots.real, kind="stable")], w
 
 
-def characteristic_roots(k: float, tau: float, omega_n: float, c: float = 0.0, n_max: int = 10,
-                         im_max: float | None = None, verify: bool = True) -> np.ndarray:
+def characteristic_roots(
+    k: float,
+    tau: float,
+    omega_n: float,
+    c: float = 0.0,
+    n_max: int = 10,
+    im_max: float | None = None,
+    verify: bool = True,
+) -> np.ndarray:
     """Roots of the characteristic equation of eq. 3.10 (real/imag parts: eqs. 3.13-3.14).
 
     Returns every root s (1/s, complex, conjugate pairs both included) with
@@ -295,8 +314,7 @@ def characteristic_roots(k: float, tau: float, omega_n: float, c: float = 0.0, n
     return r * omega_n
 
 
-def _rightmost_nd(k: float, tau: float, zeta: float, verify: bool = True,
-                  extra: np.ndarray | None = None) -> complex:
+def _rightmost_nd(k: float, tau: float, zeta: float, verify: bool = True, extra: np.ndarray | None = None) -> complex:
     n_chain = 4
     while True:
         roots, w = _roots_nd(k, tau, zeta, n_chain=n_chain, im_min=3.0, verify=verify, extra=extra)
@@ -305,7 +323,7 @@ def _rightmost_nd(k: float, tau: float, zeta: float, verify: bool = True,
             return complex(top)
         q = abs(k) * math.exp(-top.real * tau)
         if q < 1.0:
-            bound = zeta + math.sqrt(zeta ** 2 + 1.0 / (1.0 - q))
+            bound = zeta + math.sqrt(zeta**2 + 1.0 / (1.0 - q))
             if bound <= w:
                 return complex(top)
         if n_chain > 2000:
@@ -332,7 +350,7 @@ def _rightmost_batch(k: float, taus: np.ndarray, zeta: float) -> np.ndarray:
     n = max(len(a) for a in st_list)
     S = np.full((len(idx), n), np.nan, dtype=complex)
     for r, a in enumerate(st_list):
-        S[r, :len(a)] = a
+        S[r, : len(a)] = a
     tau_m = taus[idx][:, None]
     w_m = np.asarray(ws)[:, None]
     bounds = np.array([_real_part_bounds(k, float(taus[j]), zeta) for j in idx])
@@ -344,7 +362,7 @@ def _rightmost_batch(k: float, taus: np.ndarray, zeta: float) -> np.ndarray:
     for r, j in enumerate(idx):
         top = best[r]
         q = abs(k) * math.exp(-top.real * taus[j]) if np.isfinite(top) else math.inf
-        if q < 1.0 and zeta + math.sqrt(zeta ** 2 + 1.0 / (1.0 - q)) <= ws[r]:
+        if q < 1.0 and zeta + math.sqrt(zeta**2 + 1.0 / (1.0 - q)) <= ws[r]:
             out[j] = complex(top.real, abs(top.imag))
         else:
             out[j] = _rightmost_nd(k, float(taus[j]), zeta, verify=False)
@@ -370,8 +388,9 @@ def decay_rate(k: float, tau: float, omega_n: float, c: float = 0.0) -> float:
     return -rightmost_root(k, tau, omega_n, c).real
 
 
-def best_delay(k: float, omega_n: float, c: float = 0.0,
-               tau_range: tuple[float, float] | None = None, n_grid: int = 121) -> tuple[float, float]:
+def best_delay(
+    k: float, omega_n: float, c: float = 0.0, tau_range: tuple[float, float] | None = None, n_grid: int = 121
+) -> tuple[float, float]:
     """Delay (s) that maximises the decay rate for gain k, and that decay rate (1/s).
 
     Grid search over ``tau_range`` (default (0, T]) then bounded Brent refinement.  tau = 0
@@ -391,13 +410,12 @@ def best_delay(k: float, omega_n: float, c: float = 0.0,
     vals = -roots.real * omega_n
     i = int(np.argmax(vals))
     a, b = grid[max(i - 1, 0)], grid[min(i + 1, n_grid - 1)]
-    start = roots[i:i + 1]
+    start = roots[i : i + 1]
 
     def rate(t: float) -> float:  # fast path (no argument-principle count)
         return -_rightmost_nd(float(k), t * omega_n, zeta, verify=False, extra=start).real * omega_n
 
-    res = minimize_scalar(lambda t: -rate(t), bounds=(a, b), method="bounded",
-                          options={"xatol": 1e-6 * period})
+    res = minimize_scalar(lambda t: -rate(t), bounds=(a, b), method="bounded", options={"xatol": 1e-6 * period})
     t_best = float(res.x) if -res.fun >= vals[i] else float(grid[i])
     return t_best, decay_rate(k, t_best, omega_n, c)  # final value with the verified search
 
@@ -407,12 +425,12 @@ def best_delay(k: float, omega_n: float, c: float = 0.0,
 # --------------------------------------------------------------------------------------------
 def _g(ws: np.ndarray, zeta: float) -> np.ndarray:
     """k exp(-i theta) at s = i omega (nondimensional): (1 - ws^2 + 2i zeta ws)/(ws^2 - 2i zeta ws)."""
-    return (1 - ws ** 2 + 2j * zeta * ws) / (ws ** 2 - 2j * zeta * ws)
+    return (1 - ws**2 + 2j * zeta * ws) / (ws**2 - 2j * zeta * ws)
 
 
-def stability_boundary(c_rel: float = 0.0033, delta_grid: np.ndarray | None = None,
-                       k_max: float = 0.999, omega_s_max: float | None = None
-                       ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+def stability_boundary(
+    c_rel: float = 0.0033, delta_grid: np.ndarray | None = None, k_max: float = 0.999, omega_s_max: float | None = None
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Curves in the (delta = tau/T, k) plane where a root crosses the imaginary axis (sigma = 0).
 
     For each delta in ``delta_grid`` (default 0..2, 801 points) eqs. 3.17-3.18 are solved for all
@@ -456,8 +474,9 @@ def stability_boundary(c_rel: float = 0.0033, delta_grid: np.ndarray | None = No
     return out
 
 
-def stability_chart(k_grid: np.ndarray, delta_grid: np.ndarray, c_rel: float = 0.0033,
-                    verify: bool = False) -> np.ndarray:
+def stability_chart(
+    k_grid: np.ndarray, delta_grid: np.ndarray, c_rel: float = 0.0033, verify: bool = False
+) -> np.ndarray:
     """Decay-rate map -Re(rightmost root)/Omega over gains k_grid x delays delta_grid (= tau/T).
 
     Returns an array of shape (len(k_grid), len(delta_grid)); positive = stable (Fig. 3.1's
@@ -483,11 +502,11 @@ def _check_k(k: float) -> None:
         raise ValueError(
             f"|k| = {abs(k)} >= 1: eq. 3.10 is a neutral delay equation and its difference operator "
             "mu'(t) + k mu'(t - tau) is unstable for |k| >= 1 (a chain of characteristic roots has "
-            "Re s -> ln|k|/tau >= 0), so no delay stabilises it; use |k| < 1")
+            "Re s -> ln|k|/tau >= 0), so no delay stabilises it; use |k| < 1"
+        )
 
 
-def check_gain_delay(k: float, tau: float, omega_n: float, c: float = 0.0,
-                     history_s: float | None = None) -> float:
+def check_gain_delay(k: float, tau: float, omega_n: float, c: float = 0.0, history_s: float | None = None) -> float:
     """Validate a DPF gain/delay pair against eq. 3.10's stability; return the decay rate (1/s).
 
     Raises ValueError for |k| >= 1 (neutral-equation limit), tau < 0 or non-finite inputs,
@@ -508,16 +527,19 @@ def check_gain_delay(k: float, tau: float, omega_n: float, c: float = 0.0,
         warnings.warn(
             f"DPF gain k={k}, delay tau={tau} s (tau/T={tau * omega_n / TWO_PI:.3f}) is outside the "
             f"stable region of eq. 3.10: predicted growth rate {growth:.4g} 1/s "
-            f"(doubling time {doubling:.4g} s)", UnstableGainWarning, stacklevel=2)
+            f"(doubling time {doubling:.4g} s)",
+            UnstableGainWarning,
+            stacklevel=2,
+        )
     return rate
 
 
 # --------------------------------------------------------------------------------------------
 # time-domain cross-check
 # --------------------------------------------------------------------------------------------
-def simulate_delay_equation(k: float, tau: float, omega_n: float, c: float, mu0: float,
-                            duration: float, dt: float, history: str = "free"
-                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def simulate_delay_equation(
+    k: float, tau: float, omega_n: float, c: float, mu0: float, duration: float, dt: float, history: str = "free"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Integrate eq. 3.10 in the time domain; returns (t, mu, mu').
 
     Neutral form: with w = mu' + k mu'(t - tau) (so w' = mu'' + k mu''(t - tau)),
@@ -549,25 +571,31 @@ def simulate_delay_equation(k: float, tau: float, omega_n: float, c: float, mu0:
     if tau == 0.0:
         x, vv = mu0, 0.0
         for n in range(nsteps):
+
             def rhs(x_, v_):
-                return v_, (-2 * c * (1 + k) * v_ - w0 ** 2 * x_) / (1 + k)
-            k1 = rhs(x, vv); k2 = rhs(x + h / 2 * k1[0], vv + h / 2 * k1[1])
-            k3 = rhs(x + h / 2 * k2[0], vv + h / 2 * k2[1]); k4 = rhs(x + h * k3[0], vv + h * k3[1])
+                return v_, (-2 * c * (1 + k) * v_ - w0**2 * x_) / (1 + k)
+
+            k1 = rhs(x, vv)
+            k2 = rhs(x + h / 2 * k1[0], vv + h / 2 * k1[1])
+            k3 = rhs(x + h / 2 * k2[0], vv + h / 2 * k2[1])
+            k4 = rhs(x + h * k3[0], vv + h * k3[1])
             x += h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
             vv += h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
             mu[n + 1] = x
             v[i0 + n + 1] = vv
-        return np.arange(nsteps + 1) * h, mu, v[i0:i0 + nsteps + 1]
+        return np.arange(nsteps + 1) * h, mu, v[i0 : i0 + nsteps + 1]
     x = mu0
     wv = v[i0] + k * v[i0 - n_del]
     for n in range(nsteps):
         j = i0 + n - n_del  # index of t_n - tau
         vd0, vd1 = v[j], v[j + 1]
         vdm = (-v[j - 1] + 9 * v[j] + 9 * v[j + 1] - v[j + 2]) / 16.0
+
         # stages: state (x, w); v = w - k v_delayed
         def rhs(x_, w_, vd):
             vel = w_ - k * vd
-            return vel, -2 * c * vel - w0 ** 2 * x_ - 2 * c * k * vd
+            return vel, -2 * c * vel - w0**2 * x_ - 2 * c * k * vd
+
         a1 = rhs(x, wv, vd0)
         a2 = rhs(x + h / 2 * a1[0], wv + h / 2 * a1[1], vdm)
         a3 = rhs(x + h / 2 * a2[0], wv + h / 2 * a2[1], vdm)
@@ -576,7 +604,7 @@ def simulate_delay_equation(k: float, tau: float, omega_n: float, c: float, mu0:
         wv += h / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1])
         mu[n + 1] = x
         v[i0 + n + 1] = wv - k * vd1
-    return np.arange(nsteps + 1) * h, mu, v[i0:i0 + nsteps + 1]
+    return np.arange(nsteps + 1) * h, mu, v[i0 : i0 + nsteps + 1]
 
 
 def envelope_growth_rate(t: np.ndarray, mu: np.ndarray, t_start: float = 0.0) -> float:
@@ -610,15 +638,20 @@ def _cross_check_points(c_rel: float) -> list[tuple[str, float, float]]:
     vals = np.array([fun(d) for d in grid])
     j = int(np.nonzero(vals[:-1] * vals[1:] < 0)[0][0])
     d_b = brentq(fun, grid[j], grid[j + 1], xtol=1e-10)
-    return [("stable (tower-crane-like)", 0.4, 0.28), ("stable, small gain", 0.1, 0.25),
-            ("unstable", 0.5, 0.75), ("unstable, negative gain", -0.3, 0.25),
-            ("neutral-chain root rightmost", 0.95, 0.1),
-            ("near boundary, stable side", k_b, d_b - 0.02),
-            ("near boundary, unstable side", k_b, d_b + 0.02)]
+    return [
+        ("stable (tower-crane-like)", 0.4, 0.28),
+        ("stable, small gain", 0.1, 0.25),
+        ("unstable", 0.5, 0.75),
+        ("unstable, negative gain", -0.3, 0.25),
+        ("neutral-chain root rightmost", 0.95, 0.1),
+        ("near boundary, stable side", k_b, d_b - 0.02),
+        ("near boundary, unstable side", k_b, d_b + 0.02),
+    ]
 
 
-def time_domain_check(k: float, delta: float, c_rel: float, periods: float = 40.0,
-                      steps_per_period: int = 400) -> tuple[float, float]:
+def time_domain_check(
+    k: float, delta: float, c_rel: float, periods: float = 40.0, steps_per_period: int = 400
+) -> tuple[float, float]:
     """(sigma from the root, sigma from the time series), both in units of Omega (Omega = 1)."""
     tau = TWO_PI * delta
     sig = _rightmost_nd(k, tau, c_rel).real
@@ -652,10 +685,14 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
     ax.contourf(d_grid, k_grid, (chart <= 0).astype(float), levels=[0.5, 1.5], colors=["0.7"])
     for d, kk, _ in curves:
         ax.plot(d, kk, "k.", ms=0.8)
-    ax.set(xlabel=r"relative delay $\delta=\tau/T$", ylabel="gain $k$", xlim=(0, 2),
-           ylim=(k_grid[0], k_grid[-1]),
-           title=f"DPF stability chart (eq. 3.10), relative damping {c_rel}\n"
-                 r"shaded: unstable; dots: $\sigma=0$ curves (eqs. 3.17-3.18); $|k|\geq 1$ never stable")
+    ax.set(
+        xlabel=r"relative delay $\delta=\tau/T$",
+        ylabel="gain $k$",
+        xlim=(0, 2),
+        ylim=(k_grid[0], k_grid[-1]),
+        title=f"DPF stability chart (eq. 3.10), relative damping {c_rel}\n"
+        r"shaded: unstable; dots: $\sigma=0$ curves (eqs. 3.17-3.18); $|k|\geq 1$ never stable",
+    )
     ax.plot([0.28, 0.239], [0.4, 0.1], "r*", ms=9, label="seed designs (tower, ship)")
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
@@ -666,15 +703,18 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
     fig, ax = plt.subplots(figsize=(7, 5))
     vmax = float(np.max(chart))
     levels = np.linspace(0.0, vmax, 13)
-    cs = ax.contourf(d_grid, k_grid, np.where(chart > 0, chart, np.nan), levels=levels, cmap="Greys",
-                     vmin=-0.15 * vmax)
+    cs = ax.contourf(d_grid, k_grid, np.where(chart > 0, chart, np.nan), levels=levels, cmap="Greys", vmin=-0.15 * vmax)
     ax.contour(d_grid, k_grid, chart, levels=levels[1::2], colors="k", linewidths=0.5)
     ax.contour(d_grid, k_grid, chart, levels=[0.0], colors="r", linewidths=0.8, linestyles="--")
     fig.colorbar(cs, ax=ax, label=r"decay rate $-\mathrm{Re}\,s/\Omega$")
-    ax.set(xlabel=r"relative delay $\delta=\tau/T$", ylabel="gain $k$", xlim=(0, 2),
-           ylim=(k_grid[0], k_grid[-1]),
-           title="DPF damping contours: decay rate per $\\Omega$ (darker = more damping)\n"
-                 "white: unstable; red dashed: decay rate 0")
+    ax.set(
+        xlabel=r"relative delay $\delta=\tau/T$",
+        ylabel="gain $k$",
+        xlim=(0, 2),
+        ylim=(k_grid[0], k_grid[-1]),
+        title="DPF damping contours: decay rate per $\\Omega$ (darker = more damping)\n"
+        "white: unstable; red dashed: decay rate 0",
+    )
     fig.tight_layout()
     fig.savefig(outdir / "damping_contours.png", dpi=130)
     plt.close(fig)
@@ -697,8 +737,10 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
 
     g = 9.81
     design = []
-    for name, length, k, tau, c in [("ship crane", 27.1, 0.1, 2.5, 0.002),
-                                    ("tower crane (scale model)", 1.0, 0.4, 0.56, c_rel * math.sqrt(g))]:
+    for name, length, k, tau, c in [
+        ("ship crane", 27.1, 0.1, 2.5, 0.002),
+        ("tower crane (scale model)", 1.0, 0.4, 0.56, c_rel * math.sqrt(g)),
+    ]:
         om = math.sqrt(g / length)
         design.append((name, length, TWO_PI / om, k, tau, c, decay_rate(k, tau, om, c)))
     i_max, j_max = np.unravel_index(np.argmax(chart), chart.shape)
@@ -756,13 +798,22 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
     ]
     for label, k, d, s1, s2 in checks:
         lines.append(f"| {label} | {k:g} | {d:.4f} | {s1:+.5f} | {s2:+.5f} | {s2 - s1:+.1e} |")
-    lines += ["", "## Seed design points (g = 9.81 m/s^2; tower-crane damping assumed zeta_r = "
-              f"{c_rel}, not given in the seed)", "",
-              "| case | L (m) | T (s) | k | tau (s) | c (1/s) | decay rate (1/s) |", "|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        f"## Seed design points (g = 9.81 m/s^2; tower-crane damping assumed zeta_r = {c_rel}, not given in the seed)",
+        "",
+        "| case | L (m) | T (s) | k | tau (s) | c (1/s) | decay rate (1/s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for name, length, per, k, tau, c, rate in design:
         lines.append(f"| {name} | {length} | {per:.3f} | {k} | {tau} | {c:.4g} | {rate:.5f} |")
-    lines += ["", "## Best delays (units of T and Omega)", "", "| k | best tau/T | decay rate / Omega |",
-              "|---|---|---|"]
+    lines += [
+        "",
+        "## Best delays (units of T and Omega)",
+        "",
+        "| k | best tau/T | decay rate / Omega |",
+        "|---|---|---|",
+    ]
     lines += [f"| {k:g} | {d:.4f} | {r:.5f} |" for k, d, r in rows]
     (outdir / "README.md").write_text("\n".join(lines) + "\n")
     return {"checks": checks, "design": design, "best_delay": rows, "elapsed_s": elapsed}

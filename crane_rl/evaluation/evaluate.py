@@ -65,19 +65,38 @@ from typing import Any
 import numpy as np
 
 from crane_rl.scoring import metrics as M
-from crane_rl.util.atomic import write_files
-from crane_rl.util.provenance import git_state
 from crane_rl.tasks.suites import Suite, load_suite
+from crane_rl.util.atomic import write_files
 from crane_rl.util.checks import int_at_least
+from crane_rl.util.provenance import git_state
 
-__all__ = ["EvaluationError", "EvalResult", "evaluate", "run_episode", "add_evaluate_parser",
-           "run_name", "default_label", "provenance", "SUMMARY_FORMAT"]
+__all__ = [
+    "EvaluationError",
+    "EvalResult",
+    "evaluate",
+    "run_episode",
+    "add_evaluate_parser",
+    "run_name",
+    "default_label",
+    "provenance",
+    "SUMMARY_FORMAT",
+]
 
 SUMMARY_FORMAT = "crane-rl-eval/1"
 DEFAULT_OUT = "results/eval"
 #: metrics aggregated (mean, median, IQM) in the summary JSON
-SUMMARY_METRICS = ("rms_sway_deg", "peak_sway_deg", "residual_sway_deg", "workability", "tracking_rms_m",
-                   "tracking_max_m", "effort_action", "effort_rate", "saturation", "episode_return")
+SUMMARY_METRICS = (
+    "rms_sway_deg",
+    "peak_sway_deg",
+    "residual_sway_deg",
+    "workability",
+    "tracking_rms_m",
+    "tracking_max_m",
+    "effort_action",
+    "effort_rate",
+    "saturation",
+    "episode_return",
+)
 #: modules that cannot change an episode's numbers, left out of the provenance ``source_hash``
 _NOT_EPISODE_CODE = frozenset({"evaluation/leaderboard.py", "scoring/stats.py", "cli.py"})
 _NOT_EPISODE_FOLDERS = frozenset({"reports"})
@@ -98,6 +117,7 @@ class EvalResult:
 
 
 # ----------------------------------------------------------------------------- policy / env
+
 
 def _looks_like_path(name: str) -> bool:
     return os.sep in name or "/" in name or name.endswith((".zip", ".pkl", ".pt")) or Path(name).exists()
@@ -135,8 +155,7 @@ def _as_action(action, shape: tuple[int, ...], policy_name: str) -> np.ndarray:
     if a.shape != shape and a.shape == (1,) + shape:
         a = a[0]  # a batch of one
     if a.shape != shape:
-        raise EvaluationError(f"policy {policy_name!r} returned an action of shape {a.shape}; the env expects "
-                              f"{shape}")
+        raise EvaluationError(f"policy {policy_name!r} returned an action of shape {a.shape}; the env expects {shape}")
     if not np.all(np.isfinite(a)):
         raise EvaluationError(f"policy {policy_name!r} returned a non-finite action {a.tolist()}")
     return a
@@ -159,8 +178,12 @@ def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "poli
         records.append(info)
         if terminated or truncated:
             break
-    return M.episode_metrics(records, dt=base.control_dt, duration_s=float(scenario["duration_s"]),
-                             rate_limits=np.asarray(base.scene.drives.limits.rate_max, dtype=float))
+    return M.episode_metrics(
+        records,
+        dt=base.control_dt,
+        duration_s=float(scenario["duration_s"]),
+        rate_limits=np.asarray(base.scene.drives.limits.rate_max, dtype=float),
+    )
 
 
 # Worker state (one env and policy per process, built once by the initializer).
@@ -181,6 +204,7 @@ def _worker_episode(index: int, scenario: dict, seed: int) -> tuple[int, dict]:
 
 # ----------------------------------------------------------------------------- provenance
 
+
 def _version(dist: str) -> str | None:
     try:
         return metadata.version(dist)
@@ -191,7 +215,6 @@ def _version(dist: str) -> str | None:
 def provenance() -> dict[str, Any]:
     """Package version, git commit (of the crane_rl source tree, when it is a checkout), library versions."""
     import crane_rl
-
     import crane_rl.baselines
     import crane_rl.envs
 
@@ -204,7 +227,9 @@ def provenance() -> dict[str, Any]:
         root = Path(package.__file__).resolve().parent
         for f in sorted(root.rglob("*.py")):
             relative = f.relative_to(root).as_posix()
-            if package is crane_rl and (relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES | _NOT_EPISODE_FOLDERS):
+            if package is crane_rl and (
+                relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES | _NOT_EPISODE_FOLDERS
+            ):
                 continue  # (a regular install nests the subpackages; they are hashed on their own)
             src.update(f"{package.__name__}/{relative}".encode())
             src.update(f.read_bytes())
@@ -217,8 +242,10 @@ def provenance() -> dict[str, Any]:
         "source_hash": src.hexdigest(),
         "python": platform.python_version(),
         "platform": platform.platform(),
-        "libraries": {name: _version(name) for name in ("numpy", "scipy", "gymnasium", "pybullet", "torch",
-                                                          "stable-baselines3", "pandas", "pyyaml")},
+        "libraries": {
+            name: _version(name)
+            for name in ("numpy", "scipy", "gymnasium", "pybullet", "torch", "stable-baselines3", "pandas", "pyyaml")
+        },
     }
 
 
@@ -236,6 +263,7 @@ def _sha256_path(path: Path) -> str | None:
 
 
 # ----------------------------------------------------------------------------- naming / writing
+
 
 def default_label(policy: str) -> str:
     """``zero`` / ``dpf`` / ..., the factory name of ``module:factory``, or the model's name: a
@@ -298,6 +326,7 @@ def _json_safe(v: Any) -> Any:
 
 # ----------------------------------------------------------------------------- evaluate
 
+
 def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
     from crane_rl.scoring.stats import iqm
 
@@ -305,24 +334,39 @@ def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
     for key in SUMMARY_METRICS:
         x = np.array([r[key] for r in rows], dtype=float)
         x = x[np.isfinite(x)]
-        out[key] = ({"mean": float(x.mean()), "median": float(np.median(x)), "iqm": float(iqm(x))}
-                    if x.size else {"mean": None, "median": None, "iqm": None})
+        out[key] = (
+            {"mean": float(x.mean()), "median": float(np.median(x)), "iqm": float(iqm(x))}
+            if x.size
+            else {"mean": None, "median": None, "iqm": None}
+        )
     out["diverged"] = {"count": int(sum(bool(r["diverged"]) for r in rows))}
     out["sway_limit"] = {"count": int(sum(bool(r["sway_limit"]) for r in rows))}
     return out
 
 
-def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, workers: int = 1,
-             out_dir: str | Path | None = DEFAULT_OUT, label: str | None = None, seed_label: int | None = None,
-             progress: bool = True, command: str | None = None, allow_pickle: bool = False) -> EvalResult:
+def evaluate(
+    policy: str,
+    suite: str | Suite,
+    *,
+    episodes: int | None = None,
+    workers: int = 1,
+    out_dir: str | Path | None = DEFAULT_OUT,
+    label: str | None = None,
+    seed_label: int | None = None,
+    progress: bool = True,
+    command: str | None = None,
+    allow_pickle: bool = False,
+) -> EvalResult:
     """Evaluate ``policy`` (a name for :func:`make_policy`) on ``suite``; write the CSV and JSON into
     ``out_dir/<suite>/`` (``out_dir=None``: write nothing) and return rows, summary and paths.
     ``allow_pickle``: let :func:`make_policy` unpickle a saved SB3 model (trusted files only)."""
     t_start = time.time()
     s = suite if isinstance(suite, Suite) else load_suite(suite)  # ValueError listing suites if unknown
     if s.kind != "frozen":
-        raise EvaluationError(f"suite {s.name!r} is the training distribution (a sampler), not a frozen list of "
-                              "scenarios; evaluate on a *_val, *_test, *_ood or *_quick suite")
+        raise EvaluationError(
+            f"suite {s.name!r} is the training distribution (a sampler), not a frozen list of "
+            "scenarios; evaluate on a *_val, *_test, *_ood or *_quick suite"
+        )
     n_suite = len(s)
     n = n_suite if episodes is None else int(episodes)
     if not 1 <= n <= n_suite:
@@ -333,8 +377,9 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
         raise EvaluationError(f"--seed-label must be a non-negative integer, got {seed_label!r}")
     label = label or default_label(policy)
     if not _LABEL_RE.match(label):
-        raise EvaluationError(f"label {label!r} may only contain letters, digits and _ . + - (and not start with "
-                              "a symbol)")
+        raise EvaluationError(
+            f"label {label!r} may only contain letters, digits and _ . + - (and not start with a symbol)"
+        )
     if seed_label is not None and re.search(r"-seed\d+$", label):
         raise EvaluationError(f"label {label!r} already ends in -seed<N>; pass the seed with --seed-label only")
     name = run_name(label, seed_label)
@@ -356,8 +401,10 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
         try:
             action, _ = pol.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
         except Exception as exc:  # noqa: BLE001
-            raise EvaluationError(f"policy {policy!r} failed on an observation of {s.env_id} (shape "
-                                  f"{np.shape(obs)}): {type(exc).__name__}: {exc}") from exc
+            raise EvaluationError(
+                f"policy {policy!r} failed on an observation of {s.env_id} (shape "
+                f"{np.shape(obs)}): {type(exc).__name__}: {exc}"
+            ) from exc
         _as_action(action, tuple(env.action_space.shape), policy)
 
         bar = tqdm(total=n, desc=f"{name} on {s.name}", unit="ep", disable=not progress, leave=True)
@@ -366,14 +413,19 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
                 try:
                     results[i] = run_episode(env, pol, scenario, seed, policy)
                 except Exception as exc:  # noqa: BLE001
-                    raise EvaluationError(f"episode {scenario['scenario_id']} (seed {seed}) failed: "
-                                          f"{type(exc).__name__}: {exc}") from exc
+                    raise EvaluationError(
+                        f"episode {scenario['scenario_id']} (seed {seed}) failed: {type(exc).__name__}: {exc}"
+                    ) from exc
                 bar.update(1)
         else:
             env.close()
             ctx = mp.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=min(int(workers), n), mp_context=ctx, initializer=_worker_init,
-                                     initargs=(s.env_id, policy, bool(allow_pickle))) as pool:
+            with ProcessPoolExecutor(
+                max_workers=min(int(workers), n),
+                mp_context=ctx,
+                initializer=_worker_init,
+                initargs=(s.env_id, policy, bool(allow_pickle)),
+            ) as pool:
                 futures = {pool.submit(_worker_episode, *job): job for job in jobs}
                 pending = set(futures)
                 try:
@@ -384,8 +436,10 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
                             try:
                                 i, row = fut.result()
                             except Exception as exc:  # noqa: BLE001
-                                raise EvaluationError(f"episode {job[1]['scenario_id']} (seed {job[2]}) failed: "
-                                                      f"{type(exc).__name__}: {exc}") from exc
+                                raise EvaluationError(
+                                    f"episode {job[1]['scenario_id']} (seed {job[2]}) failed: "
+                                    f"{type(exc).__name__}: {exc}"
+                                ) from exc
                             results[i] = row
                             bar.update(1)
                 except BaseException:
@@ -400,8 +454,15 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
 
     rows = []
     for i, scenario, seed in jobs:
-        row = {"run": name, "label": label, "seed_label": "" if seed_label is None else int(seed_label),
-               "policy": policy, "suite": s.name, "scenario_id": scenario["scenario_id"], "episode_seed": seed}
+        row = {
+            "run": name,
+            "label": label,
+            "seed_label": "" if seed_label is None else int(seed_label),
+            "policy": policy,
+            "suite": s.name,
+            "scenario_id": scenario["scenario_id"],
+            "episode_seed": seed,
+        }
         row.update(results[i])
         rows.append(row)
     columns = list(rows[0].keys())
@@ -410,17 +471,34 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
     policy_path = Path(policy)
     summary = {
         "format": SUMMARY_FORMAT,
-        "run": name, "label": label, "seed_label": seed_label, "policy": policy,
+        "run": name,
+        "label": label,
+        "seed_label": seed_label,
+        "policy": policy,
         "policy_sha256": _sha256_path(policy_path) if policy_path.exists() else None,
-        "suite": s.name, "suite_hash": s.hash, "env_id": s.env_id, "split": s.split,
-        "complete": complete, "n_episodes": n, "n_scenarios_suite": n_suite,
-        "metrics_hash": M.METRICS_HASH, "score_metric": M.SCORE_METRIC,
-        "workability_bound_deg": M.WORKABILITY_BOUND_DEG, "residual_fraction": M.RESIDUAL_FRACTION,
-        "scenario_ids": [j[1]["scenario_id"] for j in jobs], "episode_seeds": [j[2] for j in jobs],
-        "provenance": dict(provenance(), created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                           command=command, workers=int(workers), wall_s=round(time.time() - t_start, 2)),
+        "suite": s.name,
+        "suite_hash": s.hash,
+        "env_id": s.env_id,
+        "split": s.split,
+        "complete": complete,
+        "n_episodes": n,
+        "n_scenarios_suite": n_suite,
+        "metrics_hash": M.METRICS_HASH,
+        "score_metric": M.SCORE_METRIC,
+        "workability_bound_deg": M.WORKABILITY_BOUND_DEG,
+        "residual_fraction": M.RESIDUAL_FRACTION,
+        "scenario_ids": [j[1]["scenario_id"] for j in jobs],
+        "episode_seeds": [j[2] for j in jobs],
+        "provenance": dict(
+            provenance(),
+            created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            command=command,
+            workers=int(workers),
+            wall_s=round(time.time() - t_start, 2),
+        ),
         "aggregate": _aggregate(rows),
-        "csv": f"{name}.csv", "csv_sha256": hashlib.sha256(csv_text.encode()).hexdigest(),
+        "csv": f"{name}.csv",
+        "csv_sha256": hashlib.sha256(csv_text.encode()).hexdigest(),
         "columns": columns,
         "episodes": [{k: r[k] for k in ["scenario_id", "episode_seed", *M.METRIC_NAMES]} for r in rows],
     }
@@ -436,21 +514,32 @@ def evaluate(policy: str, suite: str | Suite, *, episodes: int | None = None, wo
 
 # ----------------------------------------------------------------------------- CLI
 
+
 def _run_cli(args: argparse.Namespace) -> int:
     try:
-        result = evaluate(args.policy, args.suite, episodes=args.episodes, workers=args.workers, out_dir=args.out,
-                          label=args.label, seed_label=args.seed_label, progress=not args.no_progress,
-                          command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None,
-                          allow_pickle=args.allow_pickle)
+        result = evaluate(
+            args.policy,
+            args.suite,
+            episodes=args.episodes,
+            workers=args.workers,
+            out_dir=args.out,
+            label=args.label,
+            seed_label=args.seed_label,
+            progress=not args.no_progress,
+            command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None,
+            allow_pickle=args.allow_pickle,
+        )
     except (ValueError, FileNotFoundError) as exc:
         print(f"crane-rl evaluate: error: {exc}", file=sys.stderr)
         print("nothing was written", file=sys.stderr)
         return 2
     agg = result.summary["aggregate"]
-    print(f"{result.summary['run']} on {result.summary['suite']} ({result.summary['n_episodes']} episodes): "
-          f"RMS sway median {agg['rms_sway_deg']['median']:.3f} deg, peak sway median "
-          f"{agg['peak_sway_deg']['median']:.2f} deg, workability mean {agg['workability']['mean']:.3f}, "
-          f"saturation mean {agg['saturation']['mean']:.3f}")
+    print(
+        f"{result.summary['run']} on {result.summary['suite']} ({result.summary['n_episodes']} episodes): "
+        f"RMS sway median {agg['rms_sway_deg']['median']:.3f} deg, peak sway median "
+        f"{agg['peak_sway_deg']['median']:.2f} deg, workability mean {agg['workability']['mean']:.3f}, "
+        f"saturation mean {agg['saturation']['mean']:.3f}"
+    )
     print(f"wrote {result.csv_path} and {result.json_path}")
     if not result.summary["complete"]:
         print("(partial run: not used by the leaderboard)")
@@ -459,22 +548,43 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl evaluate`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser("evaluate", help="run a policy on every scenario of a frozen suite (CSV + JSON)",
-                              description=__doc__.split("\n\n")[0])
-    p.add_argument("policy", help="zero, dpf, dpf-tuned, a weights-only model folder (crane-rl export-weights), "
-                                  "a saved model (model.zip or run folder; needs --allow-pickle) or module:factory")
+    p = subparsers.add_parser(
+        "evaluate",
+        help="run a policy on every scenario of a frozen suite (CSV + JSON)",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument(
+        "policy",
+        help="zero, dpf, dpf-tuned, a weights-only model folder (crane-rl export-weights), "
+        "a saved model (model.zip or run folder; needs --allow-pickle) or module:factory",
+    )
     p.add_argument("--suite", required=True, help="suite name, e.g. tower_test, ship_test, tower_ood, ship_quick")
-    p.add_argument("--episodes", type=int_at_least(1), default=None,
-                   help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)")
-    p.add_argument("--workers", type=int_at_least(1), default=max(1, min(8, os.cpu_count() or 1)),
-                   help="parallel worker processes (default: min(8, CPUs))")
+    p.add_argument(
+        "--episodes",
+        type=int_at_least(1),
+        default=None,
+        help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int_at_least(1),
+        default=max(1, min(8, os.cpu_count() or 1)),
+        help="parallel worker processes (default: min(8, CPUs))",
+    )
     p.add_argument("--out", default=DEFAULT_OUT, help="output root (files go to <out>/<suite>/)")
     p.add_argument("--label", default=None, help="entry name (default: the policy name or model name)")
-    p.add_argument("--seed-label", type=int_at_least(0), default=None,
-                   help="training seed of a learned entry: the run is named <label>-seed<N>")
+    p.add_argument(
+        "--seed-label",
+        type=int_at_least(0),
+        default=None,
+        help="training seed of a learned entry: the run is named <label>-seed<N>",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--allow-pickle", action="store_true",
-                   help="allow loading a pickled SB3 model (model.zip / vecnormalize.pkl); unpickling can run "
-                        "arbitrary code, so only for your own runs. Weights-only folders never need it")
+    p.add_argument(
+        "--allow-pickle",
+        action="store_true",
+        help="allow loading a pickled SB3 model (model.zip / vecnormalize.pkl); unpickling can run "
+        "arbitrary code, so only for your own runs. Weights-only folders never need it",
+    )
     p.set_defaults(func=_run_cli)
     return p

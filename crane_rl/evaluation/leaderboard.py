@@ -50,8 +50,8 @@ import numpy as np
 
 from crane_rl.scoring import metrics as M
 from crane_rl.scoring import stats
-from crane_rl.util.atomic import write_file
 from crane_rl.tasks.suites import available_suites, load_suite
+from crane_rl.util.atomic import write_file
 
 __all__ = ["LeaderboardError", "collect", "build_leaderboard", "add_leaderboard_parser", "entry_and_seed"]
 
@@ -110,11 +110,15 @@ def collect(results_dir: str | Path) -> dict[str, list[Run]]:
         if p.parent.name != suite:
             problems.append(f"{p}: summary of suite {suite!r} in folder {p.parent.name!r}")
         if data.get("metrics_hash") != M.METRICS_HASH:
-            problems.append(f"{p}: metrics_hash {str(data.get('metrics_hash'))[:12]} != current {M.METRICS_HASH[:12]} "
-                            "(computed with another version of crane_rl/metrics.py)")
+            problems.append(
+                f"{p}: metrics_hash {str(data.get('metrics_hash'))[:12]} != current {M.METRICS_HASH[:12]} "
+                "(computed with another version of crane_rl/metrics.py)"
+            )
         if data.get("suite_hash") != suite_hashes[suite]:
-            problems.append(f"{p}: suite_hash {str(data.get('suite_hash'))[:12]} != current "
-                            f"{suite_hashes[suite][:12]} (the suite file {suite}.yaml has changed)")
+            problems.append(
+                f"{p}: suite_hash {str(data.get('suite_hash'))[:12]} != current "
+                f"{suite_hashes[suite][:12]} (the suite file {suite}.yaml has changed)"
+            )
         if not data.get("complete"):
             problems.append(f"{p}: partial run ({data.get('n_episodes')} of {data.get('n_scenarios_suite')} scenarios)")
         entry, seed = entry_and_seed(str(data.get("run", p.stem)))
@@ -131,11 +135,15 @@ def collect(results_dir: str | Path) -> dict[str, list[Run]]:
         for key in ("metrics_hash", "suite_hash"):
             values = {r.summary.get(key) for r in inside}
             if len(values) > 1:
-                problems.append(f"{folder}: mixed {key}s in one folder: " + ", ".join(
-                    f"{r.path.name}={str(r.summary.get(key))[:12]}" for r in inside))
+                problems.append(
+                    f"{folder}: mixed {key}s in one folder: "
+                    + ", ".join(f"{r.path.name}={str(r.summary.get(key))[:12]}" for r in inside)
+                )
     if problems:
-        raise LeaderboardError("refusing to build the leaderboard; re-run `crane-rl evaluate` for these results "
-                               "(or remove them):\n  " + "\n  ".join(problems))
+        raise LeaderboardError(
+            "refusing to build the leaderboard; re-run `crane-rl evaluate` for these results "
+            "(or remove them):\n  " + "\n  ".join(problems)
+        )
     by_suite: dict[str, list[Run]] = {}
     for r in runs:
         by_suite.setdefault(r.suite, []).append(r)
@@ -157,11 +165,12 @@ def _suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> tuple[l
         return [], {}, f"{suite}: skipped, no {' / '.join(missing)} reference result (run crane-rl evaluate)"
 
     def matrix(rs: list[Run], key: str = M.SCORE_METRIC) -> np.ndarray:
-        rs = sorted(rs, key=lambda r: (-1 if r.seed is None else r.seed))
+        rs = sorted(rs, key=lambda r: -1 if r.seed is None else r.seed)
         if key == M.SCORE_METRIC:
             return np.array([[r.s[i] for i in ids] for r in rs])
-        return np.array([[{e["scenario_id"]: e[key] for e in r.summary["episodes"]}[i] for i in ids] for r in rs],
-                        dtype=float)
+        return np.array(
+            [[{e["scenario_id"]: e[key] for e in r.summary["episodes"]}[i] for i in ids] for r in rs], dtype=float
+        )
 
     s_zero = matrix(entries["zero"]).mean(axis=0)
     s_dpf = matrix(entries["dpf"]).mean(axis=0)
@@ -173,46 +182,92 @@ def _suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> tuple[l
     code = {(r.summary.get("provenance") or {}).get("source_hash") for r in runs}
     note = None
     if len(code) > 1:
-        note = (f"{suite}: the runs were computed with different code versions (provenance source_hash / git commit "
-                "differ): " + ", ".join(f"{r.run}={str((r.summary.get('provenance') or {}).get('source_hash'))[:8]}"
-                                        f"@{str((r.summary.get('provenance') or {}).get('git_commit'))[:8]}"
-                                        for r in runs) + "; re-run them on one version for a clean comparison")
+        note = (
+            f"{suite}: the runs were computed with different code versions (provenance source_hash / git commit "
+            "differ): "
+            + ", ".join(
+                f"{r.run}={str((r.summary.get('provenance') or {}).get('source_hash'))[:8]}"
+                f"@{str((r.summary.get('provenance') or {}).get('git_commit'))[:8]}"
+                for r in runs
+            )
+            + "; re-run them on one version for a clean comparison"
+        )
     order = sorted(entries, key=lambda e: (e not in REFERENCES, -stats.iqm(scores[e]), e))
     rows = []
     for k, e in enumerate(order):
         sc = scores[e]
         point, lo, hi = stats.stratified_bootstrap_ci(sc, "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k]))
-        p, plo, phi = stats.probability_of_improvement_ci(sc, scores["dpf"], n_boot=n_boot,
-                                                          rng=np.random.default_rng([seed, k, 1]))
+        p, plo, phi = stats.probability_of_improvement_ci(
+            sc, scores["dpf"], n_boot=n_boot, rng=np.random.default_rng([seed, k, 1])
+        )
 
         def phys(key: str, how: str) -> float:
             x = matrix(entries[e], key)
             x = x[np.isfinite(x)]
             return float(np.median(x) if how == "median" else np.mean(x))
 
-        rows.append({
-            "suite": suite, "env_id": spec.env_id, "entry": e, "n_seeds": sc.shape[0], "n_scenarios": sc.shape[1],
-            "seeds": " ".join("-" if r.seed is None else str(r.seed) for r in sorted(
-                entries[e], key=lambda r: (-1 if r.seed is None else r.seed))),
-            "iqm_score": point, "ci_low": lo, "ci_high": hi, "mean_score": float(sc.mean()),
-            "median_score": float(np.median(sc)),
-            "poi_vs_dpf": p, "poi_ci_low": plo, "poi_ci_high": phi,
-            "median_rms_sway_deg": phys("rms_sway_deg", "median"), "median_peak_sway_deg": phys("peak_sway_deg", "median"),
-            "median_residual_sway_deg": phys("residual_sway_deg", "median"),
-            "mean_workability": phys("workability", "mean"), "mean_saturation": phys("saturation", "mean"),
-            "median_tracking_rms_m": phys("tracking_rms_m", "median"),
-            "diverged": int(sum(bool(ep["diverged"]) for r in entries[e] for ep in r.summary["episodes"])),
-            "sway_limit": int(sum(bool(ep["sway_limit"]) for r in entries[e] for ep in r.summary["episodes"])),
-            "dpf_relative_sway_iqm": 1.0 - gap, "metrics_hash": M.METRICS_HASH, "suite_hash": spec.hash,
-        })
+        rows.append(
+            {
+                "suite": suite,
+                "env_id": spec.env_id,
+                "entry": e,
+                "n_seeds": sc.shape[0],
+                "n_scenarios": sc.shape[1],
+                "seeds": " ".join(
+                    "-" if r.seed is None else str(r.seed)
+                    for r in sorted(entries[e], key=lambda r: -1 if r.seed is None else r.seed)
+                ),
+                "iqm_score": point,
+                "ci_low": lo,
+                "ci_high": hi,
+                "mean_score": float(sc.mean()),
+                "median_score": float(np.median(sc)),
+                "poi_vs_dpf": p,
+                "poi_ci_low": plo,
+                "poi_ci_high": phi,
+                "median_rms_sway_deg": phys("rms_sway_deg", "median"),
+                "median_peak_sway_deg": phys("peak_sway_deg", "median"),
+                "median_residual_sway_deg": phys("residual_sway_deg", "median"),
+                "mean_workability": phys("workability", "mean"),
+                "mean_saturation": phys("saturation", "mean"),
+                "median_tracking_rms_m": phys("tracking_rms_m", "median"),
+                "diverged": int(sum(bool(ep["diverged"]) for r in entries[e] for ep in r.summary["episodes"])),
+                "sway_limit": int(sum(bool(ep["sway_limit"]) for r in entries[e] for ep in r.summary["episodes"])),
+                "dpf_relative_sway_iqm": 1.0 - gap,
+                "metrics_hash": M.METRICS_HASH,
+                "suite_hash": spec.hash,
+            }
+        )
     return rows, {e: scores[e] for e in order}, note
 
 
-_CSV_COLUMNS = ("suite", "env_id", "entry", "n_seeds", "seeds", "n_scenarios", "iqm_score", "ci_low", "ci_high",
-                "mean_score", "median_score", "poi_vs_dpf", "poi_ci_low", "poi_ci_high", "median_rms_sway_deg",
-                "median_peak_sway_deg", "median_residual_sway_deg", "mean_workability", "mean_saturation",
-                "median_tracking_rms_m", "diverged", "sway_limit", "dpf_relative_sway_iqm", "metrics_hash",
-                "suite_hash")
+_CSV_COLUMNS = (
+    "suite",
+    "env_id",
+    "entry",
+    "n_seeds",
+    "seeds",
+    "n_scenarios",
+    "iqm_score",
+    "ci_low",
+    "ci_high",
+    "mean_score",
+    "median_score",
+    "poi_vs_dpf",
+    "poi_ci_low",
+    "poi_ci_high",
+    "median_rms_sway_deg",
+    "median_peak_sway_deg",
+    "median_residual_sway_deg",
+    "mean_workability",
+    "mean_saturation",
+    "median_tracking_rms_m",
+    "diverged",
+    "sway_limit",
+    "dpf_relative_sway_iqm",
+    "metrics_hash",
+    "suite_hash",
+)
 
 
 def _markdown(rows: list[dict], notes: list[str], n_boot: int, results_dir: Path, has_plots: bool) -> str:
@@ -239,28 +294,44 @@ def _markdown(rows: list[dict], notes: list[str], n_boot: int, results_dir: Path
     for suite in dict.fromkeys(r["suite"] for r in rows):
         sr = [r for r in rows if r["suite"] == suite]
         spec = load_suite(suite)
-        lines += [f"## {suite} (`{sr[0]['env_id']}`, {sr[0]['n_scenarios']} scenarios, suite hash "
-                  f"`{sr[0]['suite_hash'][:12]}`)", "", f"{spec.description}.", "",
-                  f"DPF's typical RMS sway relative to the uncontrolled crane (IQM of S_DPF / S_zero): "
-                  f"{sr[0]['dpf_relative_sway_iqm']:.3f}.", "",
-                  "| entry | seeds | IQM score [95% CI] | P(>DPF) [95% CI] | median peak sway (deg) | "
-                  "median RMS sway (deg) | workability | saturation | diverged / sway-limit |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"## {suite} (`{sr[0]['env_id']}`, {sr[0]['n_scenarios']} scenarios, suite hash "
+            f"`{sr[0]['suite_hash'][:12]}`)",
+            "",
+            f"{spec.description}.",
+            "",
+            f"DPF's typical RMS sway relative to the uncontrolled crane (IQM of S_DPF / S_zero): "
+            f"{sr[0]['dpf_relative_sway_iqm']:.3f}.",
+            "",
+            "| entry | seeds | IQM score [95% CI] | P(>DPF) [95% CI] | median peak sway (deg) | "
+            "median RMS sway (deg) | workability | saturation | diverged / sway-limit |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
         for r in sr:
-            lines.append(f"| {r['entry']} | {r['n_seeds']} | {r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}] "
-                         f"| {r['poi_vs_dpf']:.2f} [{r['poi_ci_low']:.2f}, {r['poi_ci_high']:.2f}] "
-                         f"| {r['median_peak_sway_deg']:.2f} | {r['median_rms_sway_deg']:.3f} "
-                         f"| {r['mean_workability']:.3f} | {r['mean_saturation']:.3f} | {r['diverged']} / {r['sway_limit']} |")
+            lines.append(
+                f"| {r['entry']} | {r['n_seeds']} | {r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}] "
+                f"| {r['poi_vs_dpf']:.2f} [{r['poi_ci_low']:.2f}, {r['poi_ci_high']:.2f}] "
+                f"| {r['median_peak_sway_deg']:.2f} | {r['median_rms_sway_deg']:.3f} "
+                f"| {r['mean_workability']:.3f} | {r['mean_saturation']:.3f} | {r['diverged']} / {r['sway_limit']} |"
+            )
         lines.append("")
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
     if has_plots:
-        lines += ["## Plots", "", "![scores](leaderboard_scores.png)", "", "![performance profiles](leaderboard_profile.png)",
-                  ""]
+        lines += [
+            "## Plots",
+            "",
+            "![scores](leaderboard_scores.png)",
+            "",
+            "![performance profiles](leaderboard_profile.png)",
+            "",
+        ]
     return "\n".join(lines)
 
 
-def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: Path, n_boot: int, seed: int) -> list[Path]:
+def _plots(
+    score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: Path, n_boot: int, seed: int
+) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -272,14 +343,18 @@ def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: 
     nrows = -(-len(suites) // ncols)
     height = 1.5 + 0.45 * max(len(v) for v in score_mats.values())
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, height * nrows), squeeze=False)
-    for ax in axes.ravel()[len(suites):]:
+    for ax in axes.ravel()[len(suites) :]:
         ax.set_visible(False)
     for ax, suite in zip(axes.ravel(), suites):
         sr = [r for r in rows if r["suite"] == suite][::-1]
         y = np.arange(len(sr))
-        ax.errorbar([r["iqm_score"] for r in sr], y, xerr=[[r["iqm_score"] - r["ci_low"] for r in sr],
-                                                          [r["ci_high"] - r["iqm_score"] for r in sr]],
-                    fmt="o", capsize=4)
+        ax.errorbar(
+            [r["iqm_score"] for r in sr],
+            y,
+            xerr=[[r["iqm_score"] - r["ci_low"] for r in sr], [r["ci_high"] - r["iqm_score"] for r in sr]],
+            fmt="o",
+            capsize=4,
+        )
         ax.axvline(0.0, color="0.6", lw=0.8, ls="--")
         ax.axvline(1.0, color="0.6", lw=0.8, ls="--")
         ax.set_yticks(y, [r["entry"] for r in sr])
@@ -293,14 +368,16 @@ def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: 
     paths.append(p)
 
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.4 * nrows), squeeze=False)
-    for ax in axes.ravel()[len(suites):]:
+    for ax in axes.ravel()[len(suites) :]:
         ax.set_visible(False)
     for ax, suite in zip(axes.ravel(), suites):
         mats = score_mats[suite]
         allv = np.concatenate([m.ravel() for m in mats.values()])
         taus = np.linspace(min(-0.5, allv.min()), max(2.0, np.quantile(allv, 0.99)), 200)
         for k, (entry, m) in enumerate(mats.items()):
-            prof, lo, hi = stats.performance_profile(m, taus, n_boot=min(n_boot, 500), rng=np.random.default_rng([seed, 99, k]))
+            prof, lo, hi = stats.performance_profile(
+                m, taus, n_boot=min(n_boot, 500), rng=np.random.default_rng([seed, 99, k])
+            )
             ax.plot(taus, prof, label=entry)
             ax.fill_between(taus, lo, hi, alpha=0.2)
         ax.set_title(suite)
@@ -316,8 +393,13 @@ def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: 
     return paths
 
 
-def build_leaderboard(results_dir: str | Path = "results/eval", out_dir: str | Path | None = "results",
-                      n_boot: int = 2000, seed: int = 0, plots: bool = True) -> dict[str, Any]:
+def build_leaderboard(
+    results_dir: str | Path = "results/eval",
+    out_dir: str | Path | None = "results",
+    n_boot: int = 2000,
+    seed: int = 0,
+    plots: bool = True,
+) -> dict[str, Any]:
     """Aggregate, check and (with ``out_dir``) write the leaderboard; returns rows, scores, notes, paths."""
     by_suite = collect(results_dir)
     rank = {"test": 0, "ood": 1, "val": 2, "quick": 3}
@@ -358,8 +440,10 @@ def _run_cli(args: argparse.Namespace) -> int:
         print(f"crane-rl leaderboard: error: {exc}", file=sys.stderr)
         return 2
     for r in result["rows"]:
-        print(f"{r['suite']:12s} {r['entry']:16s} IQM {r['iqm_score']:7.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]  "
-              f"P(>DPF) {r['poi_vs_dpf']:.2f}  peak sway {r['median_peak_sway_deg']:.2f} deg")
+        print(
+            f"{r['suite']:12s} {r['entry']:16s} IQM {r['iqm_score']:7.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]  "
+            f"P(>DPF) {r['poi_vs_dpf']:.2f}  peak sway {r['median_peak_sway_deg']:.2f} deg"
+        )
     for n in result["notes"]:
         print(f"note: {n}")
     print("wrote " + ", ".join(str(p) for p in result["paths"]))
@@ -368,8 +452,11 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_leaderboard_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl leaderboard`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser("leaderboard", help="aggregate evaluation summaries into results/leaderboard.{md,csv}",
-                              description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser(
+        "leaderboard",
+        help="aggregate evaluation summaries into results/leaderboard.{md,csv}",
+        description=__doc__.split("\n\n")[0],
+    )
     p.add_argument("--results", default="results/eval", help="folder of <suite>/<run>.json summaries")
     p.add_argument("--out", default="results", help="where leaderboard.md/.csv and the plots go")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap replicates")

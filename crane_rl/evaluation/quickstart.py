@@ -24,8 +24,12 @@ def committed_models(models_root: Path, crane: str) -> list[Path]:
     return sorted(p for p in models_root.glob(f"*/{crane}/seed*") if (p / "model.json").is_file())
 
 
-def run_quickstart(out: Path = Path("results/quick"), models_root: Path = Path("results/models"),
-                   workers: int = 2, progress: bool = True) -> str:
+def run_quickstart(
+    out: Path = Path("results/quick"),
+    models_root: Path = Path("results/models"),
+    workers: int = 2,
+    progress: bool = True,
+) -> str:
     """Evaluate everything on the quick suites; return the leaderboard markdown."""
     eval_dir = Path(out) / "eval"
     for crane, suite in QUICK_SUITES.items():

@@ -71,16 +71,28 @@ import socket
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import yaml
 
 from crane_rl.util.atomic import write_file
 from crane_rl.util.checks import int_at_least
 
-__all__ = ["SweepConfig", "SweepError", "SweepResult", "add_sweep_parser", "job_specs", "load_sweep_config", "run_job", "run_sweep", "VALID_KEYS", "EVAL_KEYS"]
+__all__ = [
+    "SweepConfig",
+    "SweepError",
+    "SweepResult",
+    "add_sweep_parser",
+    "job_specs",
+    "load_sweep_config",
+    "run_job",
+    "run_sweep",
+    "VALID_KEYS",
+    "EVAL_KEYS",
+]
 
 VALID_KEYS = ("name", "out", "algos", "envs", "seeds", "residual", "timesteps", "train_args", "algo_args", "eval")
 EVAL_KEYS = ("suites", "episodes")
@@ -141,8 +153,9 @@ def _read_config(config: str | os.PathLike) -> tuple[dict, str]:
         name = name[:-5] if name.endswith(".yaml") else name
         packaged = _packaged_sweeps() / f"{name}.yaml" if _NAME_RE.match(name) else None
         if packaged is None or not packaged.is_file():
-            raise FileNotFoundError(f"sweep config not found: {config} (a YAML file, or a packaged sweep: "
-                                    f"{packaged_sweeps()})")
+            raise FileNotFoundError(
+                f"sweep config not found: {config} (a YAML file, or a packaged sweep: {packaged_sweeps()})"
+            )
         text, source = packaged.read_text(), f"crane_rl.configs/sweeps/{name}.yaml"
     try:
         data = yaml.safe_load(text)
@@ -201,8 +214,10 @@ def _check_train_args(value, where: str) -> dict:
     for key, v in value.items():
         dest = str(key).lstrip("-").replace("-", "_")
         if dest in MANAGED_TRAIN_FLAGS:
-            raise SweepError(f"{where}: {key!r} is set by the sweep itself (use the top-level keys algos, envs, "
-                             f"seeds, residual, timesteps); valid keys are {valid}")
+            raise SweepError(
+                f"{where}: {key!r} is set by the sweep itself (use the top-level keys algos, envs, "
+                f"seeds, residual, timesteps); valid keys are {valid}"
+            )
         if dest not in valid:
             raise SweepError(f"{where}: unknown key {key!r}; valid keys are {valid}")
         if dest == "params":
@@ -286,8 +301,9 @@ def _check_int(value, key: str, where: str, minimum: int, allow_none: bool = Tru
     if isinstance(value, float) and value.is_integer():
         value = int(value)
     if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-        raise SweepError(f"{where}: {key!r} must be an integer >= {minimum}{' or null' if allow_none else ''}, "
-                         f"got {value!r}")
+        raise SweepError(
+            f"{where}: {key!r} must be an integer >= {minimum}{' or null' if allow_none else ''}, got {value!r}"
+        )
     return value
 
 
@@ -323,18 +339,28 @@ def load_sweep_config(config: str | os.PathLike | dict, *, check_runtime: bool =
 
     algos = _unique_list(data["algos"], "algos", source, lambda a: a in ALGOS, str(list(ALGOS)))
     envs = _unique_list(data["envs"], "envs", source, lambda e: e in crane_rl.ENV_IDS, str(list(crane_rl.ENV_IDS)))
-    seeds = _unique_list(data["seeds"], "seeds", source,
-                         lambda s: isinstance(s, int) and not isinstance(s, bool) and s >= 0,
-                         "non-negative integers, e.g. [0, 1, 2]")
-    residual = _unique_list(data.get("residual", [False]), "residual", source, lambda r: isinstance(r, bool),
-                            "[false], [true] or [false, true]")
+    seeds = _unique_list(
+        data["seeds"],
+        "seeds",
+        source,
+        lambda s: isinstance(s, int) and not isinstance(s, bool) and s >= 0,
+        "non-negative integers, e.g. [0, 1, 2]",
+    )
+    residual = _unique_list(
+        data.get("residual", [False]),
+        "residual",
+        source,
+        lambda r: isinstance(r, bool),
+        "[false], [true] or [false, true]",
+    )
     timesteps = _check_int(data.get("timesteps"), "timesteps", source, 1)
 
     train_args = _check_train_args(data.get("train_args"), f"{source}: train_args")
     algo_args_raw = data.get("algo_args") or {}
     if not isinstance(algo_args_raw, dict):
-        raise SweepError(f"{source}: 'algo_args' must be a mapping of algo -> train_args, e.g. "
-                         "{ppo: {params: {n_steps: 64}}}")
+        raise SweepError(
+            f"{source}: 'algo_args' must be a mapping of algo -> train_args, e.g. {{ppo: {{params: {{n_steps: 64}}}}}}"
+        )
     bad = [a for a in algo_args_raw if a not in ALGOS]
     if bad:
         raise SweepError(f"{source}: algo_args: unknown algo(s) {bad}; valid algos are {list(ALGOS)}")
@@ -360,9 +386,21 @@ def load_sweep_config(config: str | os.PathLike | dict, *, check_runtime: bool =
             if episodes is not None and episodes > len(suite):
                 raise SweepError(f"{source}: eval.episodes {episodes} is more than suite {s!r} has ({len(suite)})")
 
-    cfg = SweepConfig(name=name, out=out, algos=algos, envs=envs, seeds=seeds, residual=residual,
-                      timesteps=timesteps, train_args=train_args, algo_args=algo_args, suites=suites,
-                      episodes=episodes, source=source, raw=data)
+    cfg = SweepConfig(
+        name=name,
+        out=out,
+        algos=algos,
+        envs=envs,
+        seeds=seeds,
+        residual=residual,
+        timesteps=timesteps,
+        train_args=train_args,
+        algo_args=algo_args,
+        suites=suites,
+        episodes=episodes,
+        source=source,
+        raw=data,
+    )
     if check_runtime:
         _check_runtime(cfg)
     return cfg
@@ -370,10 +408,10 @@ def load_sweep_config(config: str | os.PathLike | dict, *, check_runtime: bool =
 
 def _check_runtime(cfg: SweepConfig) -> None:
     """Hyperparameters, env kwargs, residual base and every job's train command line, before any job."""
+    import gymnasium as gym
+
     from crane_rl.baselines.safe_model import RESIDUAL_BASES
     from crane_rl.baselines.train import _parse_params, load_hyperparams
-
-    import gymnasium as gym
 
     checked_envs = set()
     for algo in cfg.algos:
@@ -393,8 +431,10 @@ def _check_runtime(cfg: SweepConfig) -> None:
             except (ValueError, FileNotFoundError) as exc:
                 raise SweepError(f"{where}: {exc}") from None
             if True in cfg.residual and parsed.residual_base not in RESIDUAL_BASES:
-                raise SweepError(f"{where}: residual_base {parsed.residual_base!r} cannot be exported as weights-only; "
-                                 f"use one of {list(RESIDUAL_BASES)}")
+                raise SweepError(
+                    f"{where}: residual_base {parsed.residual_base!r} cannot be exported as weights-only; "
+                    f"use one of {list(RESIDUAL_BASES)}"
+                )
             kwargs = args.get("env_kwargs") or {}
             key = (env_id, json.dumps(kwargs, sort_keys=True))
             if key not in checked_envs:
@@ -402,8 +442,9 @@ def _check_runtime(cfg: SweepConfig) -> None:
                 try:
                     gym.make(env_id, **kwargs).close()
                 except Exception as exc:  # noqa: BLE001 - any construction failure is the config's
-                    raise SweepError(f"{where}: cannot make {env_id} with env_kwargs {kwargs}: "
-                                     f"{type(exc).__name__}: {exc}") from None
+                    raise SweepError(
+                        f"{where}: cannot make {env_id} with env_kwargs {kwargs}: {type(exc).__name__}: {exc}"
+                    ) from None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -430,18 +471,51 @@ def job_specs(cfg: SweepConfig) -> list[dict]:
                 for seed in cfg.seeds:
                     job_id = f"{label}/{env_name}/seed{seed}"
                     run_dir = cfg.out / label / env_name / f"seed{seed}"
-                    train_fp = _fingerprint({"algo": algo, "env": env_id, "residual": residual, "seed": seed,
-                                             "timesteps": cfg.timesteps, "train_args": args})
+                    train_fp = _fingerprint(
+                        {
+                            "algo": algo,
+                            "env": env_id,
+                            "residual": residual,
+                            "seed": seed,
+                            "timesteps": cfg.timesteps,
+                            "train_args": args,
+                        }
+                    )
                     eval_fp = _fingerprint({"suites": suites, "episodes": cfg.episodes})
-                    argv = ["--algo", algo, "--env", env_id, "--seed", str(seed),
-                            *(["--residual"] if residual else []),
-                            *(["--timesteps", str(cfg.timesteps)] if cfg.timesteps is not None else []),
-                            *extra, "--run-dir", str(run_dir), "--export-weights", str(run_dir / "weights")]
-                    specs.append({"id": job_id, "sweep": cfg.name, "algo": algo, "env": env_id,
-                                  "residual": residual, "seed": seed, "label": label, "run_dir": str(run_dir),
-                                  "weights_dir": str(run_dir / "weights"), "train_argv": argv, "suites": suites,
-                                  "episodes": cfg.episodes, "eval_out": str(cfg.out / "eval"),
-                                  "train_fingerprint": train_fp, "eval_fingerprint": eval_fp})
+                    argv = [
+                        "--algo",
+                        algo,
+                        "--env",
+                        env_id,
+                        "--seed",
+                        str(seed),
+                        *(["--residual"] if residual else []),
+                        *(["--timesteps", str(cfg.timesteps)] if cfg.timesteps is not None else []),
+                        *extra,
+                        "--run-dir",
+                        str(run_dir),
+                        "--export-weights",
+                        str(run_dir / "weights"),
+                    ]
+                    specs.append(
+                        {
+                            "id": job_id,
+                            "sweep": cfg.name,
+                            "algo": algo,
+                            "env": env_id,
+                            "residual": residual,
+                            "seed": seed,
+                            "label": label,
+                            "run_dir": str(run_dir),
+                            "weights_dir": str(run_dir / "weights"),
+                            "train_argv": argv,
+                            "suites": suites,
+                            "episodes": cfg.episodes,
+                            "eval_out": str(cfg.out / "eval"),
+                            "train_fingerprint": train_fp,
+                            "eval_fingerprint": eval_fp,
+                        }
+                    )
     return specs
 
 
@@ -480,8 +554,10 @@ def _now() -> str:
 
 
 def _identity(spec: dict) -> dict:
-    return {k: spec[k] for k in ("id", "sweep", "algo", "env", "residual", "seed", "run_dir", "train_fingerprint",
-                                 "eval_fingerprint")}
+    return {
+        k: spec[k]
+        for k in ("id", "sweep", "algo", "env", "residual", "seed", "run_dir", "train_fingerprint", "eval_fingerprint")
+    }
 
 
 def _restart_folder(run_dir: Path) -> None:
@@ -500,8 +576,11 @@ def _train_stage(spec: dict) -> dict:
 
     run_dir = Path(spec["run_dir"])
     marker = _read_json(run_dir / TRAINED)
-    if (marker is not None and marker.get("train_fingerprint") == spec["train_fingerprint"]
-            and (Path(spec["weights_dir"]) / "model.json").is_file()):
+    if (
+        marker is not None
+        and marker.get("train_fingerprint") == spec["train_fingerprint"]
+        and (Path(spec["weights_dir"]) / "model.json").is_file()
+    ):
         return {**marker, "skipped": True}
     argv = list(spec["train_argv"])
     resumed = False
@@ -513,28 +592,47 @@ def _train_stage(spec: dict) -> dict:
             _restart_folder(run_dir)
     t0 = time.perf_counter()
     result = train(argv)
-    info = {"train_fingerprint": spec["train_fingerprint"], "num_timesteps": int(result.num_timesteps),
-            "env_steps_per_s": round(float(result.steps_per_s), 1), "wall_s": round(time.perf_counter() - t0, 2),
-            "resumed": resumed, "model": str(run_dir / "model.zip"), "weights": spec["weights_dir"],
-            "finished_utc": _now()}
+    info = {
+        "train_fingerprint": spec["train_fingerprint"],
+        "num_timesteps": int(result.num_timesteps),
+        "env_steps_per_s": round(float(result.steps_per_s), 1),
+        "wall_s": round(time.perf_counter() - t0, 2),
+        "resumed": resumed,
+        "model": str(run_dir / "model.zip"),
+        "weights": spec["weights_dir"],
+        "finished_utc": _now(),
+    }
     _write_json(run_dir / TRAINED, info)
     return {**info, "skipped": False}
 
 
 def _eval_stage(spec: dict) -> tuple[dict, dict]:
-    from crane_rl.scoring import metrics as M
     from crane_rl.evaluation.evaluate import evaluate
+    from crane_rl.scoring import metrics as M
 
     results, timings = {}, {}
     for suite in spec["suites"]:
         t0 = time.perf_counter()
-        r = evaluate(spec["weights_dir"], suite, episodes=spec["episodes"], workers=1, out_dir=spec["eval_out"],
-                     label=spec["label"], seed_label=int(spec["seed"]), progress=False,
-                     command=f"crane-rl sweep {spec['sweep']} ({spec['id']})")
+        r = evaluate(
+            spec["weights_dir"],
+            suite,
+            episodes=spec["episodes"],
+            workers=1,
+            out_dir=spec["eval_out"],
+            label=spec["label"],
+            seed_label=int(spec["seed"]),
+            progress=False,
+            command=f"crane-rl sweep {spec['sweep']} ({spec['id']})",
+        )
         timings[suite] = round(time.perf_counter() - t0, 2)
         agg = r.summary["aggregate"].get(M.SCORE_METRIC, {})
-        results[suite] = {"json": str(r.json_path), "csv": str(r.csv_path), "complete": r.summary["complete"],
-                          "n_episodes": r.summary["n_episodes"], M.SCORE_METRIC: agg}
+        results[suite] = {
+            "json": str(r.json_path),
+            "csv": str(r.csv_path),
+            "complete": r.summary["complete"],
+            "n_episodes": r.summary["n_episodes"],
+            M.SCORE_METRIC: agg,
+        }
     return results, timings
 
 
@@ -546,36 +644,52 @@ def run_job(spec: dict) -> dict:
     """
     run_dir = Path(spec["run_dir"])
     t0 = time.perf_counter()
-    record: dict[str, Any] = {**_identity(spec), "started_utc": _now(), "host": socket.gethostname(),
-                              "pid": os.getpid(), "log": str(run_dir / LOG)}
+    record: dict[str, Any] = {
+        **_identity(spec),
+        "started_utc": _now(),
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+        "log": str(run_dir / LOG),
+    }
     stage = "setup"
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
         for stale in (DONE, FAILED):  # a done.json here has other eval settings; this attempt replaces both
             (run_dir / stale).unlink(missing_ok=True)
         _write_json(run_dir / JOB, {**_identity(spec), "spec": spec, "started_utc": record["started_utc"]})
-        with open(run_dir / LOG, "a", buffering=1) as log, contextlib.redirect_stdout(log), \
-                contextlib.redirect_stderr(log):
+        with (
+            open(run_dir / LOG, "a", buffering=1) as log,
+            contextlib.redirect_stdout(log),
+            contextlib.redirect_stderr(log),
+        ):
             print(f"=== {_now()} crane-rl sweep job {spec['id']} (pid {os.getpid()})")
             stage = "train"
             trained = _train_stage(spec)
             stage = "eval"
             results, eval_s = _eval_stage(spec)
         total = round(time.perf_counter() - t0, 2)
-        record.update(status="done", finished_utc=_now(),
-                      timings={"train_s": 0.0 if trained["skipped"] else trained["wall_s"], "eval_s": eval_s,
-                               "total_s": total},
-                      train={k: trained[k] for k in ("num_timesteps", "env_steps_per_s", "wall_s", "resumed",
-                                                     "skipped", "model", "weights")},
-                      results=results)
+        record.update(
+            status="done",
+            finished_utc=_now(),
+            timings={"train_s": 0.0 if trained["skipped"] else trained["wall_s"], "eval_s": eval_s, "total_s": total},
+            train={
+                k: trained[k]
+                for k in ("num_timesteps", "env_steps_per_s", "wall_s", "resumed", "skipped", "model", "weights")
+            },
+            results=results,
+        )
         _write_json(run_dir / DONE, record)
         return record
     except BaseException as exc:  # noqa: BLE001 - every failure is recorded
         interrupted = isinstance(exc, KeyboardInterrupt)
-        record.update(status="interrupted" if interrupted else "failed", stage=stage, finished_utc=_now(),
-                      error=f"{type(exc).__name__}: {str(exc) or 'the job was interrupted'}",
-                      traceback=traceback.format_exc(),
-                      timings={"total_s": round(time.perf_counter() - t0, 2)})
+        record.update(
+            status="interrupted" if interrupted else "failed",
+            stage=stage,
+            finished_utc=_now(),
+            error=f"{type(exc).__name__}: {str(exc) or 'the job was interrupted'}",
+            traceback=traceback.format_exc(),
+            timings={"total_s": round(time.perf_counter() - t0, 2)},
+        )
         with contextlib.suppress(OSError):
             _write_json(run_dir / FAILED, record)
         if interrupted or not isinstance(exc, (Exception, SystemExit)):
@@ -585,8 +699,13 @@ def run_job(spec: dict) -> dict:
 
 def _lost_record(spec: dict, status: str, error: str) -> dict:
     """A job whose worker did not return (crashed, cancelled, interrupted): recorded by the driver."""
-    record = {**_identity(spec), "status": status, "error": error, "finished_utc": _now(),
-              "log": str(Path(spec["run_dir"]) / LOG)}
+    record = {
+        **_identity(spec),
+        "status": status,
+        "error": error,
+        "finished_utc": _now(),
+        "log": str(Path(spec["run_dir"]) / LOG),
+    }
     failed = Path(spec["run_dir"]) / FAILED
     if failed.parent.is_dir() and not failed.exists():  # the worker's own record, if any, is more precise
         with contextlib.suppress(OSError):
@@ -610,8 +729,11 @@ def _run_local(specs: list[dict], workers: int, report: Callable[[dict], None]) 
             try:
                 record = fut.result()
             except Exception as exc:  # noqa: BLE001 - the worker died (BrokenProcessPool) or could not pickle
-                record = _lost_record(spec, "failed", f"{type(exc).__name__}: {exc} (the worker process did not "
-                                                      "return; see the job's sweep.log)")
+                record = _lost_record(
+                    spec,
+                    "failed",
+                    f"{type(exc).__name__}: {exc} (the worker process did not return; see the job's sweep.log)",
+                )
             report(record)
     except KeyboardInterrupt:
         for fut in futures:
@@ -640,8 +762,10 @@ def _import_ray():
     try:
         import ray
     except ImportError as exc:
-        raise SweepError("--backend ray needs Ray, an optional extra: pip install 'crane-rl[ray]' "
-                         f"(or pip install 'ray[default]>=2.9'); import failed: {exc}") from None
+        raise SweepError(
+            "--backend ray needs Ray, an optional extra: pip install 'crane-rl[ray]' "
+            f"(or pip install 'ray[default]>=2.9'); import failed: {exc}"
+        ) from None
     return ray
 
 
@@ -649,7 +773,7 @@ def _host_port(address: str) -> tuple[str, int] | None:
     """(host, port) to probe for a Ray address, or None when it names no TCP endpoint."""
     text, default = address, 6379
     if text.startswith("ray://"):
-        text, default = text[len("ray://"):], 10001
+        text, default = text[len("ray://") :], 10001
     text = text.split("/")[0]
     if not text:
         return None
@@ -687,9 +811,11 @@ def _tcp_probe(address: str, timeout: float) -> None:
         with socket.create_connection(hp, timeout=timeout):
             pass
     except OSError as exc:
-        raise SweepError(f"cannot connect to Ray at {address!r}: {hp[0]}:{hp[1]} is unreachable within "
-                         f"{timeout:g} s ({exc}); is the cluster running (ray start --head) and the address "
-                         "right?") from None
+        raise SweepError(
+            f"cannot connect to Ray at {address!r}: {hp[0]}:{hp[1]} is unreachable within "
+            f"{timeout:g} s ({exc}); is the cluster running (ray start --head) and the address "
+            "right?"
+        ) from None
 
 
 def _connect_probe(address: str, timeout: float) -> dict:
@@ -699,11 +825,15 @@ def _connect_probe(address: str, timeout: float) -> dict:
     import subprocess
     import threading
 
-    proc = subprocess.Popen([sys.executable, "-c", _PROBE_SCRIPT, address], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _PROBE_SCRIPT, address],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        stdin=subprocess.DEVNULL,
+        text=True,
+    )
     lines: queue.Queue = queue.Queue()
-    reader = threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout] + [lines.put(None)],
-                              daemon=True)
+    reader = threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout] + [lines.put(None)], daemon=True)
     reader.start()
     try:
         deadline = None
@@ -712,12 +842,15 @@ def _connect_probe(address: str, timeout: float) -> dict:
             try:
                 line = lines.get(timeout=max(left, 0.01))
             except queue.Empty:
-                raise SweepError(f"cannot connect to Ray at {address!r}: no answer within {timeout:g} s "
-                                 "(--connect-timeout); is it a running Ray cluster's GCS (HOST:6379) or Ray "
-                                 "Client (ray://HOST:10001) address?") from None
+                raise SweepError(
+                    f"cannot connect to Ray at {address!r}: no answer within {timeout:g} s "
+                    "(--connect-timeout); is it a running Ray cluster's GCS (HOST:6379) or Ray "
+                    "Client (ray://HOST:10001) address?"
+                ) from None
             if line is None:
-                raise SweepError(f"cannot connect to Ray at {address!r}: the connection check exited with code "
-                                 f"{proc.wait()}")
+                raise SweepError(
+                    f"cannot connect to Ray at {address!r}: the connection check exited with code {proc.wait()}"
+                )
             if line.strip() == "imported":
                 deadline = time.monotonic() + timeout
                 continue
@@ -762,7 +895,9 @@ def connect_ray(address: str = "auto", *, num_cpus: int | None = None, timeout: 
                 _tcp_probe(target, timeout)
             _connect_probe(address, timeout)
         except SweepError as exc:
-            raise SweepError(f"{exc}{' [auto: ' + target + via + ']' if address == 'auto' and target else ''}") from None
+            raise SweepError(
+                f"{exc}{' [auto: ' + target + via + ']' if address == 'auto' and target else ''}"
+            ) from None
     try:
         ray.init(address=address, **kwargs)
     except Exception as exc:  # noqa: BLE001 - ConnectionError, AuthenticationError, ...
@@ -774,8 +909,9 @@ def connect_ray(address: str = "auto", *, num_cpus: int | None = None, timeout: 
     return ray, True
 
 
-def _run_ray(ray, specs: list[dict], cpus_per_job: int, max_in_flight: int | None,
-             report: Callable[[dict], None]) -> bool:
+def _run_ray(
+    ray, specs: list[dict], cpus_per_job: int, max_in_flight: int | None, report: Callable[[dict], None]
+) -> bool:
     task = ray.remote(num_cpus=cpus_per_job, max_retries=0)(run_job)
     queue = list(specs)
     in_flight: dict[Any, dict] = {}
@@ -811,8 +947,7 @@ def _interrupted_record(spec: dict, since: str) -> dict:
     else interrupted (it had started) or not run."""
     run_dir = Path(spec["run_dir"])
     own = _read_json(run_dir / FAILED)
-    if own is not None and str(own.get("started_utc", "")) >= since and own.get("status") in ("failed",
-                                                                                             "interrupted"):
+    if own is not None and str(own.get("started_utc", "")) >= since and own.get("status") in ("failed", "interrupted"):
         return own
     job = _read_json(run_dir / JOB)
     if job is not None and str(job.get("started_utc", "")) >= since:
@@ -859,8 +994,10 @@ def summary_table(records: list[dict]) -> str:
         t = r.get("timings") or {}
         eval_s = sum((t.get("eval_s") or {}).values()) if isinstance(t.get("eval_s"), dict) else None
         if r["status"] in ("done", "skipped"):
-            parts = [f"{s} {M.SCORE_METRIC} median {v.get(M.SCORE_METRIC, {}).get('median', float('nan')):.3f}"
-                     for s, v in (r.get("results") or {}).items()]
+            parts = [
+                f"{s} {M.SCORE_METRIC} median {v.get(M.SCORE_METRIC, {}).get('median', float('nan')):.3f}"
+                for s, v in (r.get("results") or {}).items()
+            ]
             result = "; ".join(parts) or "trained (no eval suite)"
         elif r["status"] in ("failed", "interrupted"):
             failed = Path(r["run_dir"]) / FAILED
@@ -872,9 +1009,17 @@ def summary_table(records: list[dict]) -> str:
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(row[:5], widths)) + "  " + row[5] for row in rows)
 
 
-def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = "local", workers: int | None = None,
-              address: str | None = None, cpus_per_job: int = 1, connect_timeout: float = 15.0,
-              dry_run: bool = False, stream=None) -> SweepResult:
+def run_sweep(
+    config: str | os.PathLike | dict | SweepConfig,
+    *,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    cpus_per_job: int = 1,
+    connect_timeout: float = 15.0,
+    dry_run: bool = False,
+    stream=None,
+) -> SweepResult:
     """Validate ``config``, connect the backend, run the jobs not yet done, print and return the summary.
 
     Everything that can be checked (config, conflicting earlier runs, Ray address) is checked
@@ -899,16 +1044,22 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
     states = {s["id"]: job_state(s) for s in specs}
     conflicts = [s for s in specs if states[s["id"]] == "conflict"]
     if conflicts:
-        raise SweepError(f"{len(conflicts)} job folder(s) in {cfg.out} hold runs with other training settings "
-                         f"(algo, env, seed, timesteps or train_args changed): "
-                         f"{[s['run_dir'] for s in conflicts][:5]}; choose a new 'out' or delete those folders")
+        raise SweepError(
+            f"{len(conflicts)} job folder(s) in {cfg.out} hold runs with other training settings "
+            f"(algo, env, seed, timesteps or train_args changed): "
+            f"{[s['run_dir'] for s in conflicts][:5]}; choose a new 'out' or delete those folders"
+        )
     todo = [s for s in specs if states[s["id"]] != "done"]
     n = {k: sum(v == k for v in states.values()) for k in ("done", "new", "resume", "eval")}
-    grid = (f"{len(cfg.algos)} algo(s) x {len(cfg.envs)} env(s) x {len(cfg.residual)} residual setting(s) x "
-            f"{len(cfg.seeds)} seed(s)")
+    grid = (
+        f"{len(cfg.algos)} algo(s) x {len(cfg.envs)} env(s) x {len(cfg.residual)} residual setting(s) x "
+        f"{len(cfg.seeds)} seed(s)"
+    )
     say(f"crane-rl sweep {cfg.name}: {len(specs)} jobs ({grid}) -> {cfg.out}")
-    say(f"  already done: {n['done']}; to run: {len(todo)} (new {n['new']}, resume training {n['resume']}, "
-        f"evaluation only {n['eval']})")
+    say(
+        f"  already done: {n['done']}; to run: {len(todo)} (new {n['new']}, resume training {n['resume']}, "
+        f"evaluation only {n['eval']})"
+    )
     no_suite = sorted({s["env"] for s in specs if not s["suites"]})
     if no_suite:
         say(f"  no eval suite for {no_suite}: those jobs train only")
@@ -917,8 +1068,10 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
     if todo and not dry_run and backend == "ray":
         address = address or "auto"
         ray, started_ray = connect_ray(address, num_cpus=workers, timeout=connect_timeout, cpus_per_job=cpus_per_job)
-        say(f"  backend: ray at {address!r} ({ray.cluster_resources().get('CPU', 0):g} CPUs), "
-            f"{cpus_per_job} CPU(s) per job")
+        say(
+            f"  backend: ray at {address!r} ({ray.cluster_resources().get('CPU', 0):g} CPUs), "
+            f"{cpus_per_job} CPU(s) per job"
+        )
     elif todo and not dry_run:
         workers = workers or 1
         say(f"  backend: local, {min(workers, len(todo))} worker process(es)")
@@ -937,17 +1090,26 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
     interrupted = False
     if todo:
         cfg.out.mkdir(parents=True, exist_ok=True)
-        _write_json(cfg.out / "sweep.json", {"name": cfg.name, "source": cfg.source, "config": cfg.raw,
-                                             "out": str(cfg.out), "jobs": [s["id"] for s in specs],
-                                             "written_utc": _now()})
+        _write_json(
+            cfg.out / "sweep.json",
+            {
+                "name": cfg.name,
+                "source": cfg.source,
+                "config": cfg.raw,
+                "out": str(cfg.out),
+                "jobs": [s["id"] for s in specs],
+                "written_utc": _now(),
+            },
+        )
 
         def report(record: dict) -> None:
             nonlocal completed
             completed += 1
             records[record["id"]] = record
             t = record.get("timings") or {}
-            detail = (f"in {_fmt_s(t.get('total_s'))} s" if record["status"] == "done"
-                      else f"{record.get('error', '')}"[:200])
+            detail = (
+                f"in {_fmt_s(t.get('total_s'))} s" if record["status"] == "done" else f"{record.get('error', '')}"[:200]
+            )
             say(f"  [{completed}/{len(todo)}] {record['id']}: {record['status']} {detail}")
 
         try:
@@ -966,17 +1128,32 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
             if s["id"] not in records:
                 records[s["id"]] = _interrupted_record(s, since)
     ordered = [records.get(s["id"]) or {**_identity(s), "status": "not run", "error": "no result"} for s in specs]
-    result = SweepResult(cfg.name, cfg.out, ordered, interrupted=interrupted, backend=backend,
-                         wall_s=round(time.perf_counter() - t_start, 2))
+    result = SweepResult(
+        cfg.name,
+        cfg.out,
+        ordered,
+        interrupted=interrupted,
+        backend=backend,
+        wall_s=round(time.perf_counter() - t_start, 2),
+    )
     table = summary_table(ordered)
     counts = {k: result.count(k) for k in ("done", "skipped", "failed", "interrupted", "not run") if result.count(k)}
     say("")
     say(table)
     say(f"sweep {cfg.name}: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" in {result.wall_s:.1f} s")
     if cfg.out.is_dir():
-        _write_json(cfg.out / "summary.json", {"name": cfg.name, "backend": backend, "wall_s": result.wall_s,
-                                               "interrupted": interrupted, "counts": counts, "jobs": ordered,
-                                               "written_utc": _now()})
+        _write_json(
+            cfg.out / "summary.json",
+            {
+                "name": cfg.name,
+                "backend": backend,
+                "wall_s": result.wall_s,
+                "interrupted": interrupted,
+                "counts": counts,
+                "jobs": ordered,
+                "written_utc": _now(),
+            },
+        )
     if not result.ok:
         say("re-run the same command to retry the failed or interrupted jobs (finished ones are skipped)")
     return result
@@ -987,9 +1164,15 @@ def run_sweep(config: str | os.PathLike | dict | SweepConfig, *, backend: str = 
 # ----------------------------------------------------------------------------------------------
 def _run_cli(args: argparse.Namespace) -> int:
     try:
-        result = run_sweep(args.config, backend=args.backend, workers=args.workers, address=args.address,
-                           cpus_per_job=args.cpus_per_job, connect_timeout=args.connect_timeout,
-                           dry_run=args.dry_run)
+        result = run_sweep(
+            args.config,
+            backend=args.backend,
+            workers=args.workers,
+            address=args.address,
+            cpus_per_job=args.cpus_per_job,
+            connect_timeout=args.connect_timeout,
+            dry_run=args.dry_run,
+        )
     except (ValueError, FileNotFoundError) as exc:
         print(f"crane-rl sweep: error: {exc}", file=sys.stderr)
         print("no job was started", file=sys.stderr)
@@ -1002,20 +1185,36 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl sweep`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser("sweep", help="train + evaluate an algo x env x seed grid (local processes or Ray)",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser(
+        "sweep",
+        help="train + evaluate an algo x env x seed grid (local processes or Ray)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("config", help=f"sweep YAML file, or a packaged sweep name ({', '.join(packaged_sweeps())})")
-    p.add_argument("--backend", choices=BACKENDS, default="local",
-                   help="local: a process pool (default); ray: one Ray task per job on --address")
-    p.add_argument("--workers", type=int_at_least(1), default=None,
-                   help="local: parallel worker processes (default 1); ray: most jobs in flight (default: all; "
-                        "with --address local also the CPUs of the started instance)")
-    p.add_argument("--address", default=None,
-                   help="--backend ray: 'auto' (default: RAY_ADDRESS or the `ray start` cluster), 'local' (start "
-                        "Ray here), HOST:PORT or ray://HOST:PORT")
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="local",
+        help="local: a process pool (default); ray: one Ray task per job on --address",
+    )
+    p.add_argument(
+        "--workers",
+        type=int_at_least(1),
+        default=None,
+        help="local: parallel worker processes (default 1); ray: most jobs in flight (default: all; "
+        "with --address local also the CPUs of the started instance)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="--backend ray: 'auto' (default: RAY_ADDRESS or the `ray start` cluster), 'local' (start "
+        "Ray here), HOST:PORT or ray://HOST:PORT",
+    )
     p.add_argument("--cpus-per-job", type=int_at_least(1), default=1, help="Ray CPUs reserved per job (default 1)")
-    p.add_argument("--connect-timeout", type=float, default=15.0,
-                   help="seconds to wait for the Ray address to answer (default 15)")
+    p.add_argument(
+        "--connect-timeout", type=float, default=15.0, help="seconds to wait for the Ray address to answer (default 15)"
+    )
     p.add_argument("--dry-run", action="store_true", help="validate and list the jobs and their state; run nothing")
     p.set_defaults(func=_run_cli)
     return p

@@ -28,12 +28,24 @@ from crane_rl.tasks.scenarios import sample_ship_scenario, sample_tower_scenario
 from crane_rl.tasks.suites import load_suite
 
 CRANES = {
-    "ship": {"env_id": "crane_rl/ShipCrane-v0", "gains": "ship_crane", "val": "ship_val",
-             "sampler": sample_ship_scenario, "train_n": 4,
-             "k": (0.1, 0.2, 0.3), "fraction": (0.22, 0.28)},
-    "tower": {"env_id": "crane_rl/TowerCrane-v0", "gains": "tower_crane", "val": "tower_val",
-              "sampler": sample_tower_scenario, "train_n": 16,
-              "k": (0.2, 0.3, 0.4, 0.5, 0.6), "fraction": (0.22, 0.25, 0.28, 0.31, 0.34)},
+    "ship": {
+        "env_id": "crane_rl/ShipCrane-v0",
+        "gains": "ship_crane",
+        "val": "ship_val",
+        "sampler": sample_ship_scenario,
+        "train_n": 4,
+        "k": (0.1, 0.2, 0.3),
+        "fraction": (0.22, 0.28),
+    },
+    "tower": {
+        "env_id": "crane_rl/TowerCrane-v0",
+        "gains": "tower_crane",
+        "val": "tower_val",
+        "sampler": sample_tower_scenario,
+        "train_n": 16,
+        "k": (0.2, 0.3, 0.4, 0.5, 0.6),
+        "fraction": (0.22, 0.25, 0.28, 0.31, 0.34),
+    },
 }
 #: Seed of the training-distribution draws used for tuning (disjoint from the suites' seeds).
 TRAIN_SEED = 7_000_000
@@ -65,8 +77,15 @@ def tune(crane: str, k_grid=None, fraction_grid=None) -> pd.DataFrame:
         gains = DPFGains(k_in=k, k_out=k, tau_in=base_gains.tau_in, tau_out=base_gains.tau_out)
         policy = DPFPolicy(env, gains=gains, tracking=tracking, delay_fraction=fraction)
         values = [run_episode(env, policy, scenario, seed)[SCORE_METRIC] for scenario, seed in pairs]
-        rows.append({"k": k, "delay_fraction": fraction, SCORE_METRIC: float(np.mean(values)),
-                     "worst": float(np.max(values)), "episodes": len(values)})
+        rows.append(
+            {
+                "k": k,
+                "delay_fraction": fraction,
+                SCORE_METRIC: float(np.mean(values)),
+                "worst": float(np.max(values)),
+                "episodes": len(values),
+            }
+        )
         print(f"{crane}: k={k:.2f} delay={fraction:.2f} T -> mean {SCORE_METRIC} {rows[-1][SCORE_METRIC]:.4f}")
     env.close()
     return pd.DataFrame(rows)
@@ -83,18 +102,25 @@ def write_tuned(crane: str, table: pd.DataFrame, out_dir: Path = Path("results/d
     nominal = load_dpf_entry(spec["gains"])[0]
     data[spec["gains"]] = {
         "description": f"DPF tuned on {spec['val']} + {spec['train_n']} train-sampler scenarios "
-                       f"(crane-rl tune-dpf --crane {crane}); mean {SCORE_METRIC} {best[SCORE_METRIC]:.4f}",
-        "k_in": float(best["k"]), "k_out": float(best["k"]),
-        "tau_in": float(nominal.tau_in), "tau_out": float(nominal.tau_out),
+        f"(crane-rl tune-dpf --crane {crane}); mean {SCORE_METRIC} {best[SCORE_METRIC]:.4f}",
+        "k_in": float(best["k"]),
+        "k_out": float(best["k"]),
+        "tau_in": float(nominal.tau_in),
+        "tau_out": float(nominal.tau_out),
         "delay_fraction": float(best["delay_fraction"]),
-        "tracking": {"kp": list(tracking.kp), "feedforward": tracking.feedforward,
-                     "brake_fraction": tracking.brake_fraction, "lead_s": tracking.lead_s},
+        "tracking": {
+            "kp": list(tracking.kp),
+            "feedforward": tracking.feedforward,
+            "brake_fraction": tracking.brake_fraction,
+            "lead_s": tracking.lead_s,
+        },
     }
     tmp = TUNED_FILE.with_suffix(".yaml.tmp")
-    tmp.write_text("# DPF gains tuned on the train and val suites only (never test/ood). Written by\n"
-                   "# `crane-rl tune-dpf`; delays are delay_fraction x the measured cable's period\n"
-                   "# (tau_in/tau_out are unused then and kept at the thesis's values).\n"
-                   + yaml.safe_dump(data, sort_keys=False))
+    tmp.write_text(
+        "# DPF gains tuned on the train and val suites only (never test/ood). Written by\n"
+        "# `crane-rl tune-dpf`; delays are delay_fraction x the measured cable's period\n"
+        "# (tau_in/tau_out are unused then and kept at the thesis's values).\n" + yaml.safe_dump(data, sort_keys=False)
+    )
     os.replace(tmp, TUNED_FILE)
     return data[spec["gains"]]
 

@@ -21,8 +21,8 @@ plane) and the tangential axis ``e_t = e_z x e_r``, exactly as ``kinematics.sway
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -63,8 +63,9 @@ def spline_path(times: np.ndarray, points: np.ndarray) -> SuspensionPath:
     return lambda t: (spline(t), d1(t), d2(t))
 
 
-def boom_tip_path(motion: MotionRecord, luff: float, slew: float, boom_base: np.ndarray,
-                  boom_length: float, dt: float = 0.01) -> SuspensionPath:
+def boom_tip_path(
+    motion: MotionRecord, luff: float, slew: float, boom_base: np.ndarray, boom_length: float, dt: float = 0.01
+) -> SuspensionPath:
     """Boom-tip path of a crane with fixed luff and slew on a ship following ``motion``, eq. (3.19).
 
     The tip is computed on a fine grid and splined; with ``dt`` = 0.01 s the interpolation error
@@ -77,8 +78,7 @@ def boom_tip_path(motion: MotionRecord, luff: float, slew: float, boom_base: np.
     return spline_path(times, points)
 
 
-def _angle_rhs(path: SuspensionPath, length: float, damping: float, gravity: float,
-               e_r: np.ndarray, e_t: np.ndarray):
+def _angle_rhs(path: SuspensionPath, length: float, damping: float, gravity: float, e_r: np.ndarray, e_t: np.ndarray):
     two_c = 2.0 * damping
 
     def rhs(t, y):
@@ -89,8 +89,7 @@ def _angle_rhs(path: SuspensionPath, length: float, damping: float, gravity: flo
         sx, cx, sy, cy = np.sin(mu_x), np.cos(mu_x), np.sin(mu_y), np.cos(mu_y)
         g_eff = (gravity + a_z) / length
         acc_x = -two_c * w_x + (2.0 * sy * w_x * w_y - g_eff * sx - a_r / length * cx) / cy
-        acc_y = (-two_c * w_y - sy * cy * w_x**2 - g_eff * cx * sy + a_r / length * sx * sy
-                 - a_t / length * cy)
+        acc_y = -two_c * w_y - sy * cy * w_x**2 - g_eff * cx * sy + a_r / length * sx * sy - a_t / length * cy
         return [w_x, w_y, acc_x, acc_y]
 
     return rhs
@@ -143,8 +142,15 @@ def simulate_pendulum(
     w0 = np.asarray(sway_rate0, dtype=float)
     span = (float(t_eval[0]), float(t_eval[-1]))
     if form == "angles":
-        sol = solve_ivp(_angle_rhs(path, length, damping, gravity, e_r, e_t), span,
-                        np.concatenate([mu0, w0]), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            _angle_rhs(path, length, damping, gravity, e_r, e_t),
+            span,
+            np.concatenate([mu0, w0]),
+            method="DOP853",
+            t_eval=t_eval,
+            rtol=rtol,
+            atol=atol,
+        )
         mu_in, mu_out = sol.y[0], sol.y[1]
         offsets = np.array([payload_offset_from_angles(a, b, length, e_r) for a, b in zip(mu_in, mu_out)])
         offset_rates = _offset_rates(mu_in, mu_out, sol.y[2], sol.y[3], length, e_r, e_t)
@@ -152,8 +158,15 @@ def simulate_pendulum(
         d0 = payload_offset_from_angles(mu0[0], mu0[1], length, e_r)
         eps = 1e-7
         d0_rate = (payload_offset_from_angles(mu0[0] + eps * w0[0], mu0[1] + eps * w0[1], length, e_r) - d0) / eps
-        sol = solve_ivp(_cartesian_rhs(path, length, damping, gravity), span, np.concatenate([d0, d0_rate]),
-                        method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            _cartesian_rhs(path, length, damping, gravity),
+            span,
+            np.concatenate([d0, d0_rate]),
+            method="DOP853",
+            t_eval=t_eval,
+            rtol=rtol,
+            atol=atol,
+        )
         offsets, offset_rates = sol.y[:3].T, sol.y[3:].T
         angles = np.array([sway_angles(d, e_r) for d in offsets])
         mu_in, mu_out = angles[:, 0], angles[:, 1]

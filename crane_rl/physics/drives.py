@@ -64,9 +64,17 @@ class RateLimitedDrives:
         rows_position = [[0.0] * len(self.rate) for _ in fractions]
         rows_rate = [[0.0] * len(self.rate) for _ in fractions]
         new_rates, saturated = [], []
-        for i, (command, start_rate, position, rate_max, max_change, low, high) in enumerate(zip(
-                np.asarray(rate_command, dtype=float).tolist(), self.rate.tolist(), self.position.tolist(),
-                self._rate_max, self._max_change, self._low, self._high)):
+        for i, (command, start_rate, position, rate_max, max_change, low, high) in enumerate(
+            zip(
+                np.asarray(rate_command, dtype=float).tolist(),
+                self.rate.tolist(),
+                self.position.tolist(),
+                self._rate_max,
+                self._max_change,
+                self._low,
+                self._high,
+            )
+        ):
             clipped = min(max(command, -rate_max), rate_max)
             new_rate = min(max(clipped, start_rate - max_change), start_rate + max_change)
             flagged = clipped != command or new_rate != clipped

@@ -83,13 +83,14 @@ def ship_rotation_and_rate(attitude: np.ndarray, attitude_rate: np.ndarray) -> t
     return rotation, rotation_rate
 
 
-def boom_tip_in_ship_rate(luff: float, slew: float, luff_rate: float, slew_rate: float,
-                          boom_length: float) -> np.ndarray:
+def boom_tip_in_ship_rate(
+    luff: float, slew: float, luff_rate: float, slew_rate: float, boom_length: float
+) -> np.ndarray:
     """Time derivative of ``boom_tip_in_ship`` for given luff and slew rates (rad/s)."""
     cl, sl, cs, ss = math.cos(luff), math.sin(luff), math.cos(slew), math.sin(slew)
-    return boom_length * np.array([-sl * cs * luff_rate - cl * ss * slew_rate,
-                                   -sl * ss * luff_rate + cl * cs * slew_rate,
-                                   cl * luff_rate])
+    return boom_length * np.array(
+        [-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate, cl * luff_rate]
+    )
 
 
 def boom_tip_inertial(
@@ -108,9 +109,7 @@ def boom_tip_inertial(
     return np.array([sway, surge, heave]) + rotation @ boom_tip_in_ship(luff, slew, boom_base, boom_length)
 
 
-def boom_tip_target_stationary(
-    luff: float, slew: float, boom_base: np.ndarray, boom_length: float
-) -> np.ndarray:
+def boom_tip_target_stationary(luff: float, slew: float, boom_base: np.ndarray, boom_length: float) -> np.ndarray:
     """Operator's inertial boom-tip target as for a stationary ship, eqs. (3.22)-(3.23).
 
     Returns (x_i, y_i): the horizontal boom-tip position the operator's luff and slew would give
@@ -181,7 +180,9 @@ def closest_luff_slew(
     x0 = np.array([np.clip(initial[0], lo, hi), initial[1]])
     fit = least_squares(
         lambda q: boom_tip_inertial(q[0], q[1], ship_pose, boom_base, boom_length)[:2] - target,
-        x0, bounds=([lo, -np.inf], [hi, np.inf]), xtol=1e-10,
+        x0,
+        bounds=([lo, -np.inf], [hi, np.inf]),
+        xtol=1e-10,
     )
     return float(fit.x[0]), float(fit.x[1])
 

@@ -31,8 +31,11 @@ def _reference_returns(eval_root: Path, suite: str, n_episodes: int) -> dict[str
     return refs
 
 
-def learning_curves(runs_root: Path = Path("runs"), eval_root: Path = Path("results/eval"),
-                    out_dir: Path = Path("results/learning_curves")) -> pd.DataFrame:
+def learning_curves(
+    runs_root: Path = Path("runs"),
+    eval_root: Path = Path("results/eval"),
+    out_dir: Path = Path("results/learning_curves"),
+) -> pd.DataFrame:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -53,14 +56,35 @@ def learning_curves(runs_root: Path = Path("runs"), eval_root: Path = Path("resu
             n_episodes = data["results"].shape[1]
             color = f"C{sorted({p.parts[-4] for p in runs}).index(entry)}"
             ax.plot(data["timesteps"], mean, color=color, alpha=0.8, label=entry if seed == "seed0" else None)
-            config = json.loads((path.parent / "provenance.json").read_text()) if (path.parent / "provenance.json").is_file() else {}
-            rows.append({"crane": crane, "entry": entry, "seed": seed, "timesteps": int(data["timesteps"][-1]),
-                         "final_val_return": float(mean[-1]), "best_val_return": float(mean.max()),
-                         "git_commit": config.get("git_commit")})
+            config = (
+                json.loads((path.parent / "provenance.json").read_text())
+                if (path.parent / "provenance.json").is_file()
+                else {}
+            )
+            rows.append(
+                {
+                    "crane": crane,
+                    "entry": entry,
+                    "seed": seed,
+                    "timesteps": int(data["timesteps"][-1]),
+                    "final_val_return": float(mean[-1]),
+                    "best_val_return": float(mean.max()),
+                    "git_commit": config.get("git_commit"),
+                }
+            )
         for name, value in _reference_returns(Path(eval_root), suite, n_episodes).items():
             ax.axhline(value, ls="--", color="k" if name == "dpf" else "0.6", lw=1, label=f"{name} (val)")
-            rows.append({"crane": crane, "entry": name, "seed": "-", "timesteps": 0, "final_val_return": value,
-                         "best_val_return": value, "git_commit": None})
+            rows.append(
+                {
+                    "crane": crane,
+                    "entry": name,
+                    "seed": "-",
+                    "timesteps": 0,
+                    "final_val_return": value,
+                    "best_val_return": value,
+                    "git_commit": None,
+                }
+            )
         ax.set_xlabel("environment steps")
         ax.set_ylabel(f"mean return on {n_episodes} {suite} episodes")
         ax.set_yscale("symlog", linthresh=1.0)

@@ -38,9 +38,9 @@ import json
 import math
 import platform
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -52,14 +52,13 @@ from crane_rl.control.dpf import (
     TowerCraneDPF,
     load_dpf_settings,
 )
-from crane_rl.util.provenance import git_state
-from crane_rl.physics.sea.records import worst_case_motion
-from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import INCH, TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
+from crane_rl.util.provenance import git_state
 
-__all__ = ["run_reproduction", "reproduction_ship_config", "ship_scale_model_config", "Run",
-           "simulate", "EXPERIMENTS"]
+__all__ = ["run_reproduction", "reproduction_ship_config", "ship_scale_model_config", "Run", "simulate", "EXPERIMENTS"]
 
 DEG = math.pi / 180.0
 
@@ -88,10 +87,15 @@ def ship_scale_model_config(scale: float = 24.0, **overrides) -> ShipCraneConfig
         payload_mass=base.payload_mass / scale**3,
         payload_size=tuple(float(v) / scale for v in base.payload_size),
         damping=0.01,
-        luff_rate_max_deg=20.0, slew_rate_max_deg=60.0, luff_accel_max_deg=60.0, slew_accel_max_deg=60.0,
+        luff_rate_max_deg=20.0,
+        slew_rate_max_deg=60.0,
+        luff_accel_max_deg=60.0,
+        slew_accel_max_deg=60.0,
         hoist_rate_max=base.hoist_rate_max / math.sqrt(scale),
-        cable_length_min=0.2, cable_length_max=2.5,
-        physics_hz=240.0, control_hz=60.0,
+        cable_length_min=0.2,
+        cable_length_max=2.5,
+        physics_hz=240.0,
+        control_hz=60.0,
     )
     values.update(overrides)
     return ShipCraneConfig(**values)
@@ -168,8 +172,15 @@ class Run:
         return np.max(np.abs(self.drive_position - self.operator_position), axis=0)
 
 
-def simulate(scene, reset: Callable[[], object], operator: OperatorProfile, law, duration: float,
-             controlled: bool | Callable[[object], bool] = True, label: str = "") -> Run:
+def simulate(
+    scene,
+    reset: Callable[[], object],
+    operator: OperatorProfile,
+    law,
+    duration: float,
+    controlled: bool | Callable[[object], bool] = True,
+    label: str = "",
+) -> Run:
     """Run ``scene`` for ``duration`` s. ``controlled``: True (DPF from the start), False (operator
     only) or a predicate on the state that switches DPF on (and keeps it on) once true."""
     wall0 = time.perf_counter()
@@ -180,8 +191,22 @@ def simulate(scene, reset: Callable[[], object], operator: OperatorProfile, law,
     on = controlled is True
     switch = controlled if callable(controlled) else None
     n = int(round(duration / scene.control_dt))
-    rec = {k: [] for k in ("t", "sway_in", "sway_out", "drive_position", "drive_rate", "drive_saturated",
-                           "operator_position", "operator_rate", "payload_xy", "suspension_xy", "controller_on")}
+    rec = {
+        k: []
+        for k in (
+            "t",
+            "sway_in",
+            "sway_out",
+            "drive_position",
+            "drive_rate",
+            "drive_saturated",
+            "operator_position",
+            "operator_rate",
+            "payload_xy",
+            "suspension_xy",
+            "controller_on",
+        )
+    }
     switch_time = None
 
     def record(st, op, is_on):
@@ -214,8 +239,14 @@ def simulate(scene, reset: Callable[[], object], operator: OperatorProfile, law,
             break
     record(state, operator(state.t), on)
     arrays = {k: np.asarray(v) for k, v in rec.items()}
-    return Run(label=label, dt=scene.control_dt, diverged=diverged, wall_s=time.perf_counter() - wall0,
-               switch_time=switch_time, **arrays)
+    return Run(
+        label=label,
+        dt=scene.control_dt,
+        diverged=diverged,
+        wall_s=time.perf_counter() - wall0,
+        switch_time=switch_time,
+        **arrays,
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -248,9 +279,15 @@ def _f(x, nd: int = 2) -> str:
     return f"{x:.{nd}f}"
 
 
-def _ship_runs(cfg: ShipCraneConfig, gain_set: str, duration: float, operator: OperatorProfile,
-               motion_kwargs: dict, sway_in0: float = 0.0, controlled_modes=(("uncontrolled", False),
-                                                                           ("controlled", True))) -> dict[str, Run]:
+def _ship_runs(
+    cfg: ShipCraneConfig,
+    gain_set: str,
+    duration: float,
+    operator: OperatorProfile,
+    motion_kwargs: dict,
+    sway_in0: float = 0.0,
+    controlled_modes=(("uncontrolled", False), ("controlled", True)),
+) -> dict[str, Run]:
     gains, tracking = load_dpf_settings(gain_set)
     omega = math.sqrt(cfg.gravity / cfg.cable_length)
     motion = worst_case_motion(omega, duration_s=duration + 2.0, **motion_kwargs)
@@ -260,8 +297,9 @@ def _ship_runs(cfg: ShipCraneConfig, gain_set: str, duration: float, operator: O
         scene = ShipCraneScene(cfg)
         law = ShipCraneDPF(gains, cfg, tracking)
         try:
-            runs[label] = simulate(scene, lambda: scene.reset(motion, luff0, slew0, sway_in=sway_in0), operator,
-                                   law, duration, mode, label)
+            runs[label] = simulate(
+                scene, lambda: scene.reset(motion, luff0, slew0, sway_in=sway_in0), operator, law, duration, mode, label
+            )
         finally:
             scene.close()
     return runs
@@ -281,8 +319,14 @@ def exp_ch4_worst_case(quick: bool) -> Experiment:
     duration = 30.0 if quick else 320.0
     op = OperatorProfile.hold(45 * DEG, 0.0)
     e.runs = _ship_runs(cfg, "ship_crane", duration, op, {})
-    default = _ship_runs(ShipCraneConfig(**WEAK_SHIP_DRIVES), "ship_crane", duration, op, {},
-                         controlled_modes=(("controlled, weak drives", True),))
+    default = _ship_runs(
+        ShipCraneConfig(**WEAK_SHIP_DRIVES),
+        "ship_crane",
+        duration,
+        op,
+        {},
+        controlled_modes=(("controlled, weak drives", True),),
+    )
     e.runs.update(default)
     u, c, d = e.runs["uncontrolled"], e.runs["controlled"], e.runs["controlled, weak drives"]
     omega = math.sqrt(cfg.gravity / cfg.cable_length)
@@ -290,27 +334,59 @@ def exp_ch4_worst_case(quick: bool) -> Experiment:
     ex = "Fig. 4.2 worst case"
     t_ss = 0.5 * duration
     e.rows += [
-        Row(ex, f"uncontrolled peak in-plane / out-of-plane, {duration:.0f} s (deg)", "~70 / ~65",
-            _f((u.peak_deg("in"), u.peak_deg("out")), 1)),
-        Row(ex, "controlled peak in-plane / out-of-plane (deg)", "< 1.5 / < 1",
-            _f((c.peak_deg("in"), c.peak_deg("out")))),
-        Row(ex, f"controlled peak after {t_ss:.0f} s, in / out (deg; the peak above is the start-up transient)", "-",
-            _f((c.peak_deg("in", t_ss), c.peak_deg("out", t_ss)))),
-        Row("Fig. 4.3 controller actions", "max luff / slew rate (deg/s)", "< 1 / < 0.5",
-            _f(np.degrees(c.peak_rate()))),
-        Row("Fig. 4.3 controller actions", "max luff / slew rate after 20 s (deg/s)", "< 1 / < 0.5",
-            _f(np.degrees(c.peak_rate(20.0)))),
-        Row("Fig. 4.3 controller actions", "kinematic need: luff rate / accel. to hold the tip against 2 deg roll "
-            "(deg/s, deg/s^2; computed)", "-", _f((math.degrees(need_rate), math.degrees(need_acc)))),
-        Row("Fig. 4.3 controller actions", "max luff / slew excursion from operator (deg)", "-",
-            _f(np.degrees(c.max_control_offset()))),
+        Row(
+            ex,
+            f"uncontrolled peak in-plane / out-of-plane, {duration:.0f} s (deg)",
+            "~70 / ~65",
+            _f((u.peak_deg("in"), u.peak_deg("out")), 1),
+        ),
+        Row(
+            ex,
+            "controlled peak in-plane / out-of-plane (deg)",
+            "< 1.5 / < 1",
+            _f((c.peak_deg("in"), c.peak_deg("out"))),
+        ),
+        Row(
+            ex,
+            f"controlled peak after {t_ss:.0f} s, in / out (deg; the peak above is the start-up transient)",
+            "-",
+            _f((c.peak_deg("in", t_ss), c.peak_deg("out", t_ss))),
+        ),
+        Row(
+            "Fig. 4.3 controller actions", "max luff / slew rate (deg/s)", "< 1 / < 0.5", _f(np.degrees(c.peak_rate()))
+        ),
+        Row(
+            "Fig. 4.3 controller actions",
+            "max luff / slew rate after 20 s (deg/s)",
+            "< 1 / < 0.5",
+            _f(np.degrees(c.peak_rate(20.0))),
+        ),
+        Row(
+            "Fig. 4.3 controller actions",
+            "kinematic need: luff rate / accel. to hold the tip against 2 deg roll (deg/s, deg/s^2; computed)",
+            "-",
+            _f((math.degrees(need_rate), math.degrees(need_acc))),
+        ),
+        Row(
+            "Fig. 4.3 controller actions",
+            "max luff / slew excursion from operator (deg)",
+            "-",
+            _f(np.degrees(c.max_control_offset())),
+        ),
         Row(ex, "controlled: drive saturation, luff / slew (fraction of steps)", "-", _f(c.saturation_fraction(), 3)),
-        Row(ex, "controlled with weak drives (luff 2, slew 3 deg/s, 1 deg/s^2): peak in / out (deg)", "-",
-            _f((d.peak_deg("in"), d.peak_deg("out")), 2)),
-        Row(ex, f"  weak drives: peak after {t_ss:.0f} s in / out (deg); saturation luff / slew (fraction of steps)",
-            "-", _f((d.peak_deg("in", t_ss), d.peak_deg("out", t_ss))) + "; " + _f(d.saturation_fraction(), 3)),
-        Row(ex, "controlled effort E_rate / E_inertial (proxies; uncontrolled: 0)", "-",
-            _f(c.energy_proxies(), 4)),
+        Row(
+            ex,
+            "controlled with weak drives (luff 2, slew 3 deg/s, 1 deg/s^2): peak in / out (deg)",
+            "-",
+            _f((d.peak_deg("in"), d.peak_deg("out")), 2),
+        ),
+        Row(
+            ex,
+            f"  weak drives: peak after {t_ss:.0f} s in / out (deg); saturation luff / slew (fraction of steps)",
+            "-",
+            _f((d.peak_deg("in", t_ss), d.peak_deg("out", t_ss))) + "; " + _f(d.saturation_fraction(), 3),
+        ),
+        Row(ex, "controlled effort E_rate / E_inertial (proxies; uncontrolled: 0)", "-", _f(c.energy_proxies(), 4)),
     ]
     e.metrics = {
         "uncontrolled_peak_deg": [u.peak_deg("in"), u.peak_deg("out")],
@@ -333,7 +409,8 @@ def exp_ch4_worst_case(quick: bool) -> Experiment:
         "pitch likewise needs about half of it in slew. A 1 deg/s^2 luff acceleration is below the "
         f"{math.degrees(need_acc):.2f} deg/s^2 needed, hence the saturation of the weak-drive run. The controlled "
         "peaks occur in the first minute: the seed's sines start abruptly, the boom must jump to full rate at "
-        "t = 0, and the resulting kick decays at the DPF rate; the steady state is much smaller.")
+        "t = 0, and the resulting kick decays at the DPF rate; the steady state is much smaller."
+    )
     return e
 
 
@@ -347,22 +424,43 @@ def exp_ch4_slewing(quick: bool) -> Experiment:
     eu, ec = u.energy_proxies(), c.energy_proxies()
     ex = "Fig. 4.4 slewing 90 deg / 40 s"
     e.rows += [
-        Row(ex, "uncontrolled peak in-plane / out-of-plane (deg)", "~85 / ~80",
-            _f((u.peak_deg("in"), u.peak_deg("out")), 1)),
-        Row(ex, "controlled peak in-plane / out-of-plane (deg)", "< 8 / < 8", _f((c.peak_deg("in"), c.peak_deg("out")))),
-        Row(ex, "controlled max luff / slew rate (deg/s) [operator sweep alone: slew 7.07]", "-",
-            _f(np.degrees(c.peak_rate()))),
+        Row(
+            ex,
+            "uncontrolled peak in-plane / out-of-plane (deg)",
+            "~85 / ~80",
+            _f((u.peak_deg("in"), u.peak_deg("out")), 1),
+        ),
+        Row(
+            ex, "controlled peak in-plane / out-of-plane (deg)", "< 8 / < 8", _f((c.peak_deg("in"), c.peak_deg("out")))
+        ),
+        Row(
+            ex,
+            "controlled max luff / slew rate (deg/s) [operator sweep alone: slew 7.07]",
+            "-",
+            _f(np.degrees(c.peak_rate())),
+        ),
         Row(ex, "controlled drive saturation, luff / slew (fraction of steps)", "-", _f(c.saturation_fraction(), 3)),
-        Row(ex, "actuator effort controlled / uncontrolled, E_rate proxy", "~1.2 (input power)",
-            _f(ec[0] / eu[0] if eu[0] > 0 else float("nan"), 3)),
-        Row(ex, "actuator effort controlled / uncontrolled, E_inertial proxy", "~1.2 (input power)",
-            _f(ec[1] / eu[1] if eu[1] > 0 else float("nan"), 3)),
+        Row(
+            ex,
+            "actuator effort controlled / uncontrolled, E_rate proxy",
+            "~1.2 (input power)",
+            _f(ec[0] / eu[0] if eu[0] > 0 else float("nan"), 3),
+        ),
+        Row(
+            ex,
+            "actuator effort controlled / uncontrolled, E_inertial proxy",
+            "~1.2 (input power)",
+            _f(ec[1] / eu[1] if eu[1] > 0 else float("nan"), 3),
+        ),
     ]
-    e.metrics = {"uncontrolled_peak_deg": [u.peak_deg("in"), u.peak_deg("out")],
-                 "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
-                 "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
-                 "controlled_saturation": c.saturation_fraction().tolist(),
-                 "energy_uncontrolled": list(eu), "energy_controlled": list(ec)}
+    e.metrics = {
+        "uncontrolled_peak_deg": [u.peak_deg("in"), u.peak_deg("out")],
+        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
+        "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
+        "controlled_saturation": c.saturation_fraction().tolist(),
+        "energy_uncontrolled": list(eu),
+        "energy_controlled": list(ec),
+    }
     return e
 
 
@@ -384,21 +482,41 @@ def exp_ch4_disturbance(quick: bool) -> Experiment:
     fit = -envelope_growth_rate(c.t[w], c.sway_in[w])
     e.rows += [
         Row(ex, "uncontrolled peak in-plane (deg)", "~100", _f(u.peak_deg("in"), 1)),
-        Row(ex, f"controlled envelope decay rate over 0-{t_fit:.0f} s, measured / eq. 3.10 (1/s)", "-",
-            _f((fit, predicted), 4)),
-        Row(ex, "controlled: time until in-plane stays < 2 deg (s)", "'dropped rapidly'",
-            _f(c.settle_time(2.0, which="in"), 1)),
-        Row(ex, "  for comparison: ln(60/2) / (eq. 3.10 decay rate) (s; computed)", "-",
-            _f(math.log(30.0) / predicted, 1)),
+        Row(
+            ex,
+            f"controlled envelope decay rate over 0-{t_fit:.0f} s, measured / eq. 3.10 (1/s)",
+            "-",
+            _f((fit, predicted), 4),
+        ),
+        Row(
+            ex,
+            "controlled: time until in-plane stays < 2 deg (s)",
+            "'dropped rapidly'",
+            _f(c.settle_time(2.0, which="in"), 1),
+        ),
+        Row(
+            ex,
+            "  for comparison: ln(60/2) / (eq. 3.10 decay rate) (s; computed)",
+            "-",
+            _f(math.log(30.0) / predicted, 1),
+        ),
         Row(ex, f"controlled peak in-plane after {t_tail:.0f} s (deg)", "< 2", _f(c.peak_deg("in", t_tail))),
-        Row(ex, "controlled max luff / slew rate (deg/s); saturation luff / slew (fraction)", "-",
-            _f(np.degrees(c.peak_rate())) + "; " + _f(c.saturation_fraction(), 3)),
+        Row(
+            ex,
+            "controlled max luff / slew rate (deg/s); saturation luff / slew (fraction)",
+            "-",
+            _f(np.degrees(c.peak_rate())) + "; " + _f(c.saturation_fraction(), 3),
+        ),
     ]
-    e.metrics = {"uncontrolled_peak_in_deg": u.peak_deg("in"), "controlled_settle_2deg_s": c.settle_time(2.0, which="in"),
-                 "controlled_decay_rate_fit": fit, "decay_rate_predicted": predicted,
-                 "controlled_tail_peak_in_deg": c.peak_deg("in", t_tail),
-                 "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
-                 "controlled_saturation": c.saturation_fraction().tolist()}
+    e.metrics = {
+        "uncontrolled_peak_in_deg": u.peak_deg("in"),
+        "controlled_settle_2deg_s": c.settle_time(2.0, which="in"),
+        "controlled_decay_rate_fit": fit,
+        "decay_rate_predicted": predicted,
+        "controlled_tail_peak_in_deg": c.peak_deg("in", t_tail),
+        "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
+        "controlled_saturation": c.saturation_fraction().tolist(),
+    }
     return e
 
 
@@ -415,29 +533,57 @@ def exp_ch5_scale_worst_case(quick: bool) -> Experiment:
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ex = "Fig. 5.2 scale model worst case"
     e.rows += [
-        Row(ex, "uncontrolled: time to reach 70 deg in-plane (s)", "~10 (experiment stopped)",
-            _f(u.first_time_above(70.0), 1)),
-        Row(ex, "uncontrolled peak in-plane / out-of-plane in the first 10 s (deg)", "~70 / -",
-            _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1)),
-        Row(ex, f"uncontrolled peak in-plane / out-of-plane, {duration:.0f} s (deg)", "-",
-            _f((u.peak_deg("in"), u.peak_deg("out")), 1)),
-        Row(ex, f"controlled peak in-plane / out-of-plane, {duration:.0f} s (deg)", "< 1.5 / < 2",
-            _f((c.peak_deg("in"), c.peak_deg("out")))),
-        Row(ex, f"controlled peak after {0.5 * duration:.0f} s, in / out (deg)", "-",
-            _f((c.peak_deg("in", 0.5 * duration), c.peak_deg("out", 0.5 * duration)))),
-        Row(ex, "controlled max luff / slew rate (deg/s); saturation (fraction)", "-",
-            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3)),
+        Row(
+            ex,
+            "uncontrolled: time to reach 70 deg in-plane (s)",
+            "~10 (experiment stopped)",
+            _f(u.first_time_above(70.0), 1),
+        ),
+        Row(
+            ex,
+            "uncontrolled peak in-plane / out-of-plane in the first 10 s (deg)",
+            "~70 / -",
+            _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1),
+        ),
+        Row(
+            ex,
+            f"uncontrolled peak in-plane / out-of-plane, {duration:.0f} s (deg)",
+            "-",
+            _f((u.peak_deg("in"), u.peak_deg("out")), 1),
+        ),
+        Row(
+            ex,
+            f"controlled peak in-plane / out-of-plane, {duration:.0f} s (deg)",
+            "< 1.5 / < 2",
+            _f((c.peak_deg("in"), c.peak_deg("out"))),
+        ),
+        Row(
+            ex,
+            f"controlled peak after {0.5 * duration:.0f} s, in / out (deg)",
+            "-",
+            _f((c.peak_deg("in", 0.5 * duration), c.peak_deg("out", 0.5 * duration))),
+        ),
+        Row(
+            ex,
+            "controlled max luff / slew rate (deg/s); saturation (fraction)",
+            "-",
+            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3),
+        ),
     ]
-    e.metrics = {"uncontrolled_t70_s": u.first_time_above(70.0),
-                 "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
-                 "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
-                 "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
-                 "controlled_saturation": c.saturation_fraction().tolist()}
+    e.metrics = {
+        "uncontrolled_t70_s": u.first_time_above(70.0),
+        "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
+        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
+        "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
+        "controlled_saturation": c.saturation_fraction().tolist(),
+    }
     return e
 
 
 def exp_ch5_scale_slewing(quick: bool) -> Experiment:
-    e = Experiment("ch5_scale_slewing", "Ch. 5 scale ship model, worst case while slewing 0-90 deg every 8 s (Fig. 5.3)")
+    e = Experiment(
+        "ch5_scale_slewing", "Ch. 5 scale ship model, worst case while slewing 0-90 deg every 8 s (Fig. 5.3)"
+    )
     cfg = ship_scale_model_config()
     duration = 12.0 if quick else 60.0
     op = OperatorProfile(Hold(45 * DEG), SinusoidalSweep(0.0, 90 * DEG, 8.0))
@@ -445,18 +591,34 @@ def exp_ch5_scale_slewing(quick: bool) -> Experiment:
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ex = "Fig. 5.3 scale model slewing 90 deg / 8 s"
     e.rows += [
-        Row(ex, "uncontrolled: time to reach 70 deg in-plane (s)", "~10 (experiment stopped)",
-            _f(u.first_time_above(70.0), 1)),
-        Row(ex, "uncontrolled peak in-plane / out-of-plane in the first 10 s (deg)", "~70 / -",
-            _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1)),
-        Row(ex, "controlled peak in-plane / out-of-plane (deg)", "< 6 / < 6", _f((c.peak_deg("in"), c.peak_deg("out")))),
-        Row(ex, "controlled max luff / slew rate (deg/s); saturation (fraction)", "-",
-            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3)),
+        Row(
+            ex,
+            "uncontrolled: time to reach 70 deg in-plane (s)",
+            "~10 (experiment stopped)",
+            _f(u.first_time_above(70.0), 1),
+        ),
+        Row(
+            ex,
+            "uncontrolled peak in-plane / out-of-plane in the first 10 s (deg)",
+            "~70 / -",
+            _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1),
+        ),
+        Row(
+            ex, "controlled peak in-plane / out-of-plane (deg)", "< 6 / < 6", _f((c.peak_deg("in"), c.peak_deg("out")))
+        ),
+        Row(
+            ex,
+            "controlled max luff / slew rate (deg/s); saturation (fraction)",
+            "-",
+            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3),
+        ),
     ]
-    e.metrics = {"uncontrolled_t70_s": u.first_time_above(70.0),
-                 "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
-                 "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
-                 "controlled_saturation": c.saturation_fraction().tolist()}
+    e.metrics = {
+        "uncontrolled_t70_s": u.first_time_above(70.0),
+        "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
+        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
+        "controlled_saturation": c.saturation_fraction().tolist(),
+    }
     return e
 
 
@@ -465,9 +627,14 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
     cfg = ship_scale_model_config()
     duration = 18.0 if quick else 45.0
     op = OperatorProfile.hold(45 * DEG, 0.0)
-    e.runs = _ship_runs(cfg, "ship_scale_model", duration, op, _scale_motion_kwargs(),
-                        controlled_modes=(("uncontrolled", False),
-                                          ("controlled", lambda st: abs(st.sway_in) > 20 * DEG)))
+    e.runs = _ship_runs(
+        cfg,
+        "ship_scale_model",
+        duration,
+        op,
+        _scale_motion_kwargs(),
+        controlled_modes=(("uncontrolled", False), ("controlled", lambda st: abs(st.sway_in) > 20 * DEG)),
+    )
     from crane_rl.control.stability import decay_rate
 
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
@@ -478,27 +645,56 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
     settle = c.settle_time(1.0, after=ts, which="in") if ts is not None else None
     settle2 = c.settle_time(2.0, after=ts, which="in") if ts is not None else None
     e.rows += [
-        Row(ex, "controller switched on at (s) / in-plane then (deg)", "'after a few seconds' / > 20",
-            (_f(ts, 2) + " / " + _f(c.peak_deg("in", ts, ts), 1)) if ts is not None else "never"),
-        Row(ex, "time from switch-on until in-plane stays < 1 deg (s)", "< 10",
-            _f(None if settle is None else settle - ts, 1)),
-        Row(ex, "time from switch-on until in-plane stays < 2 deg (s)", "-",
-            _f(None if settle2 is None else settle2 - ts, 1)),
-        Row(ex, "  for comparison: ln(20/1) / (eq. 3.10 decay rate) (s; computed)", "-",
-            _f(math.log(20.0) / predicted, 1)),
-        Row(ex, "controlled peak in-plane from switch-on + 10 s to end (deg)", "< 1",
-            _f(c.peak_deg("in", (ts or 0.0) + 10.0))),
-        Row(ex, "controlled max luff / slew rate after switch-on (deg/s); saturation (fraction)", "-",
-            _f(np.degrees(c.peak_rate(ts or 0.0)), 1) + "; " + _f(c.saturation_fraction(), 3)),
+        Row(
+            ex,
+            "controller switched on at (s) / in-plane then (deg)",
+            "'after a few seconds' / > 20",
+            (_f(ts, 2) + " / " + _f(c.peak_deg("in", ts, ts), 1)) if ts is not None else "never",
+        ),
+        Row(
+            ex,
+            "time from switch-on until in-plane stays < 1 deg (s)",
+            "< 10",
+            _f(None if settle is None else settle - ts, 1),
+        ),
+        Row(
+            ex,
+            "time from switch-on until in-plane stays < 2 deg (s)",
+            "-",
+            _f(None if settle2 is None else settle2 - ts, 1),
+        ),
+        Row(
+            ex,
+            "  for comparison: ln(20/1) / (eq. 3.10 decay rate) (s; computed)",
+            "-",
+            _f(math.log(20.0) / predicted, 1),
+        ),
+        Row(
+            ex,
+            "controlled peak in-plane from switch-on + 10 s to end (deg)",
+            "< 1",
+            _f(c.peak_deg("in", (ts or 0.0) + 10.0)),
+        ),
+        Row(
+            ex,
+            "controlled max luff / slew rate after switch-on (deg/s); saturation (fraction)",
+            "-",
+            _f(np.degrees(c.peak_rate(ts or 0.0)), 1) + "; " + _f(c.saturation_fraction(), 3),
+        ),
     ]
-    e.metrics = {"switch_time_s": ts, "settle_1deg_after_switch_s": None if settle is None else settle - ts,
-                 "settle_2deg_after_switch_s": None if settle2 is None else settle2 - ts,
-                 "peak_in_after_10s_deg": c.peak_deg("in", (ts or 0.0) + 10.0),
-                 "uncontrolled_peak_deg": [u.peak_deg("in"), u.peak_deg("out")]}
-    e.notes.append("Fig. 5.4: the run starts uncontrolled (the delay line records from t = 0) and DPF is switched "
-                   "on at the first control step with |in-plane| > 20 deg, as in the thesis's experiment. The drop "
-                   "follows the decay rate of eq. 3.10 for k = 0.1, tau = 0.5 s (computed row); the thesis's "
-                   "experiment dropped faster than that linear prediction.")
+    e.metrics = {
+        "switch_time_s": ts,
+        "settle_1deg_after_switch_s": None if settle is None else settle - ts,
+        "settle_2deg_after_switch_s": None if settle2 is None else settle2 - ts,
+        "peak_in_after_10s_deg": c.peak_deg("in", (ts or 0.0) + 10.0),
+        "uncontrolled_peak_deg": [u.peak_deg("in"), u.peak_deg("out")],
+    }
+    e.notes.append(
+        "Fig. 5.4: the run starts uncontrolled (the delay line records from t = 0) and DPF is switched "
+        "on at the first control step with |in-plane| > 20 deg, as in the thesis's experiment. The drop "
+        "follows the decay rate of eq. 3.10 for k = 0.1, tau = 0.5 s (computed row); the thesis's "
+        "experiment dropped faster than that linear prediction."
+    )
     return e
 
 
@@ -510,8 +706,15 @@ def _tower_runs(cfg: TowerCraneConfig, duration: float, operator: OperatorProfil
         scene = TowerCraneScene(cfg)
         law = TowerCraneDPF(gains, cfg, tracking)
         try:
-            runs[label] = simulate(scene, lambda: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
-                                   operator, law, duration, mode, label)
+            runs[label] = simulate(
+                scene,
+                lambda: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
+                operator,
+                law,
+                duration,
+                mode,
+                label,
+            )
         finally:
             scene.close()
     return runs
@@ -528,26 +731,48 @@ def _tower_manoeuvre_rows(e: Experiment, ex: str, t_end: float, duration: float)
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     t_res = t_end + 2.0
     e.rows += [
-        Row(ex, "peak in-plane / out-of-plane during the move, uncontrolled (deg)", "-",
-            _f((u.peak_deg("in", t1=t_end), u.peak_deg("out", t1=t_end)))),
-        Row(ex, "peak in-plane / out-of-plane during the move, controlled (deg)", "about as large (start of accel./decel.)",
-            _f((c.peak_deg("in", t1=t_end), c.peak_deg("out", t1=t_end)))),
-        Row(ex, f"residual in / out from {t_res:.1f} s to {duration:.0f} s, uncontrolled (deg)", "persists",
-            _f((u.peak_deg("in", t_res), u.peak_deg("out", t_res)))),
-        Row(ex, f"residual in / out from {t_res:.1f} s to {duration:.0f} s, controlled (deg)", "virtually zero",
-            _f((c.peak_deg("in", t_res), c.peak_deg("out", t_res)))),
-        Row(ex, "RMS payload deviation from the operator's path, uncontrolled / controlled (m)", "controlled smaller",
-            _f((_path_deviation(u), _path_deviation(c)), 4)),
+        Row(
+            ex,
+            "peak in-plane / out-of-plane during the move, uncontrolled (deg)",
+            "-",
+            _f((u.peak_deg("in", t1=t_end), u.peak_deg("out", t1=t_end))),
+        ),
+        Row(
+            ex,
+            "peak in-plane / out-of-plane during the move, controlled (deg)",
+            "about as large (start of accel./decel.)",
+            _f((c.peak_deg("in", t1=t_end), c.peak_deg("out", t1=t_end))),
+        ),
+        Row(
+            ex,
+            f"residual in / out from {t_res:.1f} s to {duration:.0f} s, uncontrolled (deg)",
+            "persists",
+            _f((u.peak_deg("in", t_res), u.peak_deg("out", t_res))),
+        ),
+        Row(
+            ex,
+            f"residual in / out from {t_res:.1f} s to {duration:.0f} s, controlled (deg)",
+            "virtually zero",
+            _f((c.peak_deg("in", t_res), c.peak_deg("out", t_res))),
+        ),
+        Row(
+            ex,
+            "RMS payload deviation from the operator's path, uncontrolled / controlled (m)",
+            "controlled smaller",
+            _f((_path_deviation(u), _path_deviation(c)), 4),
+        ),
         Row(ex, "controlled saturation jib / trolley (fraction of steps)", "-", _f(c.saturation_fraction(), 3)),
     ]
-    e.metrics.update({
-        "move_end_s": t_end,
-        "peak_during_uncontrolled_deg": [u.peak_deg("in", t1=t_end), u.peak_deg("out", t1=t_end)],
-        "peak_during_controlled_deg": [c.peak_deg("in", t1=t_end), c.peak_deg("out", t1=t_end)],
-        "residual_uncontrolled_deg": [u.peak_deg("in", t_res), u.peak_deg("out", t_res)],
-        "residual_controlled_deg": [c.peak_deg("in", t_res), c.peak_deg("out", t_res)],
-        "path_rms_m": [_path_deviation(u), _path_deviation(c)],
-    })
+    e.metrics.update(
+        {
+            "move_end_s": t_end,
+            "peak_during_uncontrolled_deg": [u.peak_deg("in", t1=t_end), u.peak_deg("out", t1=t_end)],
+            "peak_during_controlled_deg": [c.peak_deg("in", t1=t_end), c.peak_deg("out", t1=t_end)],
+            "residual_uncontrolled_deg": [u.peak_deg("in", t_res), u.peak_deg("out", t_res)],
+            "residual_controlled_deg": [c.peak_deg("in", t_res), c.peak_deg("out", t_res)],
+            "path_rms_m": [_path_deviation(u), _path_deviation(c)],
+        }
+    )
 
 
 def exp_ch5_tower_rotary(quick: bool) -> Experiment:
@@ -557,8 +782,10 @@ def exp_ch5_tower_rotary(quick: bool) -> Experiment:
     duration = 10.0 if quick else 15.0
     e.runs = _tower_runs(cfg, duration, OperatorProfile(move, Hold(40 * INCH)))
     _tower_manoeuvre_rows(e, "Fig. 5.7 rotary mode", move.t_end, duration)
-    e.notes.append(f"Rotary move (Fig. 5.6 gives no numbers): trapezoid 90 deg, 20 deg/s^2, cruise 20 deg/s, "
-                   f"from 1.0 s to {move.t_end:.2f} s, trolley at 40 in = {40 * INCH:.3f} m.")
+    e.notes.append(
+        f"Rotary move (Fig. 5.6 gives no numbers): trapezoid 90 deg, 20 deg/s^2, cruise 20 deg/s, "
+        f"from 1.0 s to {move.t_end:.2f} s, trolley at 40 in = {40 * INCH:.3f} m."
+    )
     return e
 
 
@@ -569,8 +796,10 @@ def exp_ch5_tower_gantry(quick: bool) -> Experiment:
     duration = 10.0 if quick else 15.0
     e.runs = _tower_runs(cfg, duration, OperatorProfile(Hold(0.0), move))
     _tower_manoeuvre_rows(e, "Fig. 5.10 gantry mode", move.t_end, duration)
-    e.notes.append(f"Gantry move (Fig. 5.9 gives no numbers): trapezoid 10 in -> 40 in, 0.5 m/s^2, cruise 0.25 m/s, "
-                   f"from 1.0 s to {move.t_end:.2f} s.")
+    e.notes.append(
+        f"Gantry move (Fig. 5.9 gives no numbers): trapezoid 10 in -> 40 in, 0.5 m/s^2, cruise 0.25 m/s, "
+        f"from 1.0 s to {move.t_end:.2f} s."
+    )
     return e
 
 
@@ -593,14 +822,24 @@ def exp_ch5_tower_disturbance(quick: bool) -> Experiment:
     e.rows += [
         Row(ex, "controlled: time until in- and out-of-plane stay < 0.5 deg (s)", "< 5", _f(settle, 2)),
         Row(ex, "uncontrolled: in / out after 5 s (deg)", "-", _f((u.peak_deg("in", 5.0), u.peak_deg("out", 5.0)))),
-        Row(ex, "decay rate, in-plane / out-of-plane, measured (1/s; envelope fit from 0.5 s)", "-",
-            _f((-fit_in, -fit_out), 3)),
+        Row(
+            ex,
+            "decay rate, in-plane / out-of-plane, measured (1/s; envelope fit from 0.5 s)",
+            "-",
+            _f((-fit_in, -fit_out), 3),
+        ),
         Row(ex, "decay rate predicted by eq. 3.10 (crane_rl.control.stability.decay_rate, 1/s)", "-", _f(predicted, 3)),
     ]
-    e.metrics = {"settle_0p5deg_s": settle, "decay_measured": [-fit_in, -fit_out], "decay_predicted": predicted,
-                 "uncontrolled_after_5s_deg": [u.peak_deg("in", 5.0), u.peak_deg("out", 5.0)]}
-    e.notes.append("Fig. 5.11's disturbance size is not given; 5 deg in-plane plus 5 deg out-of-plane, released at "
-                   "rest with the controller on from t = 0, trolley at 0.6 m.")
+    e.metrics = {
+        "settle_0p5deg_s": settle,
+        "decay_measured": [-fit_in, -fit_out],
+        "decay_predicted": predicted,
+        "uncontrolled_after_5s_deg": [u.peak_deg("in", 5.0), u.peak_deg("out", 5.0)],
+    }
+    e.notes.append(
+        "Fig. 5.11's disturbance size is not given; 5 deg in-plane plus 5 deg out-of-plane, released at "
+        "rest with the controller on from t = 0, trolley at 0.6 m."
+    )
     return e
 
 
@@ -620,8 +859,11 @@ EXPERIMENTS: dict[str, Callable[[bool], Experiment]] = {
 # --------------------------------------------------------------------------------------------
 # figures
 # --------------------------------------------------------------------------------------------
-_STYLE = {"uncontrolled": dict(color="0.6", lw=0.8), "controlled": dict(color="k", lw=0.9),
-          "controlled, weak drives": dict(color="tab:red", lw=0.7, alpha=0.8)}
+_STYLE = {
+    "uncontrolled": dict(color="0.6", lw=0.8),
+    "controlled": dict(color="k", lw=0.9),
+    "controlled, weak drives": dict(color="tab:red", lw=0.7, alpha=0.8),
+}
 
 
 def _plot_angles(e: Experiment, outdir: Path, name: str, runs: list[str] | None = None) -> str:
@@ -708,8 +950,11 @@ def _plot_payload_xy(e: Experiment, outdir: Path, name: str) -> str:
 
 
 _FIGURES = {
-    "ch4_worst_case": [("fig4_2_worst_case.png", "angles"), ("fig4_2_controlled_zoom.png", "zoom"),
-                       ("fig4_3_controller_actions.png", "actions")],
+    "ch4_worst_case": [
+        ("fig4_2_worst_case.png", "angles"),
+        ("fig4_2_controlled_zoom.png", "zoom"),
+        ("fig4_3_controller_actions.png", "actions"),
+    ],
     "ch4_slewing": [("fig4_4_slewing.png", "angles"), ("fig4_4_controlled_zoom.png", "zoom")],
     "ch4_disturbance": [("fig4_5_disturbance.png", "angles")],
     "ch5_scale_worst_case": [("fig5_2_scale_worst_case.png", "angles"), ("fig5_2_controlled_zoom.png", "zoom")],
@@ -749,8 +994,15 @@ def _provenance() -> dict:
         pb = version("pybullet")
     except Exception:  # pragma: no cover
         pb = "unknown"
-    return {"crane_rl": crane_rl.__version__, "git_commit": commit, "git_dirty": dirty, "python": platform.python_version(),
-            "numpy": np.__version__, "scipy": scipy.__version__, "pybullet": pb}
+    return {
+        "crane_rl": crane_rl.__version__,
+        "git_commit": commit,
+        "git_dirty": dirty,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pybullet": pb,
+    }
 
 
 def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall_s: float) -> Path:
@@ -845,8 +1097,12 @@ def _jsonable(x):
     return x
 
 
-def run_reproduction(outdir: Path | str = Path("results/reproduction"), quick: bool = False,
-                     experiments: list[str] | None = None, verbose: bool = False) -> dict:
+def run_reproduction(
+    outdir: Path | str = Path("results/reproduction"),
+    quick: bool = False,
+    experiments: list[str] | None = None,
+    verbose: bool = False,
+) -> dict:
     """Run the reproduction experiments, write figures, ``metrics.json`` and ``REPORT.md`` into ``outdir``.
 
     ``quick`` shortens every run (for tests: the whole set takes well under a minute).
@@ -876,8 +1132,13 @@ def run_reproduction(outdir: Path | str = Path("results/reproduction"), quick: b
     wall = time.perf_counter() - wall0
     report = _write_report(outdir, done, quick, wall)
     metrics = {e.key: _jsonable(e.metrics) for e in done}
-    summary = {"quick": quick, "wall_s": wall, "provenance": _provenance(), "metrics": metrics,
-               "rows": [dataclasses.asdict(r) for e in done for r in e.rows]}
+    summary = {
+        "quick": quick,
+        "wall_s": wall,
+        "provenance": _provenance(),
+        "metrics": metrics,
+        "rows": [dataclasses.asdict(r) for e in done for r in e.rows],
+    }
     (outdir / "metrics.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
     summary["report"] = str(report)
     summary["experiments"] = done

@@ -29,10 +29,10 @@ from statistics import median
 import numpy as np
 import pybullet
 
-from crane_rl.util.atomic import write_file
-from crane_rl.physics.sea.records import worst_case_motion
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.util.atomic import write_file
 
 
 def _ship_scene(duration_s: float):
@@ -113,28 +113,52 @@ def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
 
 #: Training-throughput runs: (algo, n_envs, vec_env, timesteps, extra hyperparameters). SAC learns
 #: from its first step so the figure is its steady state (gradient updates included).
-TRAINING_RUNS = (("ppo", 1, "dummy", 4096, ()), ("ppo", 2, "subproc", 4096, ()),
-                 ("sac", 1, "dummy", 1500, ("learning_starts=0",)))
+TRAINING_RUNS = (
+    ("ppo", 1, "dummy", 4096, ()),
+    ("ppo", 2, "subproc", 4096, ()),
+    ("sac", 1, "dummy", 1500, ("learning_starts=0",)),
+)
 
 
-def training_throughput(algo: str, env_id: str, n_envs: int, vec_env: str, timesteps: int,
-                        params: tuple[str, ...] = ()) -> float:
+def training_throughput(
+    algo: str, env_id: str, n_envs: int, vec_env: str, timesteps: int, params: tuple[str, ...] = ()
+) -> float:
     """Environment steps per second of ``crane-rl train`` (packaged hyperparameters, no evaluation)."""
     import tempfile
 
     from crane_rl.baselines.train import train
 
     with tempfile.TemporaryDirectory() as tmp:
-        argv = ["--algo", algo, "--env", env_id, "--seed", "0", "--timesteps", str(timesteps), "--n-envs", str(n_envs),
-                "--vec-env", vec_env, "--eval-episodes", "0", "--checkpoint-freq", str(timesteps), "--verbose", "0",
-                "--run-dir", str(Path(tmp) / "run")]
+        argv = [
+            "--algo",
+            algo,
+            "--env",
+            env_id,
+            "--seed",
+            "0",
+            "--timesteps",
+            str(timesteps),
+            "--n-envs",
+            str(n_envs),
+            "--vec-env",
+            vec_env,
+            "--eval-episodes",
+            "0",
+            "--checkpoint-freq",
+            str(timesteps),
+            "--verbose",
+            "0",
+            "--run-dir",
+            str(Path(tmp) / "run"),
+        ]
         if params:
             argv += ["--params", *params]
         return train(argv).steps_per_s
 
 
-def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4),
-                  training: bool = True) -> dict:
+def run_benchmark(
+    duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4), training: bool = True
+) -> dict:
     """Measure every scene, env and vector size; return a JSON-able dict with the machine."""
     results = {}
     for name, factory in SCENES.items():
@@ -171,12 +195,26 @@ def run_benchmark(duration_s: float = 60.0, repeats: int = 5, vector_sizes: tupl
     trainings = []
     if training:
         for algo, n_envs, vec_env, timesteps, params in TRAINING_RUNS:
-            trainings.append({"algo": algo, "env_id": "crane_rl/ShipCrane-v0", "n_envs": n_envs, "vec_env": vec_env,
-                              "timesteps": timesteps, "params": list(params),
-                              "env_steps_per_s": training_throughput(algo, "crane_rl/ShipCrane-v0", n_envs, vec_env,
-                                                                     timesteps, params)})
-    return {"scenes": results, "envs": envs, "training": trainings, "machine": machine_description(),
-            "repeats": repeats}
+            trainings.append(
+                {
+                    "algo": algo,
+                    "env_id": "crane_rl/ShipCrane-v0",
+                    "n_envs": n_envs,
+                    "vec_env": vec_env,
+                    "timesteps": timesteps,
+                    "params": list(params),
+                    "env_steps_per_s": training_throughput(
+                        algo, "crane_rl/ShipCrane-v0", n_envs, vec_env, timesteps, params
+                    ),
+                }
+            )
+    return {
+        "scenes": results,
+        "envs": envs,
+        "training": trainings,
+        "machine": machine_description(),
+        "repeats": repeats,
+    }
 
 
 def machine_description() -> dict:
@@ -208,21 +246,26 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
         "|---|---|---|---|---|---|",
     ]
     for name, r in data["scenes"].items():
-        lines.append(f"| {name} | {r['physics_hz']:.0f} | {r['control_hz']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
-                     f"{r['raw_sim_s_per_wall_s']:.1f} | {r['step_over_raw']:.2f} |")
+        lines.append(
+            f"| {name} | {r['physics_hz']:.0f} | {r['control_hz']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
+            f"{r['raw_sim_s_per_wall_s']:.1f} | {r['step_over_raw']:.2f} |"
+        )
     lines += [
         "",
         "Environments at their default rates (physics 240 Hz, control 20 Hz); `env step / raw` is the wall",
         "time of an env step over raw stepSimulation of the same multibody for the same simulated time.",
         "",
-        "| env | env steps/s | sim s / wall s | env step / raw | " +
-        " | ".join(f"AsyncVectorEnv n={n} steps/s" for n in next(iter(data["envs"].values()))["vector_steps_per_s"]) + " |",
+        "| env | env steps/s | sim s / wall s | env step / raw | "
+        + " | ".join(f"AsyncVectorEnv n={n} steps/s" for n in next(iter(data["envs"].values()))["vector_steps_per_s"])
+        + " |",
         "|---|---|---|---|" + "---|" * len(next(iter(data["envs"].values()))["vector_steps_per_s"]),
     ]
     for env_id, r in data["envs"].items():
         vec = " | ".join(f"{v:.0f}" for v in r["vector_steps_per_s"].values())
-        lines.append(f"| {env_id} | {r['env_steps_per_s']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
-                     f"{r['env_step_over_raw']:.2f} | {vec} |")
+        lines.append(
+            f"| {env_id} | {r['env_steps_per_s']:.0f} | {r['sim_s_per_wall_s']:.1f} | "
+            f"{r['env_step_over_raw']:.2f} | {vec} |"
+        )
     if data["training"]:
         lines += [
             "",
@@ -233,8 +276,10 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
         ]
         for r in data["training"]:
             extra = f" ({', '.join(r['params'])})" if r["params"] else ""
-            lines.append(f"| {r['algo']}{extra} | {r['env_id']} | {r['n_envs']} | {r['vec_env']} | {r['timesteps']} | "
-                         f"{r['env_steps_per_s']:.0f} |")
+            lines.append(
+                f"| {r['algo']}{extra} | {r['env_id']} | {r['n_envs']} | {r['vec_env']} | {r['timesteps']} | "
+                f"{r['env_steps_per_s']:.0f} |"
+            )
     write_file(outdir / "perf.json", json.dumps(data, indent=2))
     write_file(outdir / "perf.md", "\n".join(lines) + "\n")
     return data

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
-from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, sway_angles
 from crane_rl.physics.analytic_pendulum import SuspensionPath, boom_tip_path, simulate_pendulum
+from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, sway_angles
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 
 #: Thesis chapter 4: boom over the side at 45 deg luff.
 WORST_CASE_LUFF = np.radians(45.0)
@@ -35,9 +35,14 @@ class Trajectory:
     sway_out: np.ndarray
 
 
-def run_ship_scene(config: ShipCraneConfig, motion: MotionRecord, duration_s: float,
-                   luff: float = WORST_CASE_LUFF, slew: float = 0.0, sway0: tuple[float, float] = (0.0, 0.0)
-                   ) -> Trajectory:
+def run_ship_scene(
+    config: ShipCraneConfig,
+    motion: MotionRecord,
+    duration_s: float,
+    luff: float = WORST_CASE_LUFF,
+    slew: float = 0.0,
+    sway0: tuple[float, float] = (0.0, 0.0),
+) -> Trajectory:
     """Uncontrolled ship crane (drives held) driven by ``motion`` for ``duration_s`` seconds."""
     scene = ShipCraneScene(config)
     try:
@@ -53,13 +58,28 @@ def run_ship_scene(config: ShipCraneConfig, motion: MotionRecord, duration_s: fl
     return Trajectory(out[:, 0], out[:, 1], out[:, 2])
 
 
-def analytic_ship(config: ShipCraneConfig, motion: MotionRecord, t: np.ndarray, luff: float = WORST_CASE_LUFF,
-                  slew: float = 0.0, sway0: tuple[float, float] = (0.0, 0.0), form: str = "angles") -> Trajectory:
+def analytic_ship(
+    config: ShipCraneConfig,
+    motion: MotionRecord,
+    t: np.ndarray,
+    luff: float = WORST_CASE_LUFF,
+    slew: float = 0.0,
+    sway0: tuple[float, float] = (0.0, 0.0),
+    form: str = "angles",
+) -> Trajectory:
     """The same run through the analytic model (eqs. 2.1-2.3) with the boom-tip path of eq. (3.19)."""
     path = boom_tip_path(motion, luff, slew, np.array(config.boom_base), config.boom_length)
     grid = np.concatenate([[motion.t0], t])
-    sol = simulate_pendulum(path, config.cable_length, config.damping, grid, sway0=sway0,
-                            radial=(np.cos(slew), np.sin(slew), 0.0), gravity=config.gravity, form=form)
+    sol = simulate_pendulum(
+        path,
+        config.cable_length,
+        config.damping,
+        grid,
+        sway0=sway0,
+        radial=(np.cos(slew), np.sin(slew), 0.0),
+        gravity=config.gravity,
+        form=form,
+    )
     return Trajectory(sol.t[1:], sol.sway_in[1:], sol.sway_out[1:])
 
 
@@ -82,7 +102,9 @@ def section_2_2_config() -> ShipCraneConfig:
     return ShipCraneConfig(cable_length=24.849, damping=0.007)
 
 
-def worst_case(config: ShipCraneConfig | None = None, duration_s: float = 320.0) -> tuple[ShipCraneConfig, MotionRecord]:
+def worst_case(
+    config: ShipCraneConfig | None = None, duration_s: float = 320.0
+) -> tuple[ShipCraneConfig, MotionRecord]:
     """Thesis chapter 4 worst case: roll 2 deg, pitch 1 deg at w_n, heave 0.305 m at 2 w_n."""
     config = config or ShipCraneConfig()
     omega = np.sqrt(config.gravity / config.cable_length)
@@ -152,16 +174,23 @@ def tower_drive_path(positions: np.ndarray, rates: np.ndarray, dt: float, height
     radius is quadratic; the trolley position, velocity and acceleration follow from eqs.
     (3.26)-(3.27): ``a = (r'' - r theta'^2) e_r + (r theta'' + 2 r' theta') e_t``.
     """
+
     def path(t: float):
         j = min(int(t // dt), len(positions) - 2)
         f = t - j * dt
         accel = (rates[j + 1] - rates[j]) / dt
-        (angle, radius), (angle_rate, radius_rate) = positions[j] + rates[j] * f + 0.5 * accel * f * f, rates[j] + accel * f
+        (angle, radius), (angle_rate, radius_rate) = (
+            positions[j] + rates[j] * f + 0.5 * accel * f * f,
+            rates[j] + accel * f,
+        )
         angle_accel, radius_accel = accel
         e_r = np.array([np.cos(angle), np.sin(angle), 0.0])
         e_t = np.array([-e_r[1], e_r[0], 0.0])
-        return (radius * e_r + np.array([0.0, 0.0, height]), radius_rate * e_r + radius * angle_rate * e_t,
-                (radius_accel - radius * angle_rate**2) * e_r + (radius * angle_accel + 2 * radius_rate * angle_rate) * e_t)
+        return (
+            radius * e_r + np.array([0.0, 0.0, height]),
+            radius_rate * e_r + radius * angle_rate * e_t,
+            (radius_accel - radius * angle_rate**2) * e_r + (radius * angle_accel + 2 * radius_rate * angle_rate) * e_t,
+        )
 
     return path
 
@@ -189,11 +218,22 @@ def tower_moving_drives_error(physics_hz: float, duration_s: float = 30.0) -> fl
     positions, rates, sway = np.array(positions), np.array(rates), np.array(sway)
     t = dt * np.arange(n + 1)
     e_r0 = heading_radial(jib0)
-    ref = simulate_pendulum(tower_drive_path(positions, rates, dt, config.tower_height), config.cable_length,
-                            config.damping, t, sway0=sway0, radial=tuple(e_r0), form="cartesian")
+    ref = simulate_pendulum(
+        tower_drive_path(positions, rates, dt, config.tower_height),
+        config.cable_length,
+        config.damping,
+        t,
+        sway0=sway0,
+        radial=tuple(e_r0),
+        form="cartesian",
+    )
     # The reference resolves its angles along the initial jib heading; re-resolve along the moving jib.
-    ref_sway = np.array([sway_angles(payload_offset_from_angles(a, b, config.cable_length, e_r0), heading_radial(th))
-                         for a, b, th in zip(ref.sway_in, ref.sway_out, positions[:, 0])])
+    ref_sway = np.array(
+        [
+            sway_angles(payload_offset_from_angles(a, b, config.cable_length, e_r0), heading_radial(th))
+            for a, b, th in zip(ref.sway_in, ref.sway_out, positions[:, 0])
+        ]
+    )
     return max_abs_deg(sway - ref_sway)
 
 
@@ -208,8 +248,12 @@ def step_convergence(duration_s: float = 200.0, rates: tuple[float, ...] = (240.
         peaks = np.array([max_abs_deg(getattr(r, f"sway_{plane}")) for r in runs])
         order = float(np.log2(abs(peaks[-3] - peaks[-2]) / abs(peaks[-2] - peaks[-1])))
         limit = peaks[-1] + (peaks[-1] - peaks[-2]) / (2.0**order - 1.0)
-        out[plane] = {"peaks_deg": peaks.tolist(), "order": order, "extrapolated_deg": float(limit),
-                      "rel_error": (np.abs(peaks - limit) / abs(limit)).tolist()}
+        out[plane] = {
+            "peaks_deg": peaks.tolist(),
+            "order": order,
+            "extrapolated_deg": float(limit),
+            "rel_error": (np.abs(peaks - limit) / abs(limit)).tolist(),
+        }
     return out
 
 
@@ -217,8 +261,9 @@ def max_abs_deg(x: np.ndarray) -> float:
     return float(np.degrees(np.max(np.abs(x))))
 
 
-def write_verification(outdir: Path = Path("results/verification"), worst_case_s: float = 300.0,
-                       section_2_2_s: float = 600.0) -> dict:
+def write_verification(
+    outdir: Path = Path("results/verification"), worst_case_s: float = 300.0, section_2_2_s: float = 600.0
+) -> dict:
     """Run every verification and write plots, ``summary.json`` and ``REPORT.md`` into ``outdir``."""
     import matplotlib
 
@@ -237,13 +282,21 @@ def write_verification(outdir: Path = Path("results/verification"), worst_case_s
     window = pyb22.t <= 60.0
     summary["section_2_2"] = {
         "duration_s": section_2_2_s,
-        "peak_in_deg": max_abs_deg(pyb22.sway_in), "peak_out_deg": max_abs_deg(pyb22.sway_out),
-        "analytic_peak_in_deg": max_abs_deg(ana22.sway_in), "analytic_peak_out_deg": max_abs_deg(ana22.sway_out),
-        "max_error_first_60s_deg": max_abs_deg(np.concatenate([(pyb22.sway_in - ana22.sway_in)[window],
-                                                               (pyb22.sway_out - ana22.sway_out)[window]])),
+        "peak_in_deg": max_abs_deg(pyb22.sway_in),
+        "peak_out_deg": max_abs_deg(pyb22.sway_out),
+        "analytic_peak_in_deg": max_abs_deg(ana22.sway_in),
+        "analytic_peak_out_deg": max_abs_deg(ana22.sway_out),
+        "max_error_first_60s_deg": max_abs_deg(
+            np.concatenate([(pyb22.sway_in - ana22.sway_in)[window], (pyb22.sway_out - ana22.sway_out)[window]])
+        ),
     }
-    _plot_pair(plt, pyb22, ana22, outdir / "section_2_2.png",
-               "Section 2.2: spherical pendulum, base excitation at w_n (x, y) and 2 w_n (z)")
+    _plot_pair(
+        plt,
+        pyb22,
+        ana22,
+        outdir / "section_2_2.png",
+        "Section 2.2: spherical pendulum, base excitation at w_n (x, y) and 2 w_n (z)",
+    )
 
     # Chapter 4 worst case, uncontrolled (Fig. 4.2).
     cfg4, motion4 = worst_case(duration_s=worst_case_s + 1.0)
@@ -263,21 +316,31 @@ def write_verification(outdir: Path = Path("results/verification"), worst_case_s
         convergence[f"rms_in_{label}_rel_change"] = float(abs(rms_a - rms_b) / rms_b)
     summary["worst_case"] = {
         "duration_s": worst_case_s,
-        "peak_in_deg": max_abs_deg(pyb4.sway_in), "peak_out_deg": max_abs_deg(pyb4.sway_out),
-        "analytic_peak_in_deg": max_abs_deg(ana4.sway_in), "analytic_peak_out_deg": max_abs_deg(ana4.sway_out),
-        "thesis_peak_in_deg": 70.0, "thesis_peak_out_deg": 65.0,
+        "peak_in_deg": max_abs_deg(pyb4.sway_in),
+        "peak_out_deg": max_abs_deg(pyb4.sway_out),
+        "analytic_peak_in_deg": max_abs_deg(ana4.sway_in),
+        "analytic_peak_out_deg": max_abs_deg(ana4.sway_out),
+        "thesis_peak_in_deg": 70.0,
+        "thesis_peak_out_deg": 65.0,
         "max_error_up_to_deg": horizons,
         "step_halving": convergence,
     }
-    _plot_pair(plt, pyb4, ana4, outdir / "worst_case_uncontrolled.png",
-               "Chapter 4 worst case, uncontrolled (Fig. 4.2): roll 2 deg, pitch 1 deg at w_n, heave 0.305 m at 2 w_n")
+    _plot_pair(
+        plt,
+        pyb4,
+        ana4,
+        outdir / "worst_case_uncontrolled.png",
+        "Chapter 4 worst case, uncontrolled (Fig. 4.2): roll 2 deg, pitch 1 deg at w_n, heave 0.305 m at 2 w_n",
+    )
 
     summary["step_convergence_first_200s"] = step_convergence(min(200.0, worst_case_s))
-    summary["tower_moving_drives_max_error_30s_deg"] = {f"{hz:.0f}Hz": tower_moving_drives_error(hz)
-                                                          for hz in (240.0, 480.0)}
+    summary["tower_moving_drives_max_error_30s_deg"] = {
+        f"{hz:.0f}Hz": tower_moving_drives_error(hz) for hz in (240.0, 480.0)
+    }
     summary["energy_drift_100s_damping_off"] = free_swing_energy_drift()
-    summary["small_angle_period_s"] = {k: {"measured": m, "theory": th, "rel_error": abs(m - th) / th}
-                                       for k, (m, th) in small_angle_periods().items()}
+    summary["small_angle_period_s"] = {
+        k: {"measured": m, "theory": th, "rel_error": abs(m - th) / th} for k, (m, th) in small_angle_periods().items()
+    }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
     (outdir / "REPORT.md").write_text(_report(summary))
     return summary
@@ -311,12 +374,12 @@ Regenerate with `crane-rl verify` (writes this folder). Numbers below are measur
 ## Chapter 4 worst case, uncontrolled (Fig. 4.2)
 
 Boom over the side, 45 deg luff, cable 27.1 m, damping factor 0.002, roll 2 deg and pitch 1 deg at
-w_n, heave 0.305 m at 2 w_n, {RAMP_S:.0f} s smooth ramp-in, {w['duration_s']:.0f} s.
+w_n, heave 0.305 m at 2 w_n, {RAMP_S:.0f} s smooth ramp-in, {w["duration_s"]:.0f} s.
 
 | quantity | thesis | ours (PyBullet) | ours (analytic) |
 |---|---|---|---|
-| peak in-plane sway (deg) | about {w['thesis_peak_in_deg']:.0f} | {w['peak_in_deg']:.1f} | {w['analytic_peak_in_deg']:.1f} |
-| peak out-of-plane sway (deg) | about {w['thesis_peak_out_deg']:.0f} | {w['peak_out_deg']:.1f} | {w['analytic_peak_out_deg']:.1f} |
+| peak in-plane sway (deg) | about {w["thesis_peak_in_deg"]:.0f} | {w["peak_in_deg"]:.1f} | {w["analytic_peak_in_deg"]:.1f} |
+| peak out-of-plane sway (deg) | about {w["thesis_peak_out_deg"]:.0f} | {w["peak_out_deg"]:.1f} | {w["analytic_peak_out_deg"]:.1f} |
 
 ![worst case](worst_case_uncontrolled.png)
 
@@ -326,25 +389,25 @@ after about 100 s, so point-wise agreement is meaningful over the first ~100 s a
 statistics (not the trajectories) are what to compare afterwards.
 
 Physics-step convergence (240 Hz against 480 Hz), relative change:
-peak in-plane over the first 200 s {conv['peak_in_first_200s_rel_change']:.2%}, out-of-plane
-{conv['peak_out_first_200s_rel_change']:.2%}; over the full run in-plane {conv['peak_in_full_run_rel_change']:.2%},
-out-of-plane {conv['peak_out_full_run_rel_change']:.2%}; RMS in-plane over the full run
-{conv['rms_in_full_run_rel_change']:.2%}. The full-run peak is a statistic of a chaotic
+peak in-plane over the first 200 s {conv["peak_in_first_200s_rel_change"]:.2%}, out-of-plane
+{conv["peak_out_first_200s_rel_change"]:.2%}; over the full run in-plane {conv["peak_in_full_run_rel_change"]:.2%},
+out-of-plane {conv["peak_out_full_run_rel_change"]:.2%}; RMS in-plane over the full run
+{conv["rms_in_full_run_rel_change"]:.2%}. The full-run peak is a statistic of a chaotic
 trajectory, which is why it moves more than the first-200-s peak.
 
-Order of convergence (peak sway over the first 200 s at {', '.join(f'{hz:.0f}' for hz in sc['physics_hz'])} Hz):
-in-plane {', '.join(f'{p:.3f}' for p in sc['in']['peaks_deg'])} deg, observed order {sc['in']['order']:.2f};
-out-of-plane {', '.join(f'{p:.3f}' for p in sc['out']['peaks_deg'])} deg, observed order {sc['out']['order']:.2f}.
-Against the Richardson extrapolation the default 240 Hz is off by {sc['in']['rel_error'][0]:.2%} in-plane and
-{sc['out']['rel_error'][0]:.2%} out-of-plane (Bullet's semi-implicit Euler is first order; pass
+Order of convergence (peak sway over the first 200 s at {", ".join(f"{hz:.0f}" for hz in sc["physics_hz"])} Hz):
+in-plane {", ".join(f"{p:.3f}" for p in sc["in"]["peaks_deg"])} deg, observed order {sc["in"]["order"]:.2f};
+out-of-plane {", ".join(f"{p:.3f}" for p in sc["out"]["peaks_deg"])} deg, observed order {sc["out"]["order"]:.2f}.
+Against the Richardson extrapolation the default 240 Hz is off by {sc["in"]["rel_error"][0]:.2%} in-plane and
+{sc["out"]["rel_error"][0]:.2%} out-of-plane (Bullet's semi-implicit Euler is first order; pass
 `physics_hz=480` to an env or scene to halve that).
 
 ## Section 2.2 (Fig. 2.2)
 
 L = 24.849 m, damping factor 0.007, base amplitudes 0.5 m, 0.25 m at w_n and 0.125 m at 2 w_n,
-{s22['duration_s']:.0f} s. Peak in-plane {s22['peak_in_deg']:.1f} deg (analytic {s22['analytic_peak_in_deg']:.1f}),
-out-of-plane {s22['peak_out_deg']:.1f} deg (analytic {s22['analytic_peak_out_deg']:.1f}); PyBullet
-against analytic over the first 60 s: {s22['max_error_first_60s_deg']:.2g} deg.
+{s22["duration_s"]:.0f} s. Peak in-plane {s22["peak_in_deg"]:.1f} deg (analytic {s22["analytic_peak_in_deg"]:.1f}),
+out-of-plane {s22["peak_out_deg"]:.1f} deg (analytic {s22["analytic_peak_out_deg"]:.1f}); PyBullet
+against analytic over the first 60 s: {s22["max_error_first_60s_deg"]:.2g} deg.
 
 ![section 2.2](section_2_2.png)
 
@@ -353,15 +416,15 @@ against analytic over the first 60 s: {s22['max_error_first_60s_deg']:.2g} deg.
 Scale-model tower crane, jib slewing at up to 30 deg/s (sinusoidal, 0.8 rad/s) while the trolley
 runs +-0.3 m, 8/3 deg initial sway, 30 s, against the analytic pendulum (Cartesian form) hanging
 from the exact trolley path of the same drive run (`verification.tower_drive_path`): largest
-sway difference {s['tower_moving_drives_max_error_30s_deg']['240Hz']:.3f} deg at 240 Hz physics,
-{s['tower_moving_drives_max_error_30s_deg']['480Hz']:.3f} deg at 480 Hz (first-order convergence, Bullet's
+sway difference {s["tower_moving_drives_max_error_30s_deg"]["240Hz"]:.3f} deg at 240 Hz physics,
+{s["tower_moving_drives_max_error_30s_deg"]["480Hz"]:.3f} deg at 480 Hz (first-order convergence, Bullet's
 semi-implicit Euler).
 
 ## Conservation and period
 
 - Free swing (10 deg in-plane, 5 deg out-of-plane), damping off, 100 s: energy drift
-  {s['energy_drift_100s_damping_off']:.2e} of the swing energy.
-- Small-angle period (0.5 deg): ship crane {per['ship']['measured']:.4f} s against
-  2 pi sqrt(L/g) = {per['ship']['theory']:.4f} s ({per['ship']['rel_error']:.2e}); tower crane
-  {per['tower']['measured']:.4f} s against {per['tower']['theory']:.4f} s ({per['tower']['rel_error']:.2e}).
+  {s["energy_drift_100s_damping_off"]:.2e} of the swing energy.
+- Small-angle period (0.5 deg): ship crane {per["ship"]["measured"]:.4f} s against
+  2 pi sqrt(L/g) = {per["ship"]["theory"]:.4f} s ({per["ship"]["rel_error"]:.2e}); tower crane
+  {per["tower"]["measured"]:.4f} s against {per["tower"]["theory"]:.4f} s ({per["tower"]["rel_error"]:.2e}).
 """

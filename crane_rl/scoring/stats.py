@@ -25,13 +25,19 @@ controller has one run), columns the scenarios of a suite, aligned across entrie
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.stats import trim_mean
 
-__all__ = ["iqm", "stratified_bootstrap_ci", "probability_of_improvement", "probability_of_improvement_ci",
-           "performance_profile", "as_generator"]
+__all__ = [
+    "iqm",
+    "stratified_bootstrap_ci",
+    "probability_of_improvement",
+    "probability_of_improvement_ci",
+    "performance_profile",
+    "as_generator",
+]
 
 Statistic = Callable[[np.ndarray], float] | str
 
@@ -84,15 +90,23 @@ def _point(statistic: Statistic, a: np.ndarray) -> float:
 
 
 def _draw(rng: np.random.Generator, n_boot: int, n_runs: int, n_tasks: int, resample_tasks: bool):
-    tasks = rng.integers(0, n_tasks, size=(n_boot, n_tasks)) if resample_tasks else \
-        np.broadcast_to(np.arange(n_tasks), (n_boot, n_tasks))
+    tasks = (
+        rng.integers(0, n_tasks, size=(n_boot, n_tasks))
+        if resample_tasks
+        else np.broadcast_to(np.arange(n_tasks), (n_boot, n_tasks))
+    )
     runs = rng.integers(0, n_runs, size=(n_boot, n_runs, n_tasks))
     return tasks, runs
 
 
-def stratified_bootstrap_ci(scores, statistic: Statistic = "iqm", n_boot: int = 2000, confidence: float = 0.95,
-                            rng: np.random.Generator | int | None = None,
-                            resample_tasks: bool = True) -> tuple[float, float, float]:
+def stratified_bootstrap_ci(
+    scores,
+    statistic: Statistic = "iqm",
+    n_boot: int = 2000,
+    confidence: float = 0.95,
+    rng: np.random.Generator | int | None = None,
+    resample_tasks: bool = True,
+) -> tuple[float, float, float]:
     """``(point, low, high)``: the statistic of ``scores`` (n_runs, n_tasks) and its percentile
     bootstrap interval (see the module docstring for the resampling scheme)."""
     a = _matrix(scores)
@@ -127,9 +141,14 @@ def probability_of_improvement(x, y) -> float:
     return float(_poi(a[None], b[None])[0])
 
 
-def probability_of_improvement_ci(x, y, n_boot: int = 2000, confidence: float = 0.95,
-                                  rng: np.random.Generator | int | None = None,
-                                  resample_tasks: bool = True) -> tuple[float, float, float]:
+def probability_of_improvement_ci(
+    x,
+    y,
+    n_boot: int = 2000,
+    confidence: float = 0.95,
+    rng: np.random.Generator | int | None = None,
+    resample_tasks: bool = True,
+) -> tuple[float, float, float]:
     """``(point, low, high)`` of :func:`probability_of_improvement` with a percentile bootstrap:
     scenarios resampled (shared by X and Y), then X's and Y's runs independently within each."""
     a, b = _matrix(x, "x"), _matrix(y, "y")
@@ -149,8 +168,14 @@ def probability_of_improvement_ci(x, y, n_boot: int = 2000, confidence: float = 
     return float(_poi(a[None], b[None])[0]), float(low), float(high)
 
 
-def performance_profile(scores, taus, n_boot: int = 0, confidence: float = 0.95,
-                        rng: np.random.Generator | int | None = None, resample_tasks: bool = True):
+def performance_profile(
+    scores,
+    taus,
+    n_boot: int = 0,
+    confidence: float = 0.95,
+    rng: np.random.Generator | int | None = None,
+    resample_tasks: bool = True,
+):
     """Fraction of runs x tasks with score > tau for every tau. With ``n_boot > 0`` returns
     ``(profile, low, high)`` (pointwise percentile band from the same two-stage bootstrap),
     otherwise the profile alone."""

@@ -182,5 +182,5 @@ class OperatorProfile:
         return OperatorCommand(position=np.array([float(p0), float(p1)]), rate=np.array([float(r0), float(r1)]))
 
     @classmethod
-    def hold(cls, position0: float, position1: float) -> "OperatorProfile":
+    def hold(cls, position0: float, position1: float) -> OperatorProfile:
         return cls(Hold(position0), Hold(position1))

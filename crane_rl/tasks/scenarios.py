@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
-from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.physics.sea.waves import ShipHull, irregular_ship_motion, sample_sea
+from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.util.checks import from_mapping, require_range
 
 SEA_KINDS = ("worst_case", "irregular", "still", "csv")
@@ -68,7 +68,7 @@ class ShipScenario:
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
 
     @classmethod
-    def from_dict(cls, values: dict) -> "ShipScenario":
+    def from_dict(cls, values: dict) -> ShipScenario:
         return from_mapping(cls, values, "ship scenario")
 
     def to_dict(self) -> dict:
@@ -80,17 +80,28 @@ class ShipScenario:
         ramp = min(RAMP_S, duration)  # a record shorter than the ramp is ramped in over its whole length
         if self.sea == "worst_case":
             omega = np.sqrt(gravity / self.cable_length)
-            return worst_case_motion(omega, self.roll_amp_deg, self.pitch_amp_deg, self.heave_amp_m,
-                                     duration_s=duration, ramp_s=ramp)
+            return worst_case_motion(
+                omega, self.roll_amp_deg, self.pitch_amp_deg, self.heave_amp_m, duration_s=duration, ramp_s=ramp
+            )
         if self.sea == "irregular":
-            return irregular_ship_motion(self.hs, self.tp, np.radians(self.heading_deg), ShipHull(), self.gamma,
-                                         duration_s=duration, dt=0.05, rng=np.random.default_rng(self.sea_seed),
-                                         ramp_s=ramp)
+            return irregular_ship_motion(
+                self.hs,
+                self.tp,
+                np.radians(self.heading_deg),
+                ShipHull(),
+                self.gamma,
+                duration_s=duration,
+                dt=0.05,
+                rng=np.random.default_rng(self.sea_seed),
+                ramp_s=ramp,
+            )
         if self.sea == "csv":
             record = MotionRecord.from_csv(Path(self.motion_csv))
             if record.duration < self.duration_s:
-                raise ValueError(f"motion CSV {self.motion_csv} lasts {record.duration:.1f} s, shorter than the "
-                                 f"scenario's duration_s = {self.duration_s} s")
+                raise ValueError(
+                    f"motion CSV {self.motion_csv} lasts {record.duration:.1f} s, shorter than the "
+                    f"scenario's duration_s = {self.duration_s} s"
+                )
             return record
         return MotionRecord(np.linspace(0.0, duration, 8), np.zeros((8, 6)))
 
@@ -105,8 +116,9 @@ class ShipScenario:
         return OperatorProfile.hold(luff0, slew0)
 
 
-def sample_ship_scenario(rng: np.random.Generator, duration_s: float = 120.0, sea_states=(3, 4, 5, 6),
-                         scenario_id: str = "sampled") -> ShipScenario:
+def sample_ship_scenario(
+    rng: np.random.Generator, duration_s: float = 120.0, sea_states=(3, 4, 5, 6), scenario_id: str = "sampled"
+) -> ShipScenario:
     """Training distribution of ``ShipCrane-v0`` (documented in the README's env card)."""
     code = int(rng.choice(sea_states))
     hs, tp = sample_sea(code, rng)
@@ -119,12 +131,23 @@ def sample_ship_scenario(rng: np.random.Generator, duration_s: float = 120.0, se
     else:
         amplitude, period = 0.0, 40.0
     return ShipScenario(
-        scenario_id=scenario_id, duration_s=duration_s, sea="irregular", sea_state=code, hs=float(hs), tp=float(tp),
-        heading_deg=float(rng.uniform(0.0, 360.0)), sea_seed=int(rng.integers(0, 2**31 - 1)),
-        cable_length=float(rng.uniform(15.0, 35.0)), payload_mass=float(rng.uniform(5000.0, 30000.0)),
-        luff0_deg=float(rng.uniform(30.0, 60.0)), slew0_deg=float(rng.uniform(-45.0, 45.0)),
-        task=task, task_amplitude_deg=amplitude, task_period_s=period,
-        sway_in0_deg=float(rng.uniform(-5.0, 5.0)), sway_out0_deg=float(rng.uniform(-5.0, 5.0)),
+        scenario_id=scenario_id,
+        duration_s=duration_s,
+        sea="irregular",
+        sea_state=code,
+        hs=float(hs),
+        tp=float(tp),
+        heading_deg=float(rng.uniform(0.0, 360.0)),
+        sea_seed=int(rng.integers(0, 2**31 - 1)),
+        cable_length=float(rng.uniform(15.0, 35.0)),
+        payload_mass=float(rng.uniform(5000.0, 30000.0)),
+        luff0_deg=float(rng.uniform(30.0, 60.0)),
+        slew0_deg=float(rng.uniform(-45.0, 45.0)),
+        task=task,
+        task_amplitude_deg=amplitude,
+        task_period_s=period,
+        sway_in0_deg=float(rng.uniform(-5.0, 5.0)),
+        sway_out0_deg=float(rng.uniform(-5.0, 5.0)),
         sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
     )
 
@@ -159,14 +182,15 @@ class TowerScenario:
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
 
     @classmethod
-    def from_dict(cls, values: dict) -> "TowerScenario":
+    def from_dict(cls, values: dict) -> TowerScenario:
         return from_mapping(cls, values, "tower scenario")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
-    def operator(self, slew_rate: float, slew_accel: float, trolley_rate: float, trolley_accel: float,
-                 t_start: float = 1.0) -> OperatorProfile:
+    def operator(
+        self, slew_rate: float, slew_accel: float, trolley_rate: float, trolley_accel: float, t_start: float = 1.0
+    ) -> OperatorProfile:
         """Trapezoidal jib rotation and/or trolley travel (thesis 5.4) at 60% of the drive limits."""
         jib0 = np.radians(self.jib0_deg)
         jib = Hold(jib0)
@@ -174,8 +198,9 @@ class TowerScenario:
         if self.task in ("rotate", "rotate_trolley"):
             jib = Trapezoid(jib0, np.radians(self.rotation_deg), 0.6 * slew_rate, 0.6 * slew_accel, t_start)
         if self.task in ("trolley", "rotate_trolley"):
-            trolley = Trapezoid(self.trolley0, self.trolley_target - self.trolley0, 0.6 * trolley_rate,
-                                0.6 * trolley_accel, t_start)
+            trolley = Trapezoid(
+                self.trolley0, self.trolley_target - self.trolley0, 0.6 * trolley_rate, 0.6 * trolley_accel, t_start
+            )
         return OperatorProfile(jib, trolley)
 
     def gust(self, t: float) -> np.ndarray:
@@ -185,20 +210,29 @@ class TowerScenario:
         return np.zeros(3)
 
 
-def sample_tower_scenario(rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.4, 1.016),
-                          scenario_id: str = "sampled") -> TowerScenario:
+def sample_tower_scenario(
+    rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.4, 1.016), scenario_id: str = "sampled"
+) -> TowerScenario:
     """Training distribution of ``TowerCrane-v0`` (documented in the README's env card)."""
     task = str(rng.choice(TOWER_TASKS))
     lo, hi = trolley_range
     trolley0 = float(rng.uniform(lo, hi))
     gust = bool(rng.random() < 0.5)
     return TowerScenario(
-        scenario_id=scenario_id, duration_s=duration_s, task=task, jib0_deg=float(rng.uniform(-180.0, 180.0)),
-        trolley0=trolley0, rotation_deg=float(rng.uniform(30.0, 120.0) * rng.choice([-1.0, 1.0])),
-        trolley_target=float(rng.uniform(lo, hi)), cable_length=float(rng.uniform(0.6, 1.2)),
+        scenario_id=scenario_id,
+        duration_s=duration_s,
+        task=task,
+        jib0_deg=float(rng.uniform(-180.0, 180.0)),
+        trolley0=trolley0,
+        rotation_deg=float(rng.uniform(30.0, 120.0) * rng.choice([-1.0, 1.0])),
+        trolley_target=float(rng.uniform(lo, hi)),
+        cable_length=float(rng.uniform(0.6, 1.2)),
         payload_mass=float(rng.uniform(1.0, 2.0)),
-        sway_in0_deg=float(rng.uniform(-10.0, 10.0)), sway_out0_deg=float(rng.uniform(-10.0, 10.0)),
-        gust_force=float(rng.uniform(0.5, 3.0)) if gust else 0.0, gust_heading_deg=float(rng.uniform(0.0, 360.0)),
-        gust_start_s=float(rng.uniform(0.1, 0.7) * duration_s), gust_duration_s=float(rng.uniform(0.5, 2.0)),
+        sway_in0_deg=float(rng.uniform(-10.0, 10.0)),
+        sway_out0_deg=float(rng.uniform(-10.0, 10.0)),
+        gust_force=float(rng.uniform(0.5, 3.0)) if gust else 0.0,
+        gust_heading_deg=float(rng.uniform(0.0, 360.0)),
+        gust_start_s=float(rng.uniform(0.1, 0.7) * duration_s),
+        gust_duration_s=float(rng.uniform(0.5, 2.0)),
         sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
     )

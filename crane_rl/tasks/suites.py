@@ -52,8 +52,18 @@ import yaml
 
 from crane_rl.tasks.scenarios import ShipScenario, TowerScenario, sample_ship_scenario, sample_tower_scenario
 
-__all__ = ["Suite", "available_suites", "load_suite", "suite_hash", "suite_path", "generate_suites",
-           "GENERATOR_SEED", "SUITE_SPECS", "SHIP_ENV_ID", "TOWER_ENV_ID"]
+__all__ = [
+    "Suite",
+    "available_suites",
+    "load_suite",
+    "suite_hash",
+    "suite_path",
+    "generate_suites",
+    "GENERATOR_SEED",
+    "SUITE_SPECS",
+    "SHIP_ENV_ID",
+    "TOWER_ENV_ID",
+]
 
 SHIP_ENV_ID = "crane_rl/ShipCrane-v0"
 TOWER_ENV_ID = "crane_rl/TowerCrane-v0"
@@ -82,20 +92,26 @@ _DESCRIPTIONS = {
     "val": "validation suite: drawn from the training distribution; use it for tuning and model selection",
     "test": "held-out test suite: drawn from the training distribution; never train or tune on it",
     "quick": "smoke-test suite (a few scenarios from the training distribution, disjoint from val/test)",
-    "ship_ood": ("out-of-distribution: sea states 6-7 (Hs 4-9 m; training 3-6), cables 35-45 m (training 15-35 m); "
-                 "wave headings uniform as in training (no heading is unseen); otherwise the training distribution"),
-    "tower_ood": ("out-of-distribution: cables 1.2-1.45 m (training 0.6-1.2 m), a 3-5 N gust for 1-3 s in every "
-                  "episode (training: 50%, 0.5-3 N, 0.5-2 s); otherwise the training distribution"),
+    "ship_ood": (
+        "out-of-distribution: sea states 6-7 (Hs 4-9 m; training 3-6), cables 35-45 m (training 15-35 m); "
+        "wave headings uniform as in training (no heading is unseen); otherwise the training distribution"
+    ),
+    "tower_ood": (
+        "out-of-distribution: cables 1.2-1.45 m (training 0.6-1.2 m), a 3-5 N gust for 1-3 s in every "
+        "episode (training: 50%, 0.5-3 N, 0.5-2 s); otherwise the training distribution"
+    ),
 }
 
 _TRAIN_SPECS = {
     "ship_train": {
-        "env_id": SHIP_ENV_ID, "crane": "ship",
+        "env_id": SHIP_ENV_ID,
+        "crane": "ship",
         "sampler": "crane_rl.tasks.scenarios:sample_ship_scenario",
         "params": {"duration_s": _SHIP_DURATION_S, "sea_states": [3, 4, 5, 6]},
     },
     "tower_train": {
-        "env_id": TOWER_ENV_ID, "crane": "tower",
+        "env_id": TOWER_ENV_ID,
+        "crane": "tower",
         "sampler": "crane_rl.tasks.scenarios:sample_tower_scenario",
         "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(_TOWER_TROLLEY_RANGE)},
     },
@@ -167,9 +183,17 @@ def load_suite(name: str) -> Suite:
     if crane not in ("ship", "tower"):
         raise ValueError(f"suite {name}: crane must be 'ship' or 'tower', got {crane!r}")
     if data.get("kind") == "sampler":
-        return Suite(name=name, env_id=data["env_id"], crane=crane, split="train", kind="sampler",
-                     description=data.get("description", ""), sampler=dict(data["sampler"]), hash=digest,
-                     path=str(path))
+        return Suite(
+            name=name,
+            env_id=data["env_id"],
+            crane=crane,
+            split="train",
+            kind="sampler",
+            description=data.get("description", ""),
+            sampler=dict(data["sampler"]),
+            hash=digest,
+            path=str(path),
+        )
     cls = ShipScenario if crane == "ship" else TowerScenario
     scenarios, seeds = [], []
     for i, item in enumerate(data.get("scenarios") or []):
@@ -186,12 +210,23 @@ def load_suite(name: str) -> Suite:
         raise ValueError(f"suite {name} has no scenarios")
     if len(set(ids)) != len(ids):
         raise ValueError(f"suite {name}: duplicate scenario_id(s)")
-    return Suite(name=name, env_id=data["env_id"], crane=crane, split=data.get("split", ""), kind="frozen",
-                 description=data.get("description", ""), scenarios=tuple(scenarios), seeds=tuple(seeds),
-                 hash=digest, path=str(path), generator=dict(data.get("generator") or {}))
+    return Suite(
+        name=name,
+        env_id=data["env_id"],
+        crane=crane,
+        split=data.get("split", ""),
+        kind="frozen",
+        description=data.get("description", ""),
+        scenarios=tuple(scenarios),
+        seeds=tuple(seeds),
+        hash=digest,
+        path=str(path),
+        generator=dict(data.get("generator") or {}),
+    )
 
 
 # ----------------------------------------------------------------------------- generator
+
 
 def _rounded(d: dict) -> dict:
     return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in d.items()}
@@ -203,13 +238,17 @@ def _ship_ood(rng: np.random.Generator, scenario_id: str) -> ShipScenario:
 
 
 def _tower_ood(rng: np.random.Generator, scenario_id: str) -> TowerScenario:
-    base = sample_tower_scenario(rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE,
-                                 scenario_id=scenario_id)
-    return dataclasses.replace(base, cable_length=float(rng.uniform(1.2, 1.45)),
-                               gust_force=float(rng.uniform(3.0, 5.0)),
-                               gust_duration_s=float(rng.uniform(1.0, 3.0)),
-                               gust_heading_deg=float(rng.uniform(0.0, 360.0)),
-                               gust_start_s=float(rng.uniform(0.1, 0.6) * _TOWER_DURATION_S))
+    base = sample_tower_scenario(
+        rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE, scenario_id=scenario_id
+    )
+    return dataclasses.replace(
+        base,
+        cable_length=float(rng.uniform(1.2, 1.45)),
+        gust_force=float(rng.uniform(3.0, 5.0)),
+        gust_duration_s=float(rng.uniform(1.0, 3.0)),
+        gust_heading_deg=float(rng.uniform(0.0, 360.0)),
+        gust_start_s=float(rng.uniform(0.1, 0.6) * _TOWER_DURATION_S),
+    )
 
 
 def _sample(name: str, rng: np.random.Generator, scenario_id: str):
@@ -220,18 +259,22 @@ def _sample(name: str, rng: np.random.Generator, scenario_id: str):
         return _tower_ood(rng, scenario_id)
     if crane == "ship":
         return sample_ship_scenario(rng, duration_s=_SHIP_DURATION_S, scenario_id=scenario_id)
-    return sample_tower_scenario(rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE,
-                                 scenario_id=scenario_id)
+    return sample_tower_scenario(
+        rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE, scenario_id=scenario_id
+    )
 
 
 def _header(name: str) -> str:
-    return (f"# crane-rl evaluation suite {name!r}: FROZEN. Generated once by\n"
-            f"# crane_rl.tasks.suites.generate_suites(seed={GENERATOR_SEED}) and committed; never regenerated at\n"
-            f"# evaluation time. Editing this file changes its hash and invalidates stored results.\n")
+    return (
+        f"# crane-rl evaluation suite {name!r}: FROZEN. Generated once by\n"
+        f"# crane_rl.tasks.suites.generate_suites(seed={GENERATOR_SEED}) and committed; never regenerated at\n"
+        f"# evaluation time. Editing this file changes its hash and invalidates stored results.\n"
+    )
 
 
-def generate_suites(seed: int = GENERATOR_SEED, out_dir: str | Path | None = None,
-                    overwrite: bool = False) -> dict[str, Path]:
+def generate_suites(
+    seed: int = GENERATOR_SEED, out_dir: str | Path | None = None, overwrite: bool = False
+) -> dict[str, Path]:
     """Write every suite file (frozen lists and the train descriptions) into ``out_dir`` (default:
     the package's ``configs/suites``). Refuses to overwrite existing files unless ``overwrite``:
     the committed files are frozen; this function documents how they were made.
@@ -251,31 +294,52 @@ def generate_suites(seed: int = GENERATOR_SEED, out_dir: str | Path | None = Non
             d = _rounded(scenario.to_dict())
             if crane == "ship":
                 if d["sea_seed"] in sea_seeds:
-                    raise RuntimeError(f"sea_seed {d['sea_seed']} drawn twice ({sea_seeds[d['sea_seed']]}, {d['scenario_id']})")
+                    raise RuntimeError(
+                        f"sea_seed {d['sea_seed']} drawn twice ({sea_seeds[d['sea_seed']]}, {d['scenario_id']})"
+                    )
                 sea_seeds[d["sea_seed"]] = d["scenario_id"]
             items.append({"scenario_id": d.pop("scenario_id"), "seed": seed_base + i, **d})
         doc = {
-            "name": name, "kind": "frozen", "env_id": SHIP_ENV_ID if crane == "ship" else TOWER_ENV_ID,
-            "crane": crane, "split": split, "description": _DESCRIPTIONS.get(name, _DESCRIPTIONS.get(split, "")),
-            "generator": {"function": "crane_rl.tasks.suites:generate_suites", "seed": seed, "spawn_key": key,
-                          "episode_seed_base": seed_base},
+            "name": name,
+            "kind": "frozen",
+            "env_id": SHIP_ENV_ID if crane == "ship" else TOWER_ENV_ID,
+            "crane": crane,
+            "split": split,
+            "description": _DESCRIPTIONS.get(name, _DESCRIPTIONS.get(split, "")),
+            "generator": {
+                "function": "crane_rl.tasks.suites:generate_suites",
+                "seed": seed,
+                "spawn_key": key,
+                "episode_seed_base": seed_base,
+            },
             "scenarios": items,
         }
         texts[name] = _header(name) + yaml.safe_dump(doc, sort_keys=False, width=120)
     for name, spec in _TRAIN_SPECS.items():
-        doc = {"name": name, "kind": "sampler", "env_id": spec["env_id"], "crane": spec["crane"], "split": "train",
-               "description": ("training distribution: the env samples a fresh scenario at every reset from its "
-                               "np_random; not a list. Use reset seeds below 1000000 (the frozen suites' episode "
-                               "seeds start at 1100000)."),
-               "sampler": {"function": spec["sampler"], "params": spec["params"]}}
-        texts[name] = (f"# crane-rl suite {name!r}: the training DISTRIBUTION (the env's own sampler), not a frozen "
-                       f"list.\n") + yaml.safe_dump(doc, sort_keys=False, width=120)
+        doc = {
+            "name": name,
+            "kind": "sampler",
+            "env_id": spec["env_id"],
+            "crane": spec["crane"],
+            "split": "train",
+            "description": (
+                "training distribution: the env samples a fresh scenario at every reset from its "
+                "np_random; not a list. Use reset seeds below 1000000 (the frozen suites' episode "
+                "seeds start at 1100000)."
+            ),
+            "sampler": {"function": spec["sampler"], "params": spec["params"]},
+        }
+        texts[name] = (
+            f"# crane-rl suite {name!r}: the training DISTRIBUTION (the env's own sampler), not a frozen list.\n"
+        ) + yaml.safe_dump(doc, sort_keys=False, width=120)
     paths = {}
     for name, text in texts.items():
         path = out / f"{name}.yaml"
         if path.exists() and not overwrite:
-            raise FileExistsError(f"{path} exists: suite files are frozen; pass overwrite=True only to re-create "
-                                  "them deliberately (this invalidates every stored result)")
+            raise FileExistsError(
+                f"{path} exists: suite files are frozen; pass overwrite=True only to re-create "
+                "them deliberately (this invalidates every stored result)"
+            )
         paths[name] = path
     for name, text in texts.items():
         paths[name].write_text(text)

@@ -4,13 +4,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping, TypeVar
+from collections.abc import Mapping
+from typing import Any, TypeVar
 
 T = TypeVar("T")
 
 
-def require_range(name: str, value: float, low: float | None = None, high: float | None = None,
-                  low_inclusive: bool = True, high_inclusive: bool = True) -> None:
+def require_range(
+    name: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    low_inclusive: bool = True,
+    high_inclusive: bool = True,
+) -> None:
     """Raise ValueError naming ``name`` and the allowed interval if ``value`` is outside it or not finite."""
     lo_br, hi_br = ("[" if low_inclusive else "("), ("]" if high_inclusive else ")")
     allowed = f"{lo_br}{'-inf' if low is None else low}, {'inf' if high is None else high}{hi_br}"
@@ -33,9 +40,7 @@ def from_mapping(cls: type[T], values: Mapping[str, Any] | None, what: str | Non
     fields = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - fields)
     if unknown:
-        raise ValueError(
-            f"unknown {what or cls.__name__} key(s) {unknown}; valid keys are {sorted(fields)}"
-        )
+        raise ValueError(f"unknown {what or cls.__name__} key(s) {unknown}; valid keys are {sorted(fields)}")
     return cls(**values)
 
 

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.physics.sea.records import worst_case_motion
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
+from crane_rl.physics.sea.records import worst_case_motion
 
 DURATION_S = 60.0
 
@@ -38,9 +38,24 @@ def record(scene, commands, steps: int) -> dict[str, np.ndarray]:
     rows = []
     state = scene.state
     for _ in range(steps + 1):
-        rows.append(np.concatenate([[state.t, state.sway_in, state.sway_out, state.sway_in_rate,
-                                     state.sway_out_rate, state.cable_length], state.payload_position,
-                                    state.payload_velocity, state.suspension_point, state.drive_position]))
+        rows.append(
+            np.concatenate(
+                [
+                    [
+                        state.t,
+                        state.sway_in,
+                        state.sway_out,
+                        state.sway_in_rate,
+                        state.sway_out_rate,
+                        state.cable_length,
+                    ],
+                    state.payload_position,
+                    state.payload_velocity,
+                    state.suspension_point,
+                    state.drive_position,
+                ]
+            )
+        )
         rates, hoist = commands(state.t)
         state = scene.step(rates, hoist)
     return np.array(rows)
@@ -54,11 +69,28 @@ def main() -> None:
     tower = TowerCraneScene()
     tower.reset(jib_angle=0.2, trolley=0.6, sway_in=np.radians(8.0), sway_out=np.radians(3.0))
     tower_rows = record(tower, tower_commands, int(DURATION_S * tower.config.control_hz))
-    columns = np.array(["t", "sway_in", "sway_out", "sway_in_rate", "sway_out_rate", "cable_length",
-                        "payload_x", "payload_y", "payload_z", "payload_vx", "payload_vy", "payload_vz",
-                        "tip_x", "tip_y", "tip_z", "drive_0", "drive_1"])
-    np.savez_compressed(Path(__file__).with_name("scene_golden.npz"), ship=ship_rows, tower=tower_rows,
-                        columns=columns)
+    columns = np.array(
+        [
+            "t",
+            "sway_in",
+            "sway_out",
+            "sway_in_rate",
+            "sway_out_rate",
+            "cable_length",
+            "payload_x",
+            "payload_y",
+            "payload_z",
+            "payload_vx",
+            "payload_vy",
+            "payload_vz",
+            "tip_x",
+            "tip_y",
+            "tip_z",
+            "drive_0",
+            "drive_1",
+        ]
+    )
+    np.savez_compressed(Path(__file__).with_name("scene_golden.npz"), ship=ship_rows, tower=tower_rows, columns=columns)
 
 
 if __name__ == "__main__":

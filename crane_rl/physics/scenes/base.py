@@ -89,10 +89,20 @@ class CraneScene:
     ``stepSimulation`` calls that integrate them.
     """
 
-    def __init__(self, physics_hz: float, control_hz: float, damping: float, payload_mass: float,
-                 payload_size: tuple[float, float, float], reference_cable_length: float,
-                 hoist_limits: tuple[float, float, float], drives: RateLimitedDrives,
-                 solver_iterations: int = 10, gravity: float = 9.81, gui: bool = False):
+    def __init__(
+        self,
+        physics_hz: float,
+        control_hz: float,
+        damping: float,
+        payload_mass: float,
+        payload_size: tuple[float, float, float],
+        reference_cable_length: float,
+        hoist_limits: tuple[float, float, float],
+        drives: RateLimitedDrives,
+        solver_iterations: int = 10,
+        gravity: float = 9.81,
+        gui: bool = False,
+    ):
         self.substeps = require_divides(physics_hz, control_hz)
         self.physics_dt = 1.0 / physics_hz
         self.control_dt = 1.0 / control_hz
@@ -118,7 +128,9 @@ class CraneScene:
         self.client.setPhysicsEngineParameter(
             fixedTimeStep=self.pieces[0][1] if one_call else self.physics_dt,
             numSubSteps=self.pieces[0][0] if one_call else 0,
-            numSolverIterations=int(solver_iterations), deterministicOverlappingPairs=1)
+            numSolverIterations=int(solver_iterations),
+            deterministicOverlappingPairs=1,
+        )
         self.payload_mass = float(payload_mass)
         self.body = self._build_pendulum(payload_size, reference_cable_length)
         self.drives = drives
@@ -140,18 +152,25 @@ class CraneScene:
     # -- construction -------------------------------------------------------------------------
     def _build_pendulum(self, payload_size: tuple[float, float, float], reference_length: float) -> int:
         c = self.client
-        box = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=[s / 2 for s in payload_size],
-                                  rgbaColor=[0.7, 0.1, 0.1, 1])
+        box = c.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=[s / 2 for s in payload_size], rgbaColor=[0.7, 0.1, 0.1, 1]
+        )
         # The cable-joint links sit at the pivot: their mass does not swing, and their inertia
         # (2.5e-7 of the pendulum's m L^2) only keeps Bullet's articulated inertias regular.
         cable_mass = 2.5e-3 * self.payload_mass
         cable_inertia = (cable_mass * 1e-4 * reference_length**2,) * 3
         body = c.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0.0, 0.0, 0.0],
+            baseMass=0.0,
+            baseCollisionShapeIndex=-1,
+            baseVisualShapeIndex=-1,
+            basePosition=[0.0, 0.0, 0.0],
             linkMasses=[cable_mass, cable_mass, self.payload_mass],
-            linkCollisionShapeIndices=[-1] * 3, linkVisualShapeIndices=[-1, -1, box],
-            linkPositions=[[0.0, 0.0, 0.0]] * 3, linkOrientations=[_IDENTITY] * 3,
-            linkInertialFramePositions=[[0.0, 0.0, 0.0]] * 3, linkInertialFrameOrientations=[_IDENTITY] * 3,
+            linkCollisionShapeIndices=[-1] * 3,
+            linkVisualShapeIndices=[-1, -1, box],
+            linkPositions=[[0.0, 0.0, 0.0]] * 3,
+            linkOrientations=[_IDENTITY] * 3,
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]] * 3,
+            linkInertialFrameOrientations=[_IDENTITY] * 3,
             linkParentIndices=[0, 1, 2],
             linkJointTypes=[pybullet.JOINT_REVOLUTE, pybullet.JOINT_REVOLUTE, pybullet.JOINT_PRISMATIC],
             linkJointAxis=[(0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)],
@@ -159,12 +178,17 @@ class CraneScene:
         if body < 0:
             raise RuntimeError("PyBullet refused to create the pendulum multibody")
         c.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0)
-        for link, inertia in ((_CABLE_IN, cable_inertia), (_CABLE_OUT, cable_inertia),
-                              (_PAYLOAD, self._payload_inertia(self.payload_mass))):
-            c.changeDynamics(body, link, localInertiaDiagonal=inertia, linearDamping=0.0, angularDamping=0.0,
-                             jointDamping=0.0)
-        c.setJointMotorControlArray(body, [_CABLE_IN, _CABLE_OUT], pybullet.VELOCITY_CONTROL,
-                                    targetVelocities=[0.0, 0.0], forces=[0.0, 0.0])
+        for link, inertia in (
+            (_CABLE_IN, cable_inertia),
+            (_CABLE_OUT, cable_inertia),
+            (_PAYLOAD, self._payload_inertia(self.payload_mass)),
+        ):
+            c.changeDynamics(
+                body, link, localInertiaDiagonal=inertia, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0
+            )
+        c.setJointMotorControlArray(
+            body, [_CABLE_IN, _CABLE_OUT], pybullet.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0], forces=[0.0, 0.0]
+        )
         return body
 
     def _visual_body(self, shape: int) -> int:
@@ -197,8 +221,15 @@ class CraneScene:
         raise NotImplementedError
 
     # -- episode ------------------------------------------------------------------------------
-    def _reset_pendulum(self, tip: np.ndarray, tip_velocity: np.ndarray, length: float, sway_in: float,
-                        sway_out: float, payload_mass: float | None) -> SceneState:
+    def _reset_pendulum(
+        self,
+        tip: np.ndarray,
+        tip_velocity: np.ndarray,
+        length: float,
+        sway_in: float,
+        sway_out: float,
+        payload_mass: float | None,
+    ) -> SceneState:
         """Hang the payload at the given inertial sway angles (rad), at rest relative to its support.
 
         The cable joints' frame does not rotate during an episode; it is turned once, at reset, to
@@ -250,8 +281,10 @@ class CraneScene:
             raise RuntimeError("call reset(...) before step()")
         command = np.asarray(drive_rate_command, dtype=float)
         if command.shape != self.drives.rate.shape or not np.isfinite(command).all() or not math.isfinite(hoist_rate):
-            raise ValueError(f"drive rate command must be {self.drives.rate.shape[0]} finite numbers and the hoist "
-                             f"rate finite, got {command.tolist()} and {hoist_rate}")
+            raise ValueError(
+                f"drive rate command must be {self.drives.rate.shape[0]} finite numbers and the hoist "
+                f"rate finite, got {command.tolist()} and {hoist_rate}"
+            )
         self.drive_command = command
         self.hoist_command = float(hoist_rate)
         return self.advance()
@@ -290,10 +323,13 @@ class CraneScene:
 
     def _call_start_times(self) -> np.ndarray:
         """Start time (s from the period's start) of each stepSimulation call, as a column."""
-        times = [start + j * tau / calls
-                 for (start, (_, tau), calls) in zip(np.cumsum([0.0] + [tau for _, tau in self.pieces[:-1]]),
-                                                    self.pieces, self._calls_per_piece)
-                 for j in range(calls)]
+        times = [
+            start + j * tau / calls
+            for (start, (_, tau), calls) in zip(
+                np.cumsum([0.0] + [tau for _, tau in self.pieces[:-1]]), self.pieces, self._calls_per_piece
+            )
+            for j in range(calls)
+        ]
         return np.array(times)[:, None]
 
     def advance(self) -> SceneState:
@@ -321,8 +357,9 @@ class CraneScene:
                 pybullet.setPhysicsEngineParameter(fixedTimeStep=tau, numSubSteps=n, physicsClientId=cid)
             pybullet.setGravity(*gravity, physicsClientId=cid)
             for _ in range(calls):
-                pybullet.applyExternalForce(body, _PAYLOAD, force, next(points), pybullet.WORLD_FRAME,
-                                            physicsClientId=cid)
+                pybullet.applyExternalForce(
+                    body, _PAYLOAD, force, next(points), pybullet.WORLD_FRAME, physicsClientId=cid
+                )
                 pybullet.stepSimulation(physicsClientId=cid)
         # Move the (fixed) base along with the suspension point; the relative motion is unchanged.
         pybullet.resetBasePositionAndOrientation(body, tip_end.tolist(), self._base_orientation, physicsClientId=cid)
@@ -337,8 +374,14 @@ class CraneScene:
     def _set_hoist_velocity(self, velocity: float) -> None:
         """Command the hoist's velocity motor (only when the rate changes: the call costs)."""
         if velocity != self._hoist_velocity:
-            pybullet.setJointMotorControl2(self.body, _PAYLOAD, pybullet.VELOCITY_CONTROL, targetVelocity=velocity,
-                                           force=HOIST_FORCE, physicsClientId=self._cid)
+            pybullet.setJointMotorControl2(
+                self.body,
+                _PAYLOAD,
+                pybullet.VELOCITY_CONTROL,
+                targetVelocity=velocity,
+                force=HOIST_FORCE,
+                physicsClientId=self._cid,
+            )
             self._hoist_velocity = velocity
 
     def measure(self) -> SceneState:
@@ -363,18 +406,30 @@ class CraneScene:
         diverged = diverged or length > 1.5 * max(self.cable_length, 1e-6)
         platform_pose, platform_rate, platform_accel = self._platform_state()
         return SceneState(
-            t=self.t, sway_in=mu_in, sway_out=mu_out, sway_in_rate=rate_in, sway_out_rate=rate_out,
-            drive_position=self.drives.position.copy(), drive_rate=self.drives.rate.copy(),
-            drive_saturated=self.drives.saturated.copy(), cable_length=length, suspension_point=tip.copy(),
-            payload_position=pos, payload_velocity=relative_velocity + self._tip_velocity,
-            platform_pose=platform_pose, platform_rate=platform_rate, platform_accel=platform_accel,
+            t=self.t,
+            sway_in=mu_in,
+            sway_out=mu_out,
+            sway_in_rate=rate_in,
+            sway_out_rate=rate_out,
+            drive_position=self.drives.position.copy(),
+            drive_rate=self.drives.rate.copy(),
+            drive_saturated=self.drives.saturated.copy(),
+            cable_length=length,
+            suspension_point=tip.copy(),
+            payload_position=pos,
+            payload_velocity=relative_velocity + self._tip_velocity,
+            platform_pose=platform_pose,
+            platform_rate=platform_rate,
+            platform_accel=platform_accel,
             diverged=bool(diverged),
         ), relative_velocity
 
     def payload_energy(self) -> float:
         """Kinetic plus potential energy of the payload (J) in the inertial frame, for conservation checks."""
         v = self.state.payload_velocity
-        return 0.5 * self.payload_mass * float(v @ v) + self.payload_mass * self.gravity * self.state.payload_position[2]
+        return (
+            0.5 * self.payload_mass * float(v @ v) + self.payload_mass * self.gravity * self.state.payload_position[2]
+        )
 
     def render_rgb(self, width: int = 320, height: int = 240) -> np.ndarray:
         """Headless TinyRenderer frame (H, W, 3) uint8 from the scene's camera."""

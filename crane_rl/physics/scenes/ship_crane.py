@@ -17,11 +17,11 @@ import pybullet
 from scipy.spatial.transform import Rotation
 
 from crane_rl.physics.drives import DriveLimits, RateLimitedDrives
-
 from crane_rl.physics.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
-from crane_rl.physics.sea.records import MotionRecord
 from crane_rl.physics.scenes.base import CraneScene, SceneState
+from crane_rl.physics.sea.records import MotionRecord
 from crane_rl.util.checks import from_mapping, require_divides, require_range
+
 
 @dataclass(frozen=True)
 class ShipCraneConfig:
@@ -71,8 +71,14 @@ class ShipCraneConfig:
         require_range("luff_min_deg", self.luff_min_deg, 0.0, 89.0)
         require_range("luff_max_deg", self.luff_max_deg, self.luff_min_deg, 89.0)
         require_range("slew_max_deg", self.slew_max_deg, self.slew_min_deg, None)
-        for name in ("luff_rate_max_deg", "slew_rate_max_deg", "luff_accel_max_deg", "slew_accel_max_deg",
-                     "hoist_rate_max", "gravity"):
+        for name in (
+            "luff_rate_max_deg",
+            "slew_rate_max_deg",
+            "luff_accel_max_deg",
+            "slew_accel_max_deg",
+            "hoist_rate_max",
+            "gravity",
+        ):
             require_range(name, getattr(self, name), 0.0, None, low_inclusive=False)
         require_range("solver_iterations", self.solver_iterations, 1, 1000)
         if len(self.boom_base) != 3 or len(self.payload_size) != 3:
@@ -80,7 +86,7 @@ class ShipCraneConfig:
         require_divides(self.physics_hz, self.control_hz)
 
     @classmethod
-    def from_dict(cls, values: dict | None) -> "ShipCraneConfig":
+    def from_dict(cls, values: dict | None) -> ShipCraneConfig:
         values = dict(values or {})
         for key in ("boom_base", "payload_size"):
             if key in values:
@@ -109,13 +115,31 @@ class ShipCraneScene(CraneScene):
         )
         self.motion: MotionRecord | None = None
         self._boom_base = np.array(cfg.boom_base, dtype=float)
-        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
-                         cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
-                         drives, cfg.solver_iterations, cfg.gravity, gui)
+        super().__init__(
+            cfg.physics_hz,
+            cfg.control_hz,
+            cfg.damping,
+            cfg.payload_mass,
+            cfg.payload_size,
+            cfg.cable_length,
+            (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
+            drives,
+            cfg.solver_iterations,
+            cfg.gravity,
+            gui,
+        )
 
     # -- episode -------------------------------------------------------------------------------
-    def reset(self, motion: MotionRecord, luff: float, slew: float, cable_length: float | None = None,
-              sway_in: float = 0.0, sway_out: float = 0.0, payload_mass: float | None = None) -> SceneState:
+    def reset(
+        self,
+        motion: MotionRecord,
+        luff: float,
+        slew: float,
+        cable_length: float | None = None,
+        sway_in: float = 0.0,
+        sway_out: float = 0.0,
+        payload_mass: float | None = None,
+    ) -> SceneState:
         """Place the crane at t = motion.t0 with the payload at the given inertial sway angles (rad).
 
         Raises ValueError naming the field for a luff or slew outside the drive's range, a cable
@@ -146,8 +170,10 @@ class ShipCraneScene(CraneScene):
     def _boom_in_ship(self, position: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Boom tip in the ship frame and its rate for drive (luff, slew) positions and rates."""
         cfg = self.config
-        return (boom_tip_in_ship(position[0], position[1], self._boom_base, cfg.boom_length),
-                boom_tip_in_ship_rate(position[0], position[1], rate[0], rate[1], cfg.boom_length))
+        return (
+            boom_tip_in_ship(position[0], position[1], self._boom_base, cfg.boom_length),
+            boom_tip_in_ship_rate(position[0], position[1], rate[0], rate[1], cfg.boom_length),
+        )
 
     def _boom_tip(self, k: int, r: np.ndarray, r_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Inertial boom-tip position and velocity at control step k (eqs. 3.19-3.21 and their rate)."""
@@ -159,8 +185,10 @@ class ShipCraneScene(CraneScene):
     def _suspension_at_step_end(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         k = self._step_index + 1
         if k >= len(self._pose):
-            raise ValueError(f"the ship-motion record ends at {self.motion.t_end:.2f} s; "
-                             f"the simulation reached {self.t + self.control_dt:.2f} s")
+            raise ValueError(
+                f"the ship-motion record ends at {self.motion.t_end:.2f} s; "
+                f"the simulation reached {self.t + self.control_dt:.2f} s"
+            )
         self._step_index = k
         positions, _ = self.drives.advance(self.drive_command, self._end_fractions)
         before = boom_tip_in_ship(positions[0, 0], positions[0, 1], self._boom_base, self.config.boom_length)
@@ -180,12 +208,25 @@ class ShipCraneScene(CraneScene):
     def _create_visuals(self) -> None:
         cfg = self.config
         v = self.client.createVisualShape
-        hull = v(pybullet.GEOM_BOX, halfExtents=[11.58, 96.47, 6.0], rgbaColor=[0.35, 0.4, 0.45, 1],
-                 visualFramePosition=[0, 0, -6.648 + 6.0 - 2.0])
-        house = v(pybullet.GEOM_CYLINDER, radius=2.5, length=4.0, rgbaColor=[0.9, 0.7, 0.1, 1],
-                  visualFramePosition=[0, 0, -2.0])
-        boom = v(pybullet.GEOM_BOX, halfExtents=[cfg.boom_length / 2, 0.5, 0.5], rgbaColor=[0.9, 0.6, 0.1, 1],
-                 visualFramePosition=[cfg.boom_length / 2, 0, 0])
+        hull = v(
+            pybullet.GEOM_BOX,
+            halfExtents=[11.58, 96.47, 6.0],
+            rgbaColor=[0.35, 0.4, 0.45, 1],
+            visualFramePosition=[0, 0, -6.648 + 6.0 - 2.0],
+        )
+        house = v(
+            pybullet.GEOM_CYLINDER,
+            radius=2.5,
+            length=4.0,
+            rgbaColor=[0.9, 0.7, 0.1, 1],
+            visualFramePosition=[0, 0, -2.0],
+        )
+        boom = v(
+            pybullet.GEOM_BOX,
+            halfExtents=[cfg.boom_length / 2, 0.5, 0.5],
+            rgbaColor=[0.9, 0.6, 0.1, 1],
+            visualFramePosition=[cfg.boom_length / 2, 0, 0],
+        )
         self._hull, self._house, self._boom = (self._visual_body(shape) for shape in (hull, house, boom))
 
     def _place_visuals(self) -> None:
@@ -197,9 +238,14 @@ class ShipCraneScene(CraneScene):
         origin = self._pose[k, :3]
         house = ship @ rot_z(slew)
         foot = origin + ship @ self._boom_base
-        for body, position, rotation in ((self._hull, origin, ship), (self._house, foot, house),
-                                         (self._boom, foot, house @ rot_y(-luff))):
-            c.resetBasePositionAndOrientation(body, position.tolist(), Rotation.from_matrix(rotation).as_quat().tolist())
+        for body, position, rotation in (
+            (self._hull, origin, ship),
+            (self._house, foot, house),
+            (self._boom, foot, house @ rot_y(-luff)),
+        ):
+            c.resetBasePositionAndOrientation(
+                body, position.tolist(), Rotation.from_matrix(rotation).as_quat().tolist()
+            )
 
     def _camera(self):
         focus = self._tip - np.array([0.0, 0.0, 0.5 * self.cable_length])

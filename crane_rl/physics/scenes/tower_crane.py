@@ -60,26 +60,46 @@ class TowerCraneConfig:
         require_range("cable_length", self.cable_length, self.cable_length_min, self.cable_length_max)
         require_range("payload_mass", self.payload_mass, 0.0, None, low_inclusive=False)
         require_range("damping", self.damping, 0.0, None)
-        for name in ("slew_rate_max_deg", "slew_accel_max_deg", "trolley_rate_max", "trolley_accel_max",
-                     "hoist_rate_max", "gravity"):
+        for name in (
+            "slew_rate_max_deg",
+            "slew_accel_max_deg",
+            "trolley_rate_max",
+            "trolley_accel_max",
+            "hoist_rate_max",
+            "gravity",
+        ):
             require_range(name, getattr(self, name), 0.0, None, low_inclusive=False)
         require_range("solver_iterations", self.solver_iterations, 1, 1000)
         require_divides(self.physics_hz, self.control_hz)
 
     @classmethod
-    def from_dict(cls, values: dict | None) -> "TowerCraneConfig":
+    def from_dict(cls, values: dict | None) -> TowerCraneConfig:
         values = dict(values or {})
         if "payload_size" in values:
             values["payload_size"] = tuple(values["payload_size"])
         return from_mapping(cls, values, "tower crane config")
 
     @classmethod
-    def full_scale(cls, **overrides) -> "TowerCraneConfig":
+    def full_scale(cls, **overrides) -> TowerCraneConfig:
         """A full-size tower crane: 60 m jib, 50 m hook height, 20 m cable, 5 t load."""
-        values = dict(tower_height=50.0, jib_length=60.0, trolley_min=3.0, trolley_max=57.0, cable_length=20.0,
-                      payload_mass=5000.0, payload_size=(2.4, 6.0, 2.4), damping=0.002, slew_rate_max_deg=4.8,
-                      slew_accel_max_deg=1.0, trolley_rate_max=1.0, trolley_accel_max=0.5, hoist_rate_max=1.0,
-                      cable_length_min=2.0, cable_length_max=45.0, control_hz=20.0)
+        values = dict(
+            tower_height=50.0,
+            jib_length=60.0,
+            trolley_min=3.0,
+            trolley_max=57.0,
+            cable_length=20.0,
+            payload_mass=5000.0,
+            payload_size=(2.4, 6.0, 2.4),
+            damping=0.002,
+            slew_rate_max_deg=4.8,
+            slew_accel_max_deg=1.0,
+            trolley_rate_max=1.0,
+            trolley_accel_max=0.5,
+            hoist_rate_max=1.0,
+            cable_length_min=2.0,
+            cable_length_max=45.0,
+            control_hz=20.0,
+        )
         values.update(overrides)
         return cls(**values)
 
@@ -103,12 +123,29 @@ class TowerCraneScene(CraneScene):
             ),
             1.0 / cfg.control_hz,
         )
-        super().__init__(cfg.physics_hz, cfg.control_hz, cfg.damping, cfg.payload_mass, cfg.payload_size,
-                         cfg.cable_length, (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
-                         drives, cfg.solver_iterations, cfg.gravity, gui)
+        super().__init__(
+            cfg.physics_hz,
+            cfg.control_hz,
+            cfg.damping,
+            cfg.payload_mass,
+            cfg.payload_size,
+            cfg.cable_length,
+            (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
+            drives,
+            cfg.solver_iterations,
+            cfg.gravity,
+            gui,
+        )
 
-    def reset(self, jib_angle: float = 0.0, trolley: float | None = None, cable_length: float | None = None,
-              sway_in: float = 0.0, sway_out: float = 0.0, payload_mass: float | None = None) -> SceneState:
+    def reset(
+        self,
+        jib_angle: float = 0.0,
+        trolley: float | None = None,
+        cable_length: float | None = None,
+        sway_in: float = 0.0,
+        sway_out: float = 0.0,
+        payload_mass: float | None = None,
+    ) -> SceneState:
         """Place jib, trolley and payload (inertial sway angles in rad) at rest, t = 0."""
         cfg = self.config
         radius = cfg.trolley_max if trolley is None else float(trolley)
@@ -141,10 +178,18 @@ class TowerCraneScene(CraneScene):
         cfg = self.config
         v = self.client.createVisualShape
         scale = cfg.jib_length
-        tower = v(pybullet.GEOM_BOX, halfExtents=[0.03 * scale, 0.03 * scale, cfg.tower_height / 2],
-                  visualFramePosition=[0, 0, cfg.tower_height / 2], rgbaColor=[0.6, 0.6, 0.6, 1])
-        jib = v(pybullet.GEOM_BOX, halfExtents=[cfg.jib_length / 2, 0.02 * scale, 0.02 * scale],
-                visualFramePosition=[cfg.jib_length / 2, 0, 0.03 * scale], rgbaColor=[0.9, 0.7, 0.1, 1])
+        tower = v(
+            pybullet.GEOM_BOX,
+            halfExtents=[0.03 * scale, 0.03 * scale, cfg.tower_height / 2],
+            visualFramePosition=[0, 0, cfg.tower_height / 2],
+            rgbaColor=[0.6, 0.6, 0.6, 1],
+        )
+        jib = v(
+            pybullet.GEOM_BOX,
+            halfExtents=[cfg.jib_length / 2, 0.02 * scale, 0.02 * scale],
+            visualFramePosition=[cfg.jib_length / 2, 0, 0.03 * scale],
+            rgbaColor=[0.9, 0.7, 0.1, 1],
+        )
         trolley = v(pybullet.GEOM_BOX, halfExtents=[0.03 * scale] * 3, rgbaColor=[0.3, 0.3, 0.3, 1])
         self._visual_body(tower)
         self._jib, self._trolley_body = self._visual_body(jib), self._visual_body(trolley)

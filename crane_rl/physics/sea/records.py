@@ -122,15 +122,13 @@ class MotionRecord:
         if not np.all(np.isfinite(channels)):
             r, c = (int(v[0]) for v in np.nonzero(~np.isfinite(channels)))
             raise ValueError(
-                f"MotionRecord: channels must be finite; sample {r} of channel "
-                f"'{CHANNELS[c]}' is {channels[r, c]}"
+                f"MotionRecord: channels must be finite; sample {r} of channel '{CHANNELS[c]}' is {channels[r, c]}"
             )
         dt = np.diff(t)
         if np.any(dt <= 0.0):
             bad = int(np.flatnonzero(dt <= 0.0)[0])
             raise ValueError(
-                "MotionRecord: t must be strictly increasing; "
-                f"t[{bad + 1}] = {t[bad + 1]} <= t[{bad}] = {t[bad]}"
+                f"MotionRecord: t must be strictly increasing; t[{bad + 1}] = {t[bad + 1]} <= t[{bad}] = {t[bad]}"
             )
         t.setflags(write=False)
         channels.setflags(write=False)
@@ -171,10 +169,7 @@ class MotionRecord:
         return int(self._t.shape[0])
 
     def __repr__(self) -> str:
-        return (
-            f"MotionRecord(N={len(self)}, t0={self.t0:g} s, t_end={self.t_end:g} s, "
-            f"channels={CHANNELS})"
-        )
+        return f"MotionRecord(N={len(self)}, t0={self.t0:g} s, t_end={self.t_end:g} s, channels={CHANNELS})"
 
     # ------------------------------------------------------------------ evaluation
     def _check(self, t: np.ndarray | float) -> np.ndarray:
@@ -191,8 +186,7 @@ class MotionRecord:
                 raise ValueError("MotionRecord: query time must be finite (got NaN or inf)")
             bad = lo if lo < self._lo else hi
             raise ValueError(
-                f"MotionRecord: time {bad:.9g} s is outside the record's range "
-                f"[{self.t0:.9g}, {self.t_end:.9g}] s"
+                f"MotionRecord: time {bad:.9g} s is outside the record's range [{self.t0:.9g}, {self.t_end:.9g}] s"
             )
         if lo < self._t[0] or hi > self._t[-1]:
             tq = np.clip(tq, self._t[0], self._t[-1])  # within the tolerance: clamp
@@ -224,7 +218,7 @@ class MotionRecord:
         return pos, vel, acc
 
     # ------------------------------------------------------------------ transforms
-    def with_ramp(self, ramp_s: float) -> "MotionRecord":
+    def with_ramp(self, ramp_s: float) -> MotionRecord:
         """A new record whose channels are multiplied by a C2 ramp over the first ``ramp_s`` s.
 
         The ramp is the quintic smoothstep :func:`smoothstep5` of ``(t - t0) / ramp_s``:
@@ -236,9 +230,7 @@ class MotionRecord:
         if not np.isfinite(ramp_s) or ramp_s < 0.0:
             raise ValueError(f"with_ramp: ramp_s must be a finite number >= 0 s, got {ramp_s}")
         if ramp_s > self.duration:
-            raise ValueError(
-                f"with_ramp: ramp_s = {ramp_s} s is longer than the record ({self.duration} s)"
-            )
+            raise ValueError(f"with_ramp: ramp_s = {ramp_s} s is longer than the record ({self.duration} s)")
         if ramp_s == 0.0:
             return MotionRecord(self._t, self._x)
         w = smoothstep5((self._t - self._t[0]) / ramp_s)
@@ -246,7 +238,7 @@ class MotionRecord:
 
     # ------------------------------------------------------------------ CSV I/O
     @classmethod
-    def from_csv(cls, path: PathLike) -> "MotionRecord":
+    def from_csv(cls, path: PathLike) -> MotionRecord:
         """Read a measured motion record from a CSV file.
 
         Format: one header row, then one row per sample; comma separated; lines starting
@@ -292,19 +284,14 @@ class MotionRecord:
             if name != "t" and name not in _CSV_MAP:
                 raise ValueError(f"{where}: unknown column '{name}'; valid columns are: {valid}")
         if "t" not in seen:
-            raise ValueError(
-                f"{where}: missing required time column 't' (seconds); header is {header}"
-            )
+            raise ValueError(f"{where}: missing required time column 't' (seconds); header is {header}")
         for c in _ANGULAR:
             if f"{c}_deg" in seen and f"{c}_rad" in seen:
-                raise ValueError(
-                    f"{where}: both '{c}_deg' and '{c}_rad' given; use exactly one unit per channel"
-                )
+                raise ValueError(f"{where}: both '{c}_deg' and '{c}_rad' given; use exactly one unit per channel")
         motion_cols = [h for h in header if h != "t"]
         if not motion_cols:
             raise ValueError(
-                f"{where}: no motion column; give at least one of: "
-                + ", ".join(c for c in CSV_COLUMNS if c != "t")
+                f"{where}: no motion column; give at least one of: " + ", ".join(c for c in CSV_COLUMNS if c != "t")
             )
         if len(rows) < 4:
             raise ValueError(f"{where}: need at least 4 data rows, found {len(rows)}")
@@ -313,8 +300,7 @@ class MotionRecord:
         for r, (line, fields) in enumerate(rows):
             if len(fields) != len(header):
                 raise ValueError(
-                    f"{where}: line {line} (data row {r + 1}) has {len(fields)} fields, "
-                    f"the header has {len(header)}"
+                    f"{where}: line {line} (data row {r + 1}) has {len(fields)} fields, the header has {len(header)}"
                 )
             for j, s in enumerate(fields):
                 try:

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import NamedTuple, Union, overload, Literal
+from typing import Literal, NamedTuple, Union, overload
 
 import numpy as np
 from scipy import integrate
@@ -305,18 +305,14 @@ class ShipHull:
                 raise ValueError(f"ShipHull.{name} must be finite and > 0, got {v!r}")
             object.__setattr__(self, name, float(v))
         if self.beam >= self.length:
-            raise ValueError(
-                f"ShipHull: beam ({self.beam} m) must be smaller than length ({self.length} m)"
-            )
+            raise ValueError(f"ShipHull: beam ({self.beam} m) must be smaller than length ({self.length} m)")
         if not (self.draft < self.beam <= 10.0 * self.draft):
             raise ValueError(
                 f"ShipHull: need draft < beam <= 10 * draft for the box-hull RAO model; "
                 f"got beam {self.beam} m, draft {self.draft} m"
             )
         if self.roll_damping_ratio >= 1.0:
-            raise ValueError(
-                f"ShipHull.roll_damping_ratio must be in (0, 1), got {self.roll_damping_ratio}"
-            )
+            raise ValueError(f"ShipHull.roll_damping_ratio must be in (0, 1), got {self.roll_damping_ratio}")
         km = self.box_km
         if self.kg >= km:
             raise ValueError(
@@ -623,15 +619,33 @@ def wave_elevation_components(
 
 @overload
 def irregular_ship_motion(
-    hs: float, tp: float, heading: float, hull: ShipHull = ..., gamma: float = ...,
-    duration_s: float = ..., dt: float = ..., n_components: int = ..., *,
-    rng: np.random.Generator, ramp_s: float = ..., return_waves: Literal[False] = ...,
+    hs: float,
+    tp: float,
+    heading: float,
+    hull: ShipHull = ...,
+    gamma: float = ...,
+    duration_s: float = ...,
+    dt: float = ...,
+    n_components: int = ...,
+    *,
+    rng: np.random.Generator,
+    ramp_s: float = ...,
+    return_waves: Literal[False] = ...,
 ) -> MotionRecord: ...
 @overload
 def irregular_ship_motion(
-    hs: float, tp: float, heading: float, hull: ShipHull = ..., gamma: float = ...,
-    duration_s: float = ..., dt: float = ..., n_components: int = ..., *,
-    rng: np.random.Generator, ramp_s: float = ..., return_waves: Literal[True],
+    hs: float,
+    tp: float,
+    heading: float,
+    hull: ShipHull = ...,
+    gamma: float = ...,
+    duration_s: float = ...,
+    dt: float = ...,
+    n_components: int = ...,
+    *,
+    rng: np.random.Generator,
+    ramp_s: float = ...,
+    return_waves: Literal[True],
 ) -> tuple[MotionRecord, WaveComponents]: ...
 
 
@@ -648,7 +662,7 @@ def irregular_ship_motion(
     rng: np.random.Generator,
     ramp_s: float = 20.0,
     return_waves: bool = False,
-) -> Union[MotionRecord, tuple[MotionRecord, WaveComponents]]:
+) -> MotionRecord | tuple[MotionRecord, WaveComponents]:
     """Ship motion in a long-crested irregular JONSWAP sea, as a :class:`MotionRecord`.
 
     The wave components of :func:`wave_elevation_components` (same ``rng`` -> same
