@@ -4,8 +4,10 @@ Physics follows the seed thesis (Masoud, "A Control System for the Reduction of 
 Pendulation of Ship-Mounted Cranes"), chapters 2-5.
 """
 
-__version__ = "0.1.0"
+from crane_rl.envs.registration import ENV_IDS, register_envs
+from crane_rl.util.provenance import package_version
 
-from crane_rl.envs.registration import ENV_IDS, register_envs  # noqa: E402
+__version__ = package_version()
+__all__ = ["ENV_IDS", "__version__"]
 
 register_envs()

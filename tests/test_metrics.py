@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from crane_rl.scoring import metrics as M
+from crane_rl.scoring.stats import iqm
 
 
 def _records(sway_in, sway_out=None, dt=0.05, rate=None, saturated=None, action=None, diverged=None, track=None):
@@ -104,8 +105,6 @@ def test_normalised_score_zero_dpf():
     s_zero = rng.uniform(2, 10, size=20)
     s_dpf = s_zero * rng.uniform(0.2, 0.9, size=20)
     gap = M.reference_gap(s_zero, s_dpf)
-    from crane_rl.scoring.stats import iqm
-
     assert np.all(M.normalised_scores(s_zero, s_zero, gap) == 0.0)
     assert iqm(M.normalised_scores(s_dpf, s_zero, gap)) == pytest.approx(1.0, abs=1e-12)
     assert np.all(M.normalised_scores(0.0 * s_zero, s_zero, gap) > 1.0)  # no sway at all beats DPF

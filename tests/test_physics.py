@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum
+from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum, spline_path
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.reports import verification as v
+from crane_rl.reports.reproduction import ship_scale_model_config
 
 
 def test_energy_conserved_with_damping_off():
@@ -105,8 +106,6 @@ def test_tower_trolley_move_matches_analytic():
         rows.append((s.t, *s.suspension_point, s.sway_in, s.sway_out))
     scene.close()
     rows = np.array(rows)
-    from crane_rl.physics.analytic_pendulum import spline_path
-
     times = np.concatenate([[0.0], rows[:, 0]])
     points = np.vstack([[0.3, 0.0, cfg.tower_height], rows[:, 1:4]])
     sol = simulate_pendulum(spline_path(times, points), cfg.cable_length, cfg.damping, times)
@@ -153,8 +152,6 @@ def test_reset_rejects_impossible_geometry():
 def test_scale_model_ship_crane_has_the_pendulum_period():
     """A 1:24 ship crane with a 1.45 kg payload on 1 m swings at 2 pi sqrt(L/g): the cable-joint
     links must not add inertia comparable to m L^2 (they once detuned it to 3.1 s)."""
-    from crane_rl.reports.reproduction import ship_scale_model_config
-
     cfg = ship_scale_model_config(damping=0.0)
     assert cfg.payload_mass < 2.0
     still = MotionRecord(np.linspace(0.0, 21.0, 8), np.zeros((8, 6)))

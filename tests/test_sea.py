@@ -1,4 +1,4 @@
-"""Tests of crane_rl.physics.sea.waves: spectrum, sea states, RAO limits, irregular synthesis."""
+"""Tests of crane_rl.physics.sea: spectrum, sea states, RAO limits, irregular synthesis."""
 
 from __future__ import annotations
 
@@ -8,14 +8,13 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from crane_rl.physics.sea import waves as sea
-from crane_rl.physics.sea.records import MotionRecord
-from crane_rl.physics.sea.waves import (
+from crane_rl.physics.sea import (
     SYNTHESIS_BAND,
     WMO_SEA_STATES,
     ShipHull,
     dnv_peak_enhancement,
     heave_rao,
+    hull,
     irregular_ship_motion,
     jonswap_band_fraction,
     jonswap_spectrum,
@@ -26,6 +25,7 @@ from crane_rl.physics.sea.waves import (
     sea_state_hs_range,
     wave_elevation_components,
 )
+from crane_rl.physics.sea.records import MotionRecord
 
 HEAD, FOLLOWING, BEAM = math.pi, 0.0, math.pi / 2
 HULL = ShipHull()
@@ -183,7 +183,7 @@ def test_raos_finite_everywhere_and_decay_for_short_waves() -> None:
 
 def test_long_wave_limits() -> None:
     w = 0.02  # 15 km wavelength
-    k = w * w / sea.GRAVITY
+    k = w * w / hull.STANDARD_GRAVITY
     for b in HEADINGS:
         assert heave_rao(w, b) == pytest.approx(1.0, abs=1e-3)
         # Ship follows the surface: pitch = slope along y, roll = -slope along x.
@@ -215,13 +215,13 @@ def test_roll_peaks_near_natural_frequency() -> None:
     w_peak = w[np.argmax(r)]
     assert abs(w_peak / wn - 1.0) < 0.05
     # Resonant amplification ~ 1 / (2 zeta) over the quasi-static slope response.
-    k = wn * wn / sea.GRAVITY
-    amp = r.max() / (k * sea.roll_effective_slope(wn, BEAM))
+    k = wn * wn / hull.STANDARD_GRAVITY
+    amp = r.max() / (k * hull.roll_effective_slope(wn, BEAM))
     assert amp == pytest.approx(1.0 / (2 * HULL.roll_damping_ratio), rel=0.05)
 
 
 def test_effective_slope_reasonable() -> None:
-    r = sea.roll_effective_slope(np.array([1e-3, HULL.roll_natural_frequency]), BEAM)
+    r = hull.roll_effective_slope(np.array([1e-3, HULL.roll_natural_frequency]), BEAM)
     assert r[0] == pytest.approx(1.0, abs=1e-5)
     # IMO weather criterion value 0.73 + 0.6 OG/d = 0.57 for this ship; ours is similar.
     assert 0.5 < r[1] < 0.8

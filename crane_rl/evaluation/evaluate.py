@@ -45,30 +45,30 @@ from __future__ import annotations
 
 import argparse
 import csv
-import datetime as _dt
 import hashlib
 import io
-import json
-import math
 import multiprocessing as mp
 import os
-import platform
 import re
 import sys
 import time
 from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+import crane_rl
+import crane_rl.baselines
+import crane_rl.envs
 from crane_rl.scoring import metrics as M
+from crane_rl.scoring.stats import iqm
 from crane_rl.tasks.suites import Suite, load_suite
 from crane_rl.util.atomic import write_files
 from crane_rl.util.checks import int_at_least
-from crane_rl.util.provenance import git_state
+from crane_rl.util.json_safe import json_text, to_json_safe
+from crane_rl.util.provenance import provenance
 
 __all__ = [
     "EvaluationError",
@@ -205,24 +205,15 @@ def _worker_episode(index: int, scenario: dict, seed: int) -> tuple[int, dict]:
 # ----------------------------------------------------------------------------- provenance
 
 
-def _version(dist: str) -> str | None:
-    try:
-        return metadata.version(dist)
-    except metadata.PackageNotFoundError:
-        return None
+def source_hash() -> str:
+    """sha256 of the code an episode runs: the library, the environments and the policies.
 
-
-def provenance() -> dict[str, Any]:
-    """Package version, git commit (of the crane_rl source tree, when it is a checkout), library versions."""
-    import crane_rl
-    import crane_rl.baselines
-    import crane_rl.envs
-
-    commit, dirty = git_state()
+    They are separate folders in a checkout (an editable install maps envs/ and baselines/ into the
+    package), so each package is hashed from its own location; code that cannot change an episode's
+    numbers (reports, the leaderboard, statistics, the CLI) is left out. Recorded, not enforced: any
+    code edit changes it (the leaderboard enforces only the metric and suite hashes).
+    """
     src = hashlib.sha256()
-    # The code an episode runs: the library, the environments and the policies. They are separate
-    # folders in a checkout (an editable install maps envs/ and baselines/ into the package), so
-    # each package is hashed from its own location.
     for package in (crane_rl, crane_rl.envs, crane_rl.baselines):
         root = Path(package.__file__).resolve().parent
         for f in sorted(root.rglob("*.py")):
@@ -233,20 +224,7 @@ def provenance() -> dict[str, Any]:
                 continue  # (a regular install nests the subpackages; they are hashed on their own)
             src.update(f"{package.__name__}/{relative}".encode())
             src.update(f.read_bytes())
-    return {
-        "crane_rl_version": crane_rl.__version__,
-        "git_commit": commit,
-        "git_dirty": dirty,
-        "metrics_hash": M.METRICS_HASH,
-        # recorded, not enforced: any code edit changes it (the leaderboard enforces only the metric and suite hashes)
-        "source_hash": src.hexdigest(),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "libraries": {
-            name: _version(name)
-            for name in ("numpy", "scipy", "gymnasium", "pybullet", "torch", "stable-baselines3", "pandas", "pyyaml")
-        },
-    }
+    return src.hexdigest()
 
 
 def _sha256_path(path: Path) -> str | None:
@@ -309,27 +287,10 @@ def _csv_text(rows: list[dict], columns: list[str]) -> str:
     return buf.getvalue()
 
 
-def _json_safe(v: Any) -> Any:
-    if isinstance(v, dict):
-        return {k: _json_safe(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_json_safe(x) for x in v]
-    if isinstance(v, (np.bool_, bool)):
-        return bool(v)
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        f = float(v)
-        return f if math.isfinite(f) else None
-    return v
-
-
 # ----------------------------------------------------------------------------- evaluate
 
 
 def _aggregate(rows: list[dict]) -> dict[str, dict[str, float]]:
-    from crane_rl.scoring.stats import iqm
-
     out = {}
     for key in SUMMARY_METRICS:
         x = np.array([r[key] for r in rows], dtype=float)
@@ -489,9 +450,9 @@ def evaluate(
         "residual_fraction": M.RESIDUAL_FRACTION,
         "scenario_ids": [j[1]["scenario_id"] for j in jobs],
         "episode_seeds": [j[2] for j in jobs],
-        "provenance": dict(
-            provenance(),
-            created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "provenance": provenance(
+            metrics_hash=M.METRICS_HASH,
+            source_hash=source_hash(),
             command=command,
             workers=int(workers),
             wall_s=round(time.time() - t_start, 2),
@@ -502,13 +463,13 @@ def evaluate(
         "columns": columns,
         "episodes": [{k: r[k] for k in ["scenario_id", "episode_seed", *M.METRIC_NAMES]} for r in rows],
     }
-    summary = _json_safe(summary)
+    summary = to_json_safe(summary)
     csv_path = json_path = None
     if out_dir is not None:
         folder = Path(out_dir) / s.name / ("" if complete else "partial")
         csv_path, json_path = folder / f"{name}.csv", folder / f"{name}.json"
         # CSV first, the JSON (what the leaderboard reads) last.
-        write_files([(csv_path, csv_text), (json_path, json.dumps(summary, indent=1) + "\n")])
+        write_files([(csv_path, csv_text), (json_path, json_text(summary, indent=1))])
     return EvalResult(rows=rows, summary=summary, csv_path=csv_path, json_path=json_path)
 
 

@@ -201,7 +201,7 @@ def _suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> tuple[l
             sc, scores["dpf"], n_boot=n_boot, rng=np.random.default_rng([seed, k, 1])
         )
 
-        def phys(key: str, how: str) -> float:
+        def phys(key: str, how: str, e: str = e) -> float:
             x = matrix(entries[e], key)
             x = x[np.isfinite(x)]
             return float(np.median(x) if how == "median" else np.mean(x))

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import least_squares
 
 GRAVITY = 9.81
 
@@ -173,8 +174,6 @@ def closest_luff_slew(
     (heavy seas can carry a target out of the boom's reach): bounded least squares from the
     current angles.
     """
-    from scipy.optimize import least_squares
-
     target = np.asarray(target_xy, dtype=float)
     lo, hi = luff_range
     x0 = np.array([np.clip(initial[0], lo, hi), initial[1]])

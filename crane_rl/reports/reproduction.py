@@ -34,9 +34,7 @@ Setup choices the thesis does not fix (all written into the report):
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-import platform
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -52,11 +50,14 @@ from crane_rl.control.dpf import (
     TowerCraneDPF,
     load_dpf_settings,
 )
+from crane_rl.control.stability import decay_rate, envelope_growth_rate
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import INCH, TowerCraneConfig, TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
-from crane_rl.util.provenance import git_state
+from crane_rl.util.atomic import write_file
+from crane_rl.util.json_safe import json_text
+from crane_rl.util.provenance import provenance
 
 __all__ = ["run_reproduction", "reproduction_ship_config", "ship_scale_model_config", "Run", "simulate", "EXPERIMENTS"]
 
@@ -298,7 +299,13 @@ def _ship_runs(
         law = ShipCraneDPF(gains, cfg, tracking)
         try:
             runs[label] = simulate(
-                scene, lambda: scene.reset(motion, luff0, slew0, sway_in=sway_in0), operator, law, duration, mode, label
+                scene,
+                lambda scene=scene: scene.reset(motion, luff0, slew0, sway_in=sway_in0),
+                operator,
+                law,
+                duration,
+                mode,
+                label,
             )
         finally:
             scene.close()
@@ -473,8 +480,6 @@ def exp_ch4_disturbance(quick: bool) -> Experiment:
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ex = "Fig. 4.5 60 deg initial disturbance"
     t_tail = max(duration - 100.0, duration / 2)
-    from crane_rl.control.stability import decay_rate, envelope_growth_rate
-
     gains, _ = load_dpf_settings("ship_crane")
     predicted = decay_rate(gains.k_in, gains.tau_in, math.sqrt(cfg.gravity / cfg.cable_length), cfg.damping)
     t_fit = min(100.0, duration)
@@ -635,8 +640,6 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
         _scale_motion_kwargs(),
         controlled_modes=(("uncontrolled", False), ("controlled", lambda st: abs(st.sway_in) > 20 * DEG)),
     )
-    from crane_rl.control.stability import decay_rate
-
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ts = c.switch_time
     ex = "Fig. 5.4 scale model, DPF on above 20 deg"
@@ -708,7 +711,7 @@ def _tower_runs(cfg: TowerCraneConfig, duration: float, operator: OperatorProfil
         try:
             runs[label] = simulate(
                 scene,
-                lambda: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
+                lambda scene=scene: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
                 operator,
                 law,
                 duration,
@@ -804,8 +807,6 @@ def exp_ch5_tower_gantry(quick: bool) -> Experiment:
 
 
 def exp_ch5_tower_disturbance(quick: bool) -> Experiment:
-    from crane_rl.control.stability import decay_rate, envelope_growth_rate
-
     e = Experiment("ch5_tower_disturbance", "Ch. 5 tower crane, initial in- and out-of-plane disturbances (Fig. 5.11)")
     cfg = TowerCraneConfig()
     duration = 10.0
@@ -981,32 +982,9 @@ def _make_figures(e: Experiment, outdir: Path) -> None:
 # --------------------------------------------------------------------------------------------
 # report
 # --------------------------------------------------------------------------------------------
-def _provenance() -> dict:
-    import scipy
-
-    import crane_rl
-
-    commit, dirty = git_state()
-    commit = commit or "unknown"
-    try:
-        from importlib.metadata import version
-
-        pb = version("pybullet")
-    except Exception:  # pragma: no cover
-        pb = "unknown"
-    return {
-        "crane_rl": crane_rl.__version__,
-        "git_commit": commit,
-        "git_dirty": dirty,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pybullet": pb,
-    }
-
-
 def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall_s: float) -> Path:
-    prov = _provenance()
+    prov = provenance()
+    libs = prov["libraries"]
     ship_g, ship_t = load_dpf_settings("ship_crane")
     scale_g, scale_t = load_dpf_settings("ship_scale_model")
     tower_g, tower_t = load_dpf_settings("tower_crane")
@@ -1018,8 +996,9 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
         "Every value in the column 'ours' is measured from the simulated runs; the column 'thesis' quotes the "
         "thesis's text (Masoud, chapters 4-5).",
         "",
-        f"Provenance: crane_rl {prov['crane_rl']}, git {prov['git_commit'][:12]}{' (dirty tree)' if prov['git_dirty'] else ''}, "
-        f"Python {prov['python']}, numpy {prov['numpy']}, scipy {prov['scipy']}, pybullet {prov['pybullet']}.",
+        f"Provenance: crane_rl {prov['crane_rl_version']}, git {str(prov['git_commit'])[:12]}"
+        f"{' (dirty tree)' if prov['git_dirty'] else ''}, Python {prov['python']}, numpy {libs['numpy']}, "
+        f"scipy {libs['scipy']}, pybullet {libs['pybullet']}.",
         "",
     ]
     if quick:
@@ -1085,18 +1064,6 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
     return path
 
 
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, float)):
-        return None if not math.isfinite(float(x)) else float(x)
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    return x
-
-
 def run_reproduction(
     outdir: Path | str = Path("results/reproduction"),
     quick: bool = False,
@@ -1131,15 +1098,15 @@ def run_reproduction(
                 print(f"    {r.quantity}: thesis {r.thesis} | ours {r.ours}", flush=True)
     wall = time.perf_counter() - wall0
     report = _write_report(outdir, done, quick, wall)
-    metrics = {e.key: _jsonable(e.metrics) for e in done}
+    metrics = {e.key: e.metrics for e in done}
     summary = {
         "quick": quick,
         "wall_s": wall,
-        "provenance": _provenance(),
+        "provenance": provenance(),
         "metrics": metrics,
         "rows": [dataclasses.asdict(r) for e in done for r in e.rows],
     }
-    (outdir / "metrics.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    write_file(outdir / "metrics.json", json_text(summary))
     summary["report"] = str(report)
     summary["experiments"] = done
     return summary

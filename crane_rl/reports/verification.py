@@ -8,7 +8,6 @@ agreement horizon and physics-step convergence. The same functions back the test
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +18,9 @@ from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angl
 from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
+from crane_rl.util.atomic import write_files
+from crane_rl.util.json_safe import json_text
+from crane_rl.util.provenance import provenance
 
 #: Thesis chapter 4: boom over the side at 45 deg luff.
 WORST_CASE_LUFF = np.radians(45.0)
@@ -341,8 +343,8 @@ def write_verification(
     summary["small_angle_period_s"] = {
         k: {"measured": m, "theory": th, "rel_error": abs(m - th) / th} for k, (m, th) in small_angle_periods().items()
     }
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    (outdir / "REPORT.md").write_text(_report(summary))
+    summary["provenance"] = provenance()
+    write_files([(outdir / "summary.json", json_text(summary)), (outdir / "REPORT.md", _report(summary))])
     return summary
 
 

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from crane_rl.physics.sea import ShipHull, irregular_ship_motion, sample_sea
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
-from crane_rl.physics.sea.waves import ShipHull, irregular_ship_motion, sample_sea
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.util.checks import from_mapping, require_range
 

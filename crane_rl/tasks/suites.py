@@ -333,7 +333,7 @@ def generate_suites(
             f"# crane-rl suite {name!r}: the training DISTRIBUTION (the env's own sampler), not a frozen list.\n"
         ) + yaml.safe_dump(doc, sort_keys=False, width=120)
     paths = {}
-    for name, text in texts.items():
+    for name in texts:
         path = out / f"{name}.yaml"
         if path.exists() and not overwrite:
             raise FileExistsError(

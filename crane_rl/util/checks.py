@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any, TypeVar
+
+import numpy as np
 
 T = TypeVar("T")
 
@@ -60,7 +63,6 @@ def require_divides(physics_hz: float, control_hz: float) -> int:
 
 def int_at_least(minimum: int):
     """An argparse ``type``: an integer >= ``minimum``, with a message naming the bound."""
-    import argparse
 
     def parse(text: str) -> int:
         value = int(text)
@@ -70,3 +72,23 @@ def int_at_least(minimum: int):
 
     parse.__name__ = f"int>={minimum}"
     return parse
+
+
+def require_positive(name: str, value: float, unit: str) -> float:
+    """``value`` as a float, or ValueError naming ``name`` unless it is finite and > 0 (``unit`` for the message)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number > 0 {unit}, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0 {unit}, got {value!r}")
+    return v
+
+
+def require_generator(rng: object) -> None:
+    """TypeError unless ``rng`` is a NumPy Generator: all randomness flows from the env's ``np_random``."""
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(
+            f"rng must be a numpy.random.Generator (e.g. env.np_random or "
+            f"np.random.default_rng(seed)), got {type(rng).__name__}"
+        )

@@ -1,9 +1,50 @@
-"""The git state of the crane_rl checkout, for the provenance of every result file."""
+"""Provenance of every file crane-rl writes: which code, on which libraries, made it.
+
+One builder (:func:`provenance`) serves evaluation results, training runs and the reports, so
+every file names the package version under the same key (``crane_rl_version``) and a reader
+never has to know which command wrote it.
+"""
 
 from __future__ import annotations
 
+import datetime as _dt
+import platform
 import subprocess
+import sys
+from importlib import metadata
 from pathlib import Path
+from typing import Any
+
+#: the libraries whose versions can change a number crane-rl publishes (import name -> distribution)
+LIBRARIES = {
+    "numpy": "numpy",
+    "scipy": "scipy",
+    "pandas": "pandas",
+    "gymnasium": "gymnasium",
+    "pybullet": "pybullet",
+    "torch": "torch",
+    "stable_baselines3": "stable-baselines3",
+    "pyyaml": "pyyaml",
+}
+
+
+def package_version() -> str:
+    """The installed crane-rl distribution's version (pyproject.toml is its one source)."""
+    try:
+        return metadata.version("crane-rl")
+    except metadata.PackageNotFoundError:  # running from an uninstalled source tree
+        return "0+unknown"
+
+
+def library_versions() -> dict[str, str | None]:
+    """Versions of :data:`LIBRARIES`; ``None`` for one that is not installed."""
+    versions: dict[str, str | None] = {}
+    for name, dist in LIBRARIES.items():
+        try:
+            versions[name] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions
 
 
 def _git(*args: str) -> str | None:
@@ -27,3 +68,23 @@ def git_state() -> tuple[str | None, bool | None]:
         return None, None
     status = _git("status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)results")
     return commit, (bool(status) if status is not None else None)
+
+
+def provenance(**extra: Any) -> dict[str, Any]:
+    """Package version, git state, interpreter, platform, library versions, time and command line.
+
+    :param extra: fields of the writer's own (a seed, the metric hash, a source hash), added last.
+    """
+    commit, dirty = git_state()
+    return {
+        "package": "crane-rl",
+        "crane_rl_version": package_version(),
+        "git_commit": commit,
+        "git_dirty": dirty,
+        "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "command": list(sys.argv),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "libraries": library_versions(),
+        **extra,
+    }

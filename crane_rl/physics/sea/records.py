@@ -21,7 +21,7 @@ Sources of records:
 * :func:`worst_case_motion` -- the seed thesis's deterministic worst case (chapter 4):
   roll 2 deg and pitch 1 deg at the pendulum's natural frequency (primary resonance),
   heave 0.305 m (1 ft) at twice it (principal parametric resonance).
-* :func:`crane_rl.physics.sea.waves.irregular_ship_motion` -- random irregular seas through RAOs.
+* :func:`crane_rl.physics.sea.synthesis.irregular_ship_motion` -- random irregular seas through RAOs.
 * :meth:`MotionRecord.from_csv` -- measured ship motion (degrees in the file).
 """
 

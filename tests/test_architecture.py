@@ -1,0 +1,99 @@
+"""The package's architecture is enforced, not just drawn: layers, module counts, the README's map."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the repository folders that the build maps into the crane_rl namespace (pyproject.toml package-dir)
+MAPPED = {"envs": "envs", "baselines": "baselines", "configs": "configs"}
+
+
+def _installed_layout(tmp_path: Path) -> Path:
+    """The source tree arranged as a regular install nests it (envs/ -> crane_rl/envs, ...).
+
+    import-linter finds modules by walking the root package's folder, so it cannot see envs/ and
+    baselines/ where they live in a checkout.
+    """
+    package = tmp_path / "crane_rl"
+    shutil.copytree(ROOT / "crane_rl", package, ignore=shutil.ignore_patterns("__pycache__"))
+    for folder, name in MAPPED.items():
+        shutil.copytree(ROOT / folder, package / name, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    return tmp_path
+
+
+def test_import_layers_contract(tmp_path):
+    """pyproject.toml's import-linter contracts (the layers, no pybullet scenes below the envs) hold."""
+    lint_imports = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which("lint-imports")
+    assert lint_imports, "import-linter is a test dependency (pip install '.[test]')"
+    tree = _installed_layout(tmp_path)
+    out = subprocess.run(
+        [lint_imports, "--no-cache"],
+        cwd=tree,
+        env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stdout[-4000:] + out.stderr[-2000:]
+    assert "broken" not in out.stdout.lower().replace("0 broken", "")
+
+
+def test_package_is_layered_into_subpackages():
+    """crane_rl/ holds at most 6 top-level modules besides __init__.py and at least 4 subpackages."""
+    modules = [p.name for p in (ROOT / "crane_rl").glob("*.py") if p.name != "__init__.py"]
+    subpackages = [p.name for p in (ROOT / "crane_rl").iterdir() if (p / "__init__.py").is_file()]
+    assert len(modules) <= 6, modules
+    assert len(subpackages) >= 4, subpackages
+
+
+def _all_modules() -> list[str]:
+    """Every module of the distribution, as a path relative to the repository root."""
+    found = []
+    for top in ("crane_rl", *[f for f in MAPPED if f != "configs"]):
+        for path in sorted((ROOT / top).rglob("*.py")):
+            if path.name != "__init__.py" and "__pycache__" not in path.parts:
+                found.append(path.relative_to(ROOT).as_posix())
+    return found
+
+
+def test_readme_layout_names_every_module():
+    """The README's layout section is the map of the package: every module is on it."""
+    readme = (ROOT / "README.md").read_text()
+    match = re.search(r"^## Layout\n(.*?)(?=^## )", readme, flags=re.S | re.M)
+    assert match, "README.md has no '## Layout' section"
+    layout = match.group(1)
+    missing = []
+    for module in _all_modules():
+        folder, _, name = module.rpartition("/")
+        # a module is on the map if the section names its file under its folder's row
+        if f"`{module}`" not in layout and not re.search(rf"`{re.escape(folder)}/`[^\n]*`{re.escape(name)}`", layout):
+            missing.append(module)
+    assert not missing, f"modules missing from README.md's Layout section: {missing}"
+
+
+@pytest.mark.parametrize("folder", ["crane_rl", "envs", "baselines"])
+def test_no_function_local_project_imports(folder):
+    """No function-local imports of crane_rl modules (ruff's PLC0415 covers all others in CI)."""
+    offenders = []
+    for path in sorted((ROOT / folder).rglob("*.py")):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if re.match(r"^\s+(from crane_rl[.\w]* import|import crane_rl)", line):
+                offenders.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not offenders, "\n".join(offenders)
+
+
+@pytest.mark.parametrize("command", [["check", "."], ["format", "--check", "."]], ids=["lint", "format"])
+def test_ruff_clean(command):
+    """ruff (lint, including PLC0415 against function-local imports, and format) is clean under pyproject.toml."""
+    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
+    assert ruff, "ruff is a test dependency (pip install '.[test]')"
+    out = subprocess.run([ruff, *command], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout[-4000:] + out.stderr[-2000:]
