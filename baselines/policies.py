@@ -1,4 +1,4 @@
-"""The reference policies and ``make_policy``: every policy answers SB3's ``predict`` signature.
+"""The built-in reference policies: every policy answers SB3's ``predict`` signature.
 
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)`` accepts
 one raw observation (shape (D,)) or a batch (N, D), so one evaluator serves classical and
@@ -8,7 +8,7 @@ learned policies alike (DESIGN section 7).
 from __future__ import annotations
 
 import dataclasses
-import importlib
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +16,8 @@ import numpy as np
 
 from crane_rl.control.dpf import DPFGains, DPFMeasurement, ShipCraneDPF, TowerCraneDPF, TrackingGains, load_dpf_entry
 
+#: The built-in reference policies, by name (the one list: evaluation, residual bases and the
+#: weights-only format derive theirs from it).
 POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
 
 
@@ -115,42 +117,17 @@ class DPFPolicy(_BatchPolicy):
         return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
 
 
-def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):
-    """Build a policy by name: ``"zero"``, ``"dpf"`` (the thesis's gains for this env),
-    ``"dpf-tuned"`` (gains tuned on the train and val suites, ``configs/dpf_tuned.yaml``), a path
-    to a weights-only model folder (``model.json``, made by ``crane-rl export-weights``; loaded
-    without unpickling), a path to a saved SB3 model (``model.zip`` or its run folder; only with
-    ``allow_pickle=True``, since unpickling can run arbitrary code: your own runs only), or
-    ``"module:factory"`` (an importable callable ``factory(env, **kwargs)``; this runs that code).
+def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
+    """A built-in reference policy by name (one of ``POLICY_NAMES``): ``"zero"``, ``"dpf"`` (the
+    thesis's gains for this env) or ``"dpf-tuned"`` (gains tuned on the train and val suites,
+    ``configs/dpf_tuned.yaml``). These never load files of others, so residual bases (training,
+    reloading, weights-only models) are resolved here.
     """
     if name == "zero":
         return ZeroPolicy()
     if name == "dpf":
         return DPFPolicy(env, **kwargs)
     if name == "dpf-tuned":
-        base = env.unwrapped
-        tuned = "ship_crane" if "ship_pose" in base.obs_index else "tower_crane"
-        from importlib.resources import files
-
+        tuned = "ship_crane" if "ship_pose" in env.unwrapped.obs_index else "tower_crane"
         return DPFPolicy(env, gains_name=tuned, gains_file=files("crane_rl.configs") / "dpf_tuned.yaml", **kwargs)
-    if ":" in name and not Path(name).exists():
-        module_name, _, attr = name.partition(":")
-        try:
-            factory = getattr(importlib.import_module(module_name), attr)
-        except (ImportError, AttributeError) as exc:
-            raise ValueError(f"cannot import policy factory {name!r}: {exc}") from exc
-        return factory(env, **kwargs)
-    path = Path(name)
-    if path.exists():
-        from crane_rl.baselines.safe_model import is_weights_folder, load_weights, pickle_refusal
-
-        if is_weights_folder(path):
-            return load_weights(path, env, **kwargs)
-        if not allow_pickle:  # model.zip / vecnormalize.pkl: unpickling runs code from the file
-            raise ValueError(pickle_refusal(path))
-        from crane_rl.baselines.train import load_trained
-
-        return load_trained(path, env, **kwargs)
-    raise ValueError(
-        f"unknown policy {name!r}: use one of {list(POLICY_NAMES)}, a path to a saved model, or 'module:factory'"
-    )
+    raise ValueError(f"unknown reference policy {name!r}; the built-in reference policies are {list(POLICY_NAMES)}")

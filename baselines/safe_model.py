@@ -3,7 +3,7 @@
 Why: a Stable-Baselines3 ``model.zip`` stores its constructor arguments, spaces and schedules as
 cloudpickle blobs (in the zip's ``data`` file) and crane-rl train's ``vecnormalize.pkl`` is a plain
 pickle. Unpickling a file can run arbitrary code, so loading a model someone else made is running
-their code. :func:`crane_rl.baselines.train.load_trained` does exactly that and is for your own,
+their code. :func:`crane_rl.baselines.loading.load_trained` does exactly that and is for your own,
 trusted runs only; ``make_policy`` / ``crane-rl evaluate`` refuse such files unless you pass
 ``allow_pickle=True`` / ``--allow-pickle``.
 
@@ -40,8 +40,14 @@ import os
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
 
+import crane_rl
+from crane_rl.baselines.loading import load_run_files
+from crane_rl.baselines.policies import POLICY_NAMES, make_reference
+from crane_rl.baselines.residual import ResidualPolicy
 from crane_rl.util.atomic import write_file
 
 __all__ = [
@@ -63,7 +69,7 @@ ALGOS = ("ppo", "sac")
 #: activation functions by name (the only callables model.json can name)
 ACTIVATIONS = ("tanh", "relu")
 #: base policies a residual model may name: built-in, no code is imported from the submission
-RESIDUAL_BASES = ("dpf", "dpf-tuned", "zero")
+RESIDUAL_BASES = POLICY_NAMES
 MAX_POLICY_BYTES = 256 * 2**20
 MAX_JSON_BYTES = 16 * 2**20
 
@@ -337,8 +343,6 @@ def _activation(name: str):
 
 
 def _spaces(obs_shape, low, high):
-    from gymnasium import spaces
-
     obs_space = spaces.Box(-np.inf, np.inf, shape=tuple(obs_shape), dtype=np.float32)
     act_space = spaces.Box(np.asarray(low, dtype=np.float32), np.asarray(high, dtype=np.float32), dtype=np.float32)
     return obs_space, act_space
@@ -410,7 +414,7 @@ def _load_state_dict(path: Path, data: bytes, module) -> None:
 class WeightsPolicy:
     """A weights-only SB3 policy with its observation normalisation: ``predict`` on RAW observations.
 
-    Same computation as ``load_trained``'s :class:`~crane_rl.baselines.train.TrainedPolicy`
+    Same computation as ``load_trained``'s :class:`~crane_rl.baselines.loading.TrainedPolicy`
     (VecNormalize's clip((obs - mean) / sqrt(var + eps)) as float32, then the SB3 policy's predict).
     """
 
@@ -439,8 +443,6 @@ class WeightsPolicy:
 
 
 def _check_env(folder: Path, spec: dict, env) -> None:
-    import gymnasium as gym
-
     obs_space, act_space = env.observation_space, env.action_space
     if tuple(obs_space.shape or ()) != spec["obs_shape"]:
         raise _fail(
@@ -513,10 +515,7 @@ def load_weights(folder: str | os.PathLike, env=None, device: str = "cpu"):
             raise _fail(
                 policy.path, f"a residual policy on {residual['base']!r}: pass the env to build its base policy"
             )
-        from crane_rl.baselines.policies import make_policy
-        from crane_rl.baselines.residual import ResidualPolicy
-
-        base = make_policy(residual["base"], env)
+        base = make_reference(residual["base"], env)
         return ResidualPolicy(base, policy, residual["scale"], env.action_space.low, env.action_space.high)
     return policy
 
@@ -656,8 +655,6 @@ def export_model(
     """
     import torch
 
-    import crane_rl
-
     out = Path(out_dir)
     algo = config.get("algo")
     if algo not in ALGOS:
@@ -720,8 +717,6 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     ``run_dir``: a run folder (``model.zip``), its ``best/`` folder, a checkpoint zip or any model
     zip, as for ``load_trained``. This UNPICKLES the run: export only runs you trust (your own).
     """
-    from crane_rl.baselines.train import load_run_files
-
     model, vec_normalize, config, model_path = load_run_files(Path(run_dir))
     source = {
         "model_file": model_path.name,

@@ -1,0 +1,123 @@
+"""Reloading crane-rl train runs (your own, trusted ones) as policies on RAW observations.
+
+:func:`load_trained` UNPICKLES: ``model.zip`` holds cloudpickle data, ``vecnormalize.pkl`` is a
+pickle, and unpickling can run arbitrary code. To share or submit a model, convert the run to a
+weights-only folder (``crane-rl train --export-weights DIR`` or ``crane-rl export-weights RUN_DIR
+OUT_DIR``; :mod:`crane_rl.baselines.safe_model`), which loads without unpickling.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from crane_rl.baselines.hyperparams import ALGOS, algo_class
+from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.runfiles import CHECKPOINT_RE
+
+__all__ = ["TrainedPolicy", "load_run_files", "load_trained"]
+
+
+class TrainedPolicy:
+    """A trained SB3 model as a policy on RAW observations (VecNormalize applied in eval mode)."""
+
+    def __init__(self, model, vec_normalize=None, config: dict | None = None, path: Path | None = None):
+        self.model = model
+        self.vec_normalize = vec_normalize
+        self.config = config or {}
+        self.path = path
+        if vec_normalize is not None:
+            vec_normalize.training = False
+            vec_normalize.norm_reward = False
+
+    def normalize(self, obs) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        return obs if self.vec_normalize is None else self.vec_normalize.normalize_obs(obs)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        return self.model.predict(
+            self.normalize(obs), state=state, episode_start=episode_start, deterministic=deterministic
+        )
+
+
+def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
+    """(model zip, vecnormalize pkl or None, config.yaml or None) for a run dir or a model file."""
+    path = Path(path)
+    if path.is_dir():
+        model_path = path / "model.zip"
+        if not model_path.exists() and (path / "best_model.zip").exists():
+            model_path = path / "best_model.zip"
+    else:
+        model_path = path if path.suffix == ".zip" or path.exists() else path.with_suffix(".zip")
+    if not model_path.exists():
+        raise FileNotFoundError(f"no trained model at {path} (expected a run folder with model.zip, or a .zip)")
+    m = CHECKPOINT_RE.match(model_path.name)
+    vn = model_path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
+    config = next(
+        (d / "config.yaml" for d in (model_path.parent, model_path.parent.parent) if (d / "config.yaml").exists()), None
+    )
+    return model_path, (vn if vn.exists() else None), config
+
+
+def load_run_files(path: str | os.PathLike, device: str = "cpu"):
+    """(SB3 model, VecNormalize or None, config dict, model path) of a run or model zip. UNPICKLES: trusted only."""
+    model_path, vn_path, config_path = _find_run_files(Path(path))
+    config = yaml.safe_load(config_path.read_text()) if config_path else {}
+    algos = [config["algo"]] if config.get("algo") in ALGOS else list(ALGOS)
+    errors = []
+    model = None
+    for algo in algos:
+        try:
+            model = algo_class(algo).load(str(model_path), device=device)
+            break
+        except Exception as exc:  # noqa: BLE001 - try the next algorithm
+            errors.append(f"{algo}: {exc}")
+    if model is None:
+        raise ValueError(f"cannot load {model_path} as any of {algos}: {errors}")
+    wants_norm = (config.get("resolved") or {}).get("vec_normalize", True) is not None
+    vec_normalize = None
+    if vn_path is not None:
+        with open(vn_path, "rb") as fh:
+            vec_normalize = pickle.load(fh)
+    elif config and wants_norm:
+        raise FileNotFoundError(
+            f"{model_path} was trained with VecNormalize but its statistics "
+            f"({model_path.with_name('vecnormalize.pkl').name}) are missing"
+        )
+    return model, vec_normalize, config, model_path
+
+
+def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
+    """Reload a trained model with its normalisation as a policy on RAW observations.
+
+    TRUSTED FILES ONLY: this unpickles ``model.zip`` (SB3's cloudpickle data) and
+    ``vecnormalize.pkl``, and unpickling can run arbitrary code. Use it for your own runs;
+    ``make_policy`` / ``crane-rl evaluate`` call it only with ``allow_pickle=True`` /
+    ``--allow-pickle``. Models from others come as weights-only folders
+    (:func:`crane_rl.baselines.safe_model.load_weights`, made by ``crane-rl export-weights``).
+
+    ``path``: a run folder (``model.zip``), its ``best/`` folder, a checkpoint or any model zip
+    (``vecnormalize*.pkl`` next to it is used). For a residual run the result composes the base
+    policy (a built-in reference, built for ``env``) and the residual: ``clip(a_base + scale * a_residual)``.
+    """
+    model, vec_normalize, config, model_path = load_run_files(path, device)
+    if env is not None and model.observation_space.shape != env.observation_space.shape:
+        raise ValueError(
+            f"{model_path} expects observations of shape {model.observation_space.shape}, "
+            f"the env gives {env.observation_space.shape}"
+        )
+    policy = TrainedPolicy(model, vec_normalize, config, model_path)
+    residual = config.get("residual")
+    if residual:
+        if env is None:
+            raise ValueError(
+                f"{model_path} is a residual policy on {residual['base']!r}; pass the env to build its base policy"
+            )
+        base = make_reference(residual["base"], env)
+        return ResidualPolicy(base, policy, residual["scale"], env.action_space.low, env.action_space.high)
+    return policy

@@ -1,0 +1,135 @@
+"""The files of a training run folder: resolved config, provenance, checkpoints, atomic saves.
+
+Every file is written to a temporary name and renamed into place, so a killed run never leaves a
+half-written file; the newest ``checkpoints/model_{T}_steps.zip`` always has complete companions
+(``vecnormalize_{T}_steps.pkl``, and for SAC ``replay_buffer_{T}_steps.pkl``, only the latest kept).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import re
+import sys
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+import crane_rl
+from crane_rl.util.atomic import write_file
+from crane_rl.util.provenance import git_state
+
+__all__ = [
+    "CHECKPOINT_RE",
+    "default_run_dir",
+    "latest_checkpoint",
+    "provenance",
+    "save_atomic",
+    "save_checkpoint",
+    "write_json",
+    "write_yaml",
+]
+
+CHECKPOINT_RE = re.compile(r"^model_(\d+)_steps\.zip$")
+
+
+def default_run_dir(algo: str, env_id: str, seed: int, residual: bool) -> Path:
+    """``runs/{algo}[-residual]/{env-name}/seed{N}``."""
+    env_name = env_id.split("/")[-1].replace(":", "-")
+    return Path("runs") / f"{algo}{'-residual' if residual else ''}" / env_name / f"seed{seed}"
+
+
+def _to_plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_to_plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    if obj is None or isinstance(obj, (bool, int, float, str)):
+        return obj
+    return repr(obj)
+
+
+def write_yaml(path: Path, data) -> None:
+    write_file(Path(path), yaml.safe_dump(_to_plain(data), sort_keys=False))
+
+
+def write_json(path: Path, data) -> None:
+    write_file(Path(path), json.dumps(_to_plain(data), indent=2) + "\n")
+
+
+def save_atomic(save_fn, path: Path) -> None:
+    """``save_fn(tmp)`` then rename, so a killed run never leaves a half-written file under ``path``."""
+    path = Path(path)
+    tmp = path.with_name(f"{path.stem}.tmp{os.getpid()}{path.suffix}")
+    save_fn(str(tmp))
+    os.replace(tmp, path)
+
+
+def _version(dist: str) -> str | None:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def provenance(seed: int) -> dict:
+    commit, dirty = git_state()
+    return {
+        "package": "crane-rl",
+        "version": crane_rl.__version__,
+        "git_commit": commit,
+        "git_dirty": dirty,
+        "seed": seed,
+        "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "command": sys.argv,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "libraries": {
+            name: _version(dist)
+            for name, dist in [
+                ("torch", "torch"),
+                ("stable_baselines3", "stable-baselines3"),
+                ("gymnasium", "gymnasium"),
+                ("pybullet", "pybullet"),
+                ("numpy", "numpy"),
+            ]
+        },
+    }
+
+
+def save_checkpoint(model, path: Path) -> Path:
+    """Write ``model_{T}_steps.zip`` (+ VecNormalize, + replay buffer with older buffers removed)."""
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    steps = model.num_timesteps
+    vn = model.get_vec_normalize_env()
+    if vn is not None:
+        save_atomic(vn.save, path / f"vecnormalize_{steps}_steps.pkl")
+    if getattr(model, "replay_buffer", None) is not None:
+        buffer = path / f"replay_buffer_{steps}_steps.pkl"
+        save_atomic(model.save_replay_buffer, buffer)
+    zip_path = path / f"model_{steps}_steps.zip"
+    save_atomic(model.save, zip_path)
+    if getattr(model, "replay_buffer", None) is not None:
+        for old in path.glob("replay_buffer_*_steps.pkl"):
+            if old != buffer:
+                old.unlink(missing_ok=True)
+    return zip_path
+
+
+def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
+    """(timesteps, model zip) of the newest checkpoint in ``run_dir/checkpoints``, or None."""
+    found = [
+        (int(m.group(1)), p)
+        for p in (Path(run_dir) / "checkpoints").glob("model_*_steps.zip")
+        if (m := CHECKPOINT_RE.match(p.name))
+    ]
+    return max(found) if found else None

@@ -1,0 +1,151 @@
+"""``TrainConfig``: every setting of one training run, typed and validated before anything starts.
+
+``crane-rl train`` builds one from its flags (:mod:`crane_rl.baselines.train_cli`), the sweep from
+its YAML (``train_args`` keys are these field names), Python code directly::
+
+    from crane_rl.baselines import TrainConfig, train
+
+    run_dir = train(TrainConfig(algo="ppo", env_id="crane_rl/TowerCrane-v0", seed=0, timesteps=10_000))
+
+Invalid values raise ``ValueError`` naming the field (``TrainConfig.n_envs must be ...``). The
+hyperparameters themselves (SB3's constructor arguments) are checked when the run starts, since
+that needs Stable-Baselines3.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from crane_rl.baselines.hyperparams import ALGOS
+from crane_rl.baselines.policies import POLICY_NAMES
+from crane_rl.baselines.runfiles import default_run_dir
+from crane_rl.baselines.training_envs import check_env_id
+
+__all__ = ["VEC_ENVS", "TrainConfig", "train_config_fields"]
+
+VEC_ENVS = ("subproc", "dummy")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run (or its resumption). Paths may be given as strings."""
+
+    algo: str
+    """``ppo`` or ``sac``"""
+    env_id: str
+    """a registered env id, e.g. ``crane_rl/ShipCrane-v0``"""
+    seed: int
+    residual: bool = False
+    """learn a residual on top of ``residual_base``: ``clip(a_base + residual_scale * a)``"""
+    residual_base: str = "dpf"
+    """a built-in reference policy (``POLICY_NAMES``)"""
+    residual_scale: float = 0.5
+    timesteps: int | None = None
+    """total env steps (None: the hyperparameter file's ``n_timesteps``)"""
+    n_envs: int | None = None
+    """parallel envs (None: the hyperparameter file's ``n_envs``; a resume keeps the run's)"""
+    vec_env: str = "subproc"
+    """n_envs > 1: one subprocess per env (``subproc``) or all in this process (``dummy``)"""
+    run_dir: Path | None = None
+    """None: ``runs/{algo}[-residual]/{env-name}/seed{N}``"""
+    resume: bool = False
+    """continue from the latest checkpoint in ``run_dir``"""
+    hyperparams: Path | None = None
+    """rl-zoo3-style YAML (None: the packaged ``configs/hyperparams/{algo}.yaml``)"""
+    params: dict[str, Any] = field(default_factory=dict)
+    """hyperparameter overrides, merged over the file's entry"""
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    """keyword arguments of ``gym.make``, e.g. ``{"episode_s": 2.0}``"""
+    eval_episodes: int = 10
+    """validation episodes per evaluation (0: no evaluation)"""
+    eval_freq: int | None = None
+    """evaluate every N env steps (None: n_timesteps / 10)"""
+    checkpoint_freq: int | None = None
+    """checkpoint every N env steps (None: n_timesteps / 10)"""
+    progress: bool = False
+    """SB3's progress bar"""
+    export_weights: Path | None = None
+    """also write the final model as a weights-only folder here"""
+    verbose: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("run_dir", "hyperparams", "export_weights"):
+            value = getattr(self, name)
+            if isinstance(value, str):
+                object.__setattr__(self, name, Path(value))  # frozen: normalise once, here
+            elif value is not None and not isinstance(value, Path):
+                _fail(name, "a path (str or Path) or None", value)
+        if self.algo not in ALGOS:
+            _fail("algo", f"one of {list(ALGOS)}", self.algo)
+        if not isinstance(self.env_id, str):
+            _fail("env_id", "an env id string", self.env_id)
+        try:
+            check_env_id(self.env_id)
+        except ValueError as exc:
+            raise ValueError(f"TrainConfig.env_id: {exc}") from None
+        for name in ("residual", "resume", "progress"):
+            if not isinstance(getattr(self, name), bool):
+                _fail(name, "true or false", getattr(self, name))
+        _check_int("seed", self.seed, minimum=None)
+        for name in ("timesteps", "n_envs", "eval_freq", "checkpoint_freq"):
+            _check_int(name, getattr(self, name), minimum=1, optional=True)
+        _check_int("eval_episodes", self.eval_episodes, minimum=0)
+        _check_int("verbose", self.verbose, minimum=0)
+        if self.residual_base not in POLICY_NAMES:
+            _fail("residual_base", f"a built-in reference policy {list(POLICY_NAMES)}", self.residual_base)
+        scale = self.residual_scale
+        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
+            _fail("residual_scale", "a positive number", scale)
+        object.__setattr__(self, "residual_scale", float(scale))
+        if self.vec_env not in VEC_ENVS:
+            _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
+        for name in ("params", "env_kwargs"):
+            value = getattr(self, name)
+            if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+                _fail(name, "a mapping with string keys", value)
+            object.__setattr__(self, name, dict(value))  # a copy: the caller's mapping may change later
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
+        """A TrainConfig from a plain mapping of field -> value (unknown fields are refused by name)."""
+        unknown = sorted(set(data) - set(train_config_fields()))
+        if unknown:
+            raise ValueError(f"unknown TrainConfig field(s) {unknown}; valid fields are {train_config_fields()}")
+        return cls(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (paths as strings): what config.yaml records and ``from_dict`` reads back."""
+        return {k: str(v) if isinstance(v, Path) else v for k, v in dataclasses.asdict(self).items()}
+
+    @property
+    def resolved_run_dir(self) -> Path:
+        """``run_dir``, or the default folder of this algo, env, residual setting and seed."""
+        if self.run_dir is not None:
+            return self.run_dir
+        return default_run_dir(self.algo, self.env_id, self.seed, self.residual)
+
+    @property
+    def residual_spec(self) -> dict | None:
+        """``{"base": ..., "scale": ...}`` for a residual run (as config.yaml records it), else None."""
+        return {"base": self.residual_base, "scale": self.residual_scale} if self.residual else None
+
+
+def train_config_fields() -> list[str]:
+    """The field names of :class:`TrainConfig`, in declaration order."""
+    return [f.name for f in dataclasses.fields(TrainConfig)]
+
+
+def _fail(name: str, expected: str, value) -> None:
+    raise ValueError(f"TrainConfig.{name} must be {expected}, got {value!r}")
+
+
+def _check_int(name: str, value, minimum: int | None, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if isinstance(value, bool) or not isinstance(value, int) or (minimum is not None and value < minimum):
+        bound = "an integer" if minimum is None else f"an integer >= {minimum}"
+        _fail(name, bound + (" or None" if optional else ""), value)

@@ -1,0 +1,267 @@
+"""One training run (PPO / SAC, optionally residual on a reference policy) with Stable-Baselines3.
+
+Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
+
+    config.yaml         resolved hyperparameters, the TrainConfig (``cli``), env kwargs, eval scenarios
+    provenance.json     package version, git commit, library versions, seed, timestamps
+    model.zip           final model;  vecnormalize.pkl  its observation-normalisation statistics
+    best/               best model on the validation scenarios (best_model.zip, vecnormalize.pkl)
+    checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
+                        (SAC; only the latest buffer is kept); ``resume`` continues from the latest
+    evaluations.npz     EvalCallback's log;  tb/  TensorBoard logs
+
+A resumed run keeps the run's stored hyperparameters and n_envs; its algo, env, seed, residual
+settings and env kwargs must match the stored ones.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import sys
+import time
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from crane_rl.baselines.hyperparams import algo_class, load_hyperparams, resolve_hyperparams, validate_hyperparams
+from crane_rl.baselines.residual import zero_init_residual
+from crane_rl.baselines.runfiles import (
+    latest_checkpoint,
+    provenance,
+    save_atomic,
+    save_checkpoint,
+    write_json,
+    write_yaml,
+)
+from crane_rl.baselines.safe_model import export_model
+from crane_rl.baselines.train_config import TrainConfig
+from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env
+
+__all__ = ["TrainResult", "run_training", "train"]
+
+
+@dataclass
+class TrainResult:
+    model: Any
+    vec_normalize: Any  # the training VecNormalize (closed envs; its statistics stay usable) or None
+    run_dir: Path
+    num_timesteps: int
+    steps_per_s: float
+
+
+def train(config: TrainConfig) -> Path:
+    """Run (or resume) one training run; returns its run folder."""
+    return run_training(config).run_dir
+
+
+def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, tuple[int, Path]]:
+    """A resume: the run's hyperparameters and latest checkpoint, after checking the run is this config's."""
+    config_path = run_dir / "config.yaml"
+    found = latest_checkpoint(run_dir)
+    if found is None or not config_path.exists():
+        raise FileNotFoundError(
+            f"--resume: no checkpoint in {run_dir / 'checkpoints'} (or no config.yaml); start the run without --resume"
+        )
+    stored = yaml.safe_load(config_path.read_text())
+    for key, mine in (
+        ("algo", config.algo),
+        ("env_id", config.env_id),
+        ("seed", config.seed),
+        ("residual", config.residual_spec),
+        ("env_kwargs", config.env_kwargs),
+    ):
+        if stored.get(key) != mine:
+            raise ValueError(f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} in {config_path}")
+    hp = dict(stored["hyperparams"])
+    if config.hyperparams or config.params:
+        given = load_hyperparams(config.algo, config.env_id, config.hyperparams, config.params)
+        if any(given.get(k) != hp.get(k) for k in set(given) | set(hp) if k not in ("n_timesteps", "n_envs")):
+            print(
+                f"crane-rl train: --resume uses the run's stored hyperparameters ({config_path}); "
+                "the different --hyperparams/--params are ignored",
+                file=sys.stderr,
+            )
+    validate_hyperparams(config.algo, hp, where=str(config_path))
+    return hp, found
+
+
+def run_training(config: TrainConfig) -> TrainResult:
+    """:func:`train`, returning the in-memory model and its VecNormalize as well (tests, benchmarks)."""
+    import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from crane_rl.baselines.callbacks import AtomicCheckpoint, SaveVecNormalize, ScenarioEval
+
+    torch.set_num_threads(1)
+    algo = config.algo
+    cls = algo_class(algo)
+    env_kwargs = config.env_kwargs
+    residual = config.residual_spec
+    run_dir = config.resolved_run_dir
+    config_path = run_dir / "config.yaml"
+
+    found = None
+    if config.resume:
+        hp, found = _stored_hyperparams(config, run_dir)
+    else:
+        if config_path.exists():
+            raise ValueError(
+                f"{run_dir} already holds a run (config.yaml); pass --resume to continue it, "
+                "or choose another --run-dir"
+            )
+        hp = load_hyperparams(algo, config.env_id, config.hyperparams, config.params)
+    if config.timesteps is not None:
+        hp["n_timesteps"] = config.timesteps
+    if config.n_envs is not None and not config.resume:
+        hp["n_envs"] = config.n_envs
+    res = resolve_hyperparams(algo, hp)
+    every_eval = config.eval_freq or max(res.n_timesteps // 10, 1)
+    every_ckpt = config.checkpoint_freq or max(res.n_timesteps // 10, 1)
+    scenarios = eval_scenarios(config.env_id, config.eval_episodes)
+
+    venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
+    eval_env = None
+    try:
+        if res.normalize is not None:
+            if config.resume:
+                vn_path = found[1].with_name(f"vecnormalize_{found[0]}_steps.pkl")
+                if not vn_path.exists():
+                    raise FileNotFoundError(f"--resume: {vn_path} is missing")
+                venv = VecNormalize.load(str(vn_path), venv)
+                venv.training = True
+            else:
+                venv = VecNormalize(venv, **res.normalize)
+        if scenarios and every_eval > 0:
+            eval_env = DummyVecEnv([partial(make_env, config.env_id, env_kwargs, residual, scenarios)])
+            if res.normalize is not None:
+                obs_kwargs = {k: v for k, v in res.normalize.items() if k not in ("training", "norm_reward")}
+                eval_env = VecNormalize(eval_env, training=False, norm_reward=False, **obs_kwargs)
+
+        tb_dir = str(run_dir / "tb")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        if config.resume:
+            model = cls.load(str(found[1]), env=venv, device="cpu", tensorboard_log=tb_dir, verbose=config.verbose)
+            if getattr(model, "replay_buffer", None) is not None:
+                buffer = found[1].with_name(f"replay_buffer_{found[0]}_steps.pkl")
+                if not buffer.exists():
+                    raise FileNotFoundError(f"--resume: {buffer} is missing")
+                model.load_replay_buffer(str(buffer))
+            model.set_random_seed(config.seed + model.num_timesteps)  # fresh episodes, reproducibly
+        else:
+            model = cls(
+                res.policy,
+                venv,
+                seed=config.seed,
+                tensorboard_log=tb_dir,
+                verbose=config.verbose,
+                device="cpu",
+                **res.model_kwargs,
+            )
+            if residual:
+                zero_init_residual(model)
+        start_steps = model.num_timesteps
+
+        record = {
+            "algo": algo,
+            "env_id": config.env_id,
+            "seed": config.seed,
+            "residual": residual,
+            "env_kwargs": env_kwargs,
+            "hyperparams": hp,
+            "resolved": {
+                "n_timesteps": res.n_timesteps,
+                "n_envs": res.n_envs,
+                "policy": res.policy,
+                "vec_normalize": res.normalize,
+                "model_kwargs": res.model_kwargs,
+            },
+            "eval": {"every": every_eval, "scenarios": scenarios},
+            "checkpoint_every": every_ckpt,
+            "cli": config.to_dict(),
+        }
+        write_yaml(config_path, record)
+        prov_path = run_dir / "provenance.json"
+        prov = provenance(config.seed)
+        if config.resume and prov_path.exists():
+            old = json.loads(prov_path.read_text())
+            prov = {**old, "resumes": old.get("resumes", []) + [{**prov, "from_timesteps": start_steps}]}
+        write_json(prov_path, prov)
+
+        callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
+        if eval_env is not None:
+            callbacks.append(
+                ScenarioEval(
+                    eval_env,
+                    every_eval,
+                    previous=(run_dir / "evaluations.npz") if config.resume else None,
+                    n_eval_episodes=len(scenarios),
+                    log_path=str(run_dir),
+                    best_model_save_path=str(run_dir / "best"),
+                    callback_on_new_best=SaveVecNormalize(run_dir / "best" / "vecnormalize.pkl"),
+                    deterministic=True,
+                    verbose=config.verbose,
+                )
+            )
+
+        remaining = res.n_timesteps - start_steps
+        t0 = time.perf_counter()
+        if remaining > 0:
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                progress_bar=config.progress,
+                reset_num_timesteps=not config.resume,
+                tb_log_name=algo,
+            )
+        elif config.verbose:
+            print(f"crane-rl train: {run_dir} is already at {start_steps} >= {res.n_timesteps} timesteps")
+        wall = time.perf_counter() - t0
+        steps_per_s = (model.num_timesteps - start_steps) / wall if wall > 0 else float("nan")
+
+        save_atomic(model.save, run_dir / "model.zip")
+        vn = model.get_vec_normalize_env()
+        if vn is not None:
+            save_atomic(vn.save, run_dir / "vecnormalize.pkl")
+        latest = latest_checkpoint(run_dir)
+        if latest is None or latest[0] != model.num_timesteps:
+            save_checkpoint(model, run_dir / "checkpoints")
+        prov = json.loads(prov_path.read_text())
+        segment = {
+            "from_timesteps": start_steps,
+            "to_timesteps": model.num_timesteps,
+            "wall_s": round(wall, 2),
+            "env_steps_per_s": round(steps_per_s, 1),
+            "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        }
+        prov["training"] = prov.get("training", []) + [segment]
+        write_json(prov_path, prov)
+        if config.export_weights:
+            export_model(
+                model,
+                vn,
+                record,
+                config.export_weights,
+                overwrite=True,
+                source={
+                    "model_file": "model.zip",
+                    "num_timesteps": model.num_timesteps,
+                    "seed": config.seed,
+                    "env_kwargs": env_kwargs,
+                    "hyperparams": hp,
+                    **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries", "timestamp")},
+                },
+            )
+    finally:
+        venv.close()
+        if eval_env is not None:
+            eval_env.close()
+    if config.verbose:
+        print(
+            f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
+            + (f" and the weights-only {config.export_weights}" if config.export_weights else "")
+        )
+    return TrainResult(model, vn, run_dir, model.num_timesteps, steps_per_s)
