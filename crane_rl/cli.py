@@ -9,10 +9,20 @@ import json
 import sys
 from pathlib import Path
 
+from crane_rl.baselines.safe_model import add_export_parser
+from crane_rl.baselines.train_cli import add_train_parser
+from crane_rl.evaluation.evaluate import add_evaluate_parser
+from crane_rl.evaluation.leaderboard import add_leaderboard_parser
+from crane_rl.evaluation.quickstart import run_quickstart
+from crane_rl.evaluation.sweep import add_sweep_parser
+from crane_rl.evaluation.tune_dpf import add_tune_parser
+from crane_rl.reports.learning_curves import add_curves_parser
+from crane_rl.reports.reproduction import run_reproduction
+from crane_rl.reports.throughput import write_perf
+from crane_rl.reports.verification import write_verification
+
 
 def _verify(args: argparse.Namespace) -> int:
-    from crane_rl.reports.verification import write_verification
-
     summary = write_verification(Path(args.out), worst_case_s=args.worst_case_s, section_2_2_s=args.section_2_2_s)
     w = summary["worst_case"]
     print(
@@ -24,24 +34,18 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _benchmark(args: argparse.Namespace) -> int:
-    from crane_rl.reports.throughput import write_perf
-
     data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats, training=args.training)
     print(json.dumps({key: data[key] for key in ("scenes", "envs", "training")}, indent=2))
     return 0
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from crane_rl.reports.reproduction import run_reproduction
-
     run_reproduction(Path(args.out), quick=args.quick)
     print(f"wrote {args.out}/REPORT.md")
     return 0
 
 
 def _quickstart(args: argparse.Namespace) -> int:
-    from crane_rl.evaluation.quickstart import run_quickstart
-
     print(run_quickstart(Path(args.out), Path(args.models), workers=args.workers, progress=not args.no_progress))
     print(f"wrote {args.out}/leaderboard.md")
     return 0
@@ -83,25 +87,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="shortened runs")
     p.set_defaults(func=_reproduce)
 
-    from crane_rl.baselines.train import add_train_parser
-
     add_train_parser(sub)
-    from crane_rl.evaluation.tune_dpf import add_tune_parser
-
     add_tune_parser(sub)
-    from crane_rl.evaluation.evaluate import add_evaluate_parser
-    from crane_rl.evaluation.leaderboard import add_leaderboard_parser
-
     add_evaluate_parser(sub)
     add_leaderboard_parser(sub)
-    from crane_rl.baselines.safe_model import add_export_parser
-
     add_export_parser(sub)
-    from crane_rl.reports.learning_curves import add_curves_parser
-
     add_curves_parser(sub)
-    from crane_rl.evaluation.sweep import add_sweep_parser
-
     add_sweep_parser(sub)
     return parser
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import pickle
 import shutil
@@ -14,7 +15,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import crane_rl  # noqa: E402,F401
-from crane_rl.baselines.policies import make_policy  # noqa: E402
+from crane_rl.baselines import load_trained, make_policy, train  # noqa: E402
 from crane_rl.baselines.residual import ResidualPolicy  # noqa: E402
 from crane_rl.baselines.safe_model import (  # noqa: E402
     WeightsFormatError,
@@ -24,7 +25,9 @@ from crane_rl.baselines.safe_model import (  # noqa: E402
     is_weights_folder,
     load_weights,
 )
-from crane_rl.baselines.train import load_trained, train  # noqa: E402
+from crane_rl.baselines.train_cli import config_from_args  # noqa: E402
+from crane_rl.cli import main  # noqa: E402
+from crane_rl.evaluation import evaluate as ev  # noqa: E402
 
 TOWER = "crane_rl/TowerCrane-v0"
 SHIP = "crane_rl/ShipCrane-v0"
@@ -48,37 +51,39 @@ PARAMS = {
 
 
 def _train(run_dir, algo, timesteps, *extra, seed=0, params=()):
-    train(
-        [
-            "--algo",
-            algo,
-            "--env",
-            TOWER,
-            "--seed",
-            str(seed),
-            "--timesteps",
-            str(timesteps),
-            "--n-envs",
-            "1",
-            "--vec-env",
-            "dummy",
-            "--run-dir",
-            str(run_dir),
-            "--env-kwargs",
-            SHORT,
-            "--eval-episodes",
-            "0",
-            "--checkpoint-freq",
-            str(timesteps),
-            "--verbose",
-            "0",
-            *extra,
-            "--params",
-            *PARAMS[algo],
-            *params,
-        ]
+    """A run through the ``crane-rl train`` flags (their mapping onto TrainConfig included)."""
+    return train(
+        config_from_args(
+            [
+                "--algo",
+                algo,
+                "--env",
+                TOWER,
+                "--seed",
+                str(seed),
+                "--timesteps",
+                str(timesteps),
+                "--n-envs",
+                "1",
+                "--vec-env",
+                "dummy",
+                "--run-dir",
+                str(run_dir),
+                "--env-kwargs",
+                SHORT,
+                "--eval-episodes",
+                "0",
+                "--checkpoint-freq",
+                str(timesteps),
+                "--verbose",
+                "0",
+                *extra,
+                "--params",
+                *PARAMS[algo],
+                *params,
+            ]
+        )
     )
-    return run_dir
 
 
 @pytest.fixture(scope="module")
@@ -173,8 +178,6 @@ def test_make_policy_gates_pickles(runs, env):
 
 
 def test_evaluate_threads_allow_pickle(runs, tmp_path):
-    from crane_rl.evaluation import evaluate as ev
-
     run = str(runs[0]["ppo"])
     with pytest.raises(ev.EvaluationError, match="export-weights"):
         ev.evaluate(run, "tower_quick", episodes=1, out_dir=tmp_path, progress=False)
@@ -221,8 +224,6 @@ def test_corrupt_tampered_and_mismatched_folders_refused(runs, env, tmp_path):
     (bad / "policy.pt").write_bytes(b"not a torch file")
     with pytest.raises(ValueError, match="sha256"):  # tampered / corrupt file: hash mismatch
         load_weights(bad, env)
-    import hashlib
-
     _edit_manifest(bad, sha256={"policy.pt": hashlib.sha256(b"not a torch file").hexdigest()})
     with pytest.raises(ValueError, match="corrupt or not a weights-only"):  # hash fixed up: torch.load refuses
         load_weights(bad, env)
@@ -294,8 +295,6 @@ def test_corrupt_tampered_and_mismatched_folders_refused(runs, env, tmp_path):
 
 
 def test_export_cli_refuses_non_empty_out(runs, tmp_path):
-    from crane_rl.cli import main
-
     out = tmp_path / "w"
     assert main(["export-weights", str(runs[0]["sac"]), str(out)]) == 0
     assert json.loads((out / "model.json").read_text())["algo"] == "sac"

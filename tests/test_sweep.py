@@ -9,6 +9,7 @@ import socket
 import sys
 import threading
 import types
+from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
 
@@ -17,8 +18,17 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-from crane_rl.evaluation import sweep as S  # noqa: E402
-from crane_rl.evaluation.sweep import SweepError, add_sweep_parser, job_specs, load_sweep_config, run_sweep  # noqa: E402
+from crane_rl.baselines import train  # noqa: E402
+from crane_rl.evaluation.sweep import (  # noqa: E402  # noqa: E402
+    SweepError,
+    add_sweep_parser,
+    backends,
+    driver,
+    job_specs,
+    load_sweep_config,
+    run_sweep,
+    train_config,
+)
 
 TINY = yaml.safe_load((files("crane_rl.configs") / "sweeps" / "tiny.yaml").read_text())  # the installed copy
 IDS = ["ppo/TowerCrane-v0/seed0", "ppo/TowerCrane-v0/seed1", "sac/TowerCrane-v0/seed0", "sac/TowerCrane-v0/seed1"]
@@ -67,8 +77,8 @@ def test_local_sweep_completes_then_skips_finished_jobs(tmp_path, capsys, monkey
     def boom(*a, **k):
         raise AssertionError("a finished job was run again")
 
-    monkeypatch.setattr(S, "_run_local", boom)
-    monkeypatch.setattr(S, "run_job", boom)
+    monkeypatch.setattr(driver.backends, "run_local", boom)
+    monkeypatch.setattr(backends, "run_job", boom)
     result = run_sweep(cfg)
     assert result.exit_code == 0 and [r["status"] for r in result.records] == ["skipped"] * 4
     assert "4 skipped" in capsys.readouterr().out
@@ -142,14 +152,11 @@ class _FakeRay(types.ModuleType):
 
 
 def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task(tmp_path, monkeypatch):
-    from crane_rl.baselines.train import train
-
     cfg_path = _config(tmp_path, algos=["ppo"])
     cfg = load_sweep_config(cfg_path)
     spec = job_specs(cfg)[0]
-    argv = list(spec["train_argv"])
-    argv[argv.index("--timesteps") + 1] = "64"  # an interrupted run: half the budget, checkpointed
-    train([a for a in argv if a not in ("--export-weights", spec["weights_dir"])])
+    # an interrupted run: half the budget, checkpointed, not exported
+    train(replace(train_config(spec), timesteps=64, export_weights=None))
     fake = _FakeRay(crash={IDS[1]})
     monkeypatch.setitem(sys.modules, "ray", fake)
     result = run_sweep(cfg, backend="ray", address="auto")
@@ -179,7 +186,11 @@ def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task
         ({"timesteps": 0}, "'timesteps' must be an integer >= 1"),
         ({"train_args": {"n_envz": 2}}, "train_args: unknown key 'n_envz'; valid keys are ["),
         ({"train_args": {"seed": 3}}, "'seed' is set by the sweep itself"),
-        ({"train_args": {"n_envs": "two"}}, "argument --n-envs: invalid int value: 'two'"),
+        (
+            {"train_args": {"n_envs": "two"}},
+            "bad train_args (TrainConfig.n_envs must be an integer >= 1 or None, got 'two')",
+        ),
+        ({"train_args": {"residual_base": "my.zip"}}, "TrainConfig.residual_base must be a built-in reference policy"),
         ({"train_args": {"env_kwargs": {"episode_z": 2.0}}}, "cannot make crane_rl/TowerCrane-v0 with env_kwargs"),
         ({"algo_args": {"ppo": {"params": {"n_stepz": 64}}}}, "unknown hyperparameter key(s) ['n_stepz'] for ppo"),
         ({"algo_args": {"dqn": {}}}, "algo_args: unknown algo(s) ['dqn']"),

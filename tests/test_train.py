@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
@@ -12,16 +13,13 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 import crane_rl  # noqa: E402,F401
+from crane_rl.baselines import TrainConfig, load_trained, make_policy, train  # noqa: E402
+from crane_rl.baselines.hyperparams import ALGOS, load_hyperparams, resolve_hyperparams  # noqa: E402
 from crane_rl.baselines.residual import ResidualActionWrapper, ResidualPolicy, zero_init_residual  # noqa: E402
-from crane_rl.baselines.train import (  # noqa: E402
-    ALGOS,
-    eval_scenarios,
-    latest_checkpoint,
-    load_hyperparams,
-    load_trained,
-    resolve_hyperparams,
-    train,
-)
+from crane_rl.baselines.runfiles import latest_checkpoint  # noqa: E402
+from crane_rl.baselines.train_cli import config_from_args  # noqa: E402
+from crane_rl.baselines.training import run_training  # noqa: E402
+from crane_rl.baselines.training_envs import eval_scenarios  # noqa: E402
 from crane_rl.cli import main as cli_main  # noqa: E402
 
 
@@ -64,6 +62,11 @@ def _argv(algo, run_dir, timesteps, params, *extra, n_envs=1):
         *params,
         *extra,
     ]
+
+
+def _args(*args, **kwargs) -> TrainConfig:
+    """The TrainConfig of ``crane-rl train`` with :func:`_argv`'s flags."""
+    return config_from_args(_argv(*args, **kwargs))
 
 
 def _raw_obs(n=5, seed=0):
@@ -114,7 +117,7 @@ def test_ppo_end_to_end_reload_and_resume(tmp_path):
     assert steps == 256 and (run_dir / "checkpoints" / "vecnormalize_256_steps.pkl").is_file()
 
     # resume to 512 total: continues the count from the checkpoint, reloads VecNormalize
-    result = train(_argv("ppo", run_dir, 512, PPO_CI, "--resume", n_envs=2))
+    result = run_training(_args("ppo", run_dir, 512, PPO_CI, "--resume", n_envs=2))
     assert result.num_timesteps == 512
     assert result.vec_normalize.obs_rms.count > 256  # statistics carried over, not restarted
     prov = json.loads((run_dir / "provenance.json").read_text())
@@ -126,14 +129,14 @@ def test_ppo_end_to_end_reload_and_resume(tmp_path):
 
 def test_sac_end_to_end_reload_and_resume(tmp_path):
     run_dir = tmp_path / "sac"
-    result = train(_argv("sac", run_dir, 192, SAC_CI))
+    result = run_training(_args("sac", run_dir, 192, SAC_CI))
     _check_run_files(run_dir)
     assert result.num_timesteps == 192
     _same_actions(result, run_dir)
     buffers = list((run_dir / "checkpoints").glob("replay_buffer_*_steps.pkl"))
     assert [b.name for b in buffers] == ["replay_buffer_192_steps.pkl"]  # only the latest kept
 
-    resumed = train(_argv("sac", run_dir, 256, SAC_CI, "--resume"))
+    resumed = run_training(_args("sac", run_dir, 256, SAC_CI, "--resume"))
     assert resumed.num_timesteps == 256
     assert resumed.model.replay_buffer.size() == 256  # replay buffer reloaded (192) and extended
     _same_actions(resumed, run_dir)
@@ -146,8 +149,8 @@ def test_resume_without_checkpoint_and_existing_run_errors(tmp_path, capsys):
 
 def test_residual_training_starts_from_base_and_reloads(tmp_path):
     run_dir = tmp_path / "res"
-    result = train(
-        _argv(
+    result = run_training(
+        _args(
             "ppo",
             run_dir,
             128,
@@ -168,8 +171,6 @@ def test_residual_training_starts_from_base_and_reloads(tmp_path):
     env = gym.make(TOWER, episode_s=2.0)
     policy = load_trained(run_dir, env)
     assert isinstance(policy, ResidualPolicy)
-    from crane_rl.baselines.policies import make_policy
-
     dpf = make_policy("dpf", env)
     obs = _raw_obs()
     # learning rate 0: the zero-initialised residual is still exactly 0, so the policy is DPF
@@ -274,3 +275,70 @@ def test_packaged_hyperparams_cover_every_env(algo):
         assert res.policy == "MlpPolicy" and res.normalize["norm_obs"] is True
         assert res.n_timesteps >= 10_000
         assert isinstance(res.model_kwargs["policy_kwargs"]["net_arch"], list)
+
+
+def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):
+    """The Python API: ``train(TrainConfig(...))`` returns the run folder; a resumed config continues it."""
+    run_dir = tmp_path / "api"
+    config = TrainConfig(
+        algo="ppo",
+        env_id=TOWER,
+        seed=3,
+        timesteps=128,
+        n_envs=1,
+        run_dir=str(run_dir),  # a str is accepted and normalised to a Path
+        env_kwargs={"episode_s": 2.0},
+        params={"n_steps": 64, "batch_size": 64, "n_epochs": 2, "policy_kwargs": "dict(net_arch=[16, 16])"},
+        eval_episodes=1,
+        eval_freq=64,
+        checkpoint_freq=64,
+        verbose=0,
+    )
+    assert config.run_dir == run_dir
+    assert train(config) == run_dir
+    stored = _check_run_files(run_dir)
+    assert stored["cli"] == config.to_dict() and TrainConfig.from_dict(stored["cli"]) == config
+    assert stored["resolved"]["n_timesteps"] == 128 and stored["hyperparams"]["n_steps"] == 64
+    assert sorted(p.name for p in (run_dir / "checkpoints").glob("model_*_steps.zip")) == [
+        "model_128_steps.zip",
+        "model_64_steps.zip",
+    ]
+    with pytest.raises(ValueError, match="already holds a run"):
+        train(config)
+
+    resumed = replace(config, timesteps=256, resume=True)
+    assert train(resumed) == run_dir
+    assert latest_checkpoint(run_dir)[0] == 256
+    prov = json.loads((run_dir / "provenance.json").read_text())
+    assert [(s["from_timesteps"], s["to_timesteps"]) for s in prov["training"]] == [(0, 128), (128, 256)]
+    assert len(prov["resumes"]) == 1 and prov["resumes"][0]["from_timesteps"] == 128
+    assert list(np.load(run_dir / "evaluations.npz")["timesteps"]) == [64, 128, 192, 256]
+    with pytest.raises(ValueError, match="--resume: seed 4 differs from the run's 3"):
+        train(replace(resumed, seed=4))
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"algo": "dqn"}, "TrainConfig.algo must be one of ['ppo', 'sac'], got 'dqn'"),
+        ({"env_id": "crane_rl/NoSuchCrane-v0"}, "TrainConfig.env_id: unknown env id 'crane_rl/NoSuchCrane-v0'"),
+        ({"n_envs": 0}, "TrainConfig.n_envs must be an integer >= 1 or None, got 0"),
+        ({"timesteps": "many"}, "TrainConfig.timesteps must be an integer >= 1 or None, got 'many'"),
+        ({"eval_episodes": -1}, "TrainConfig.eval_episodes must be an integer >= 0, got -1"),
+        ({"residual": "yes"}, "TrainConfig.residual must be true or false, got 'yes'"),
+        ({"residual_base": "ppo.zip"}, "TrainConfig.residual_base must be a built-in reference policy ['zero', 'dpf'"),
+        ({"residual_scale": 0.0}, "TrainConfig.residual_scale must be a positive number, got 0.0"),
+        ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of ['subproc', 'dummy'], got 'threads'"),
+        ({"env_kwargs": '{"episode_s": 2}'}, "TrainConfig.env_kwargs must be a mapping with string keys"),
+        ({"run_dir": 3}, "TrainConfig.run_dir must be a path (str or Path) or None, got 3"),
+    ],
+)
+def test_bad_train_config_field_is_named(change, message):
+    with pytest.raises(ValueError) as err:
+        TrainConfig(**{"algo": "ppo", "env_id": TOWER, "seed": 0, **change})
+    assert message in str(err.value)
+
+
+def test_train_config_from_dict_refuses_unknown_fields():
+    with pytest.raises(ValueError, match=r"unknown TrainConfig field\(s\) \['n_envz'\]; valid fields are \['algo'"):
+        TrainConfig.from_dict({"algo": "ppo", "env_id": TOWER, "seed": 0, "n_envz": 2})

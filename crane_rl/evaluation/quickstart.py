@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from crane_rl.baselines import POLICY_NAMES
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
 
 QUICK_SUITES = {"tower": "tower_quick", "ship": "ship_quick"}
-REFERENCES = ("zero", "dpf", "dpf-tuned")
+REFERENCES = POLICY_NAMES  # every built-in reference policy
 
 
 def committed_models(models_root: Path, crane: str) -> list[Path]:

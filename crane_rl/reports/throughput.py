@@ -22,13 +22,18 @@ from __future__ import annotations
 import json
 import os
 import platform
+import tempfile
 import time
 from pathlib import Path
 from statistics import median
 
+import gymnasium as gym
 import numpy as np
 import pybullet
 
+from crane_rl.baselines.hyperparams import parse_params
+from crane_rl.baselines.train_config import TrainConfig
+from crane_rl.baselines.training import run_training
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
@@ -77,10 +82,6 @@ def _time_raw(scene, reset, steps: int) -> float:
 
 def env_throughput(env_id: str, steps: int) -> float:
     """Environment steps per second of one ``gym.make(env_id)`` under a constant small action."""
-    import gymnasium as gym
-
-    import crane_rl  # noqa: F401  (registers the ids)
-
     env = gym.make(env_id)
     env.reset(seed=0)
     action = np.full(2, 0.01, dtype=np.float32)
@@ -96,10 +97,6 @@ def env_throughput(env_id: str, steps: int) -> float:
 
 def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
     """Total environment steps per second of a Gymnasium AsyncVectorEnv (one process per env)."""
-    import gymnasium as gym
-
-    import crane_rl  # noqa: F401
-
     envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="async")
     envs.reset(seed=0)
     action = np.full((n_envs, 2), 0.01, dtype=np.float32)
@@ -123,37 +120,25 @@ TRAINING_RUNS = (
 def training_throughput(
     algo: str, env_id: str, n_envs: int, vec_env: str, timesteps: int, params: tuple[str, ...] = ()
 ) -> float:
-    """Environment steps per second of ``crane-rl train`` (packaged hyperparameters, no evaluation)."""
-    import tempfile
+    """Environment steps per second of ``crane-rl train`` (packaged hyperparameters, no evaluation).
 
-    from crane_rl.baselines.train import train
-
+    ``params``: hyperparameter overrides as ``crane-rl train --params`` takes them (``KEY=VALUE``).
+    """
     with tempfile.TemporaryDirectory() as tmp:
-        argv = [
-            "--algo",
-            algo,
-            "--env",
-            env_id,
-            "--seed",
-            "0",
-            "--timesteps",
-            str(timesteps),
-            "--n-envs",
-            str(n_envs),
-            "--vec-env",
-            vec_env,
-            "--eval-episodes",
-            "0",
-            "--checkpoint-freq",
-            str(timesteps),
-            "--verbose",
-            "0",
-            "--run-dir",
-            str(Path(tmp) / "run"),
-        ]
-        if params:
-            argv += ["--params", *params]
-        return train(argv).steps_per_s
+        config = TrainConfig(
+            algo=algo,
+            env_id=env_id,
+            seed=0,
+            timesteps=timesteps,
+            n_envs=n_envs,
+            vec_env=vec_env,
+            eval_episodes=0,
+            checkpoint_freq=timesteps,
+            verbose=0,
+            run_dir=Path(tmp) / "run",
+            params=parse_params(list(params)),
+        )
+        return run_training(config).steps_per_s
 
 
 def run_benchmark(
