@@ -60,7 +60,7 @@ def parse_env_kwargs(text: str | None) -> dict:
 
 def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--algo", required=True, choices=ALGOS)
-    p.add_argument("--env", dest="env_id", required=True, help="env id, e.g. crane_rl/ShipCrane-v0")
+    p.add_argument("--env", dest="env_id", metavar="ID", required=True, help="env id, e.g. crane_rl/ShipCrane-v0")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument(
         "--residual", action="store_true", help="learn a residual on top of a base policy: clip(a_base + scale * a)"
