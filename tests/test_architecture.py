@@ -79,15 +79,35 @@ def test_readme_layout_names_every_module():
     assert not missing, f"modules missing from README.md's Layout section: {missing}"
 
 
+def _pyproject() -> dict:
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
 @pytest.mark.parametrize("folder", ["crane_rl", "envs", "baselines"])
 def test_no_function_local_project_imports(folder):
-    """No function-local imports of crane_rl modules (ruff's PLC0415 covers all others in CI)."""
+    """No function-local imports of crane_rl modules, except the ones ruff's PLC0415 lets through too
+    (pyproject.toml's banned-module-level-imports: the optional `rl` stack is imported where used)."""
+    lazy = _pyproject()["tool"]["ruff"]["lint"]["flake8-tidy-imports"]["banned-module-level-imports"]
     offenders = []
     for path in sorted((ROOT / folder).rglob("*.py")):
         for number, line in enumerate(path.read_text().splitlines(), 1):
-            if re.match(r"^\s+(from crane_rl[.\w]* import|import crane_rl)", line):
+            m = re.match(r"^\s+(?:from (crane_rl[.\w]*) import|import (crane_rl[.\w]*))", line)
+            if m and (m.group(1) or m.group(2)) not in lazy:
                 offenders.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
     assert not offenders, "\n".join(offenders)
+
+
+def test_every_subpackage_is_shipped():
+    """pyproject.toml lists packages by hand (three are mapped from other folders): none is forgotten."""
+    listed = set(_pyproject()["tool"]["setuptools"]["packages"])
+    found = {"crane_rl"} | {
+        "crane_rl." + p.parent.relative_to(ROOT / "crane_rl").as_posix().replace("/", ".")
+        for p in (ROOT / "crane_rl").rglob("__init__.py")
+        if p.parent != ROOT / "crane_rl"
+    }
+    found |= {f"crane_rl.{name}" for name in MAPPED.values()}
+    assert found <= listed, f"packages missing from pyproject.toml: {sorted(found - listed)}"
 
 
 @pytest.mark.parametrize("command", [["check", "."], ["format", "--check", "."]], ids=["lint", "format"])
