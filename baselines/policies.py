@@ -2,7 +2,7 @@
 
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)`` accepts
 one raw observation (shape (D,)) or a batch (N, D), so one evaluator serves classical and
-learned policies alike (DESIGN section 7).
+learned policies alike (README "Policies").
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.control.dpf import DPFGains, DPFMeasurement, ShipCraneDPF, TowerCraneDPF, TrackingGains, load_dpf_entry
+from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
+from crane_rl.control.law import DPFMeasurement
 
 POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
 
@@ -44,7 +45,8 @@ class DPFPolicy(_BatchPolicy):
 
     Reads the named observation slices (``env.unwrapped.obs_index``), runs the DPF law on the
     sway history window and returns the rate correction relative to the operator, normalised by
-    the drive rate limits and clipped to [-1, 1] (the env's action convention).
+    the drive rate limits and clipped to [-1, 1] (the env's action convention). The crane (its law,
+    gain set, config and drive limits) comes from the env's spec, ``env.unwrapped.crane``.
     """
 
     def __init__(
@@ -57,19 +59,20 @@ class DPFPolicy(_BatchPolicy):
         delay_fraction: float | None = None,
     ):
         base = env.unwrapped
+        crane = base.crane
         self.index = base.obs_index
-        self.rate_max = np.asarray(base.scene.drives.limits.rate_max, dtype=float)
-        self.is_ship = "ship_pose" in self.index
-        name = gains_name or ("ship_crane" if self.is_ship else "tower_crane")
+        self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)
+        self.is_ship = crane.on_ship
+        name = gains_name or crane.dpf_gains
         file_gains, file_tracking, file_fraction = load_dpf_entry(name, gains_file)
         self.gains = gains or file_gains
         self.tracking = tracking or file_tracking
         self.delay_fraction = file_fraction if delay_fraction is None else delay_fraction
-        self._law_cls = ShipCraneDPF if self.is_ship else TowerCraneDPF
-        self._config, self._dt, self._history_len = base.config, base.control_dt, base.history_len
-        self._gravity = base.config.gravity
+        self._law_cls = crane.dpf_law
+        self._config, self._dt, self._history_len = crane.config, base.control_dt, base.history_len
+        self._gravity = crane.config.gravity
         self._laws: dict[float, object] = {}
-        self.law = self._law(base.config.cable_length)
+        self.law = self._law(crane.config.cable_length)
 
     def _law(self, cable_length: float):
         """The DPF law for this cable (one law when the delays are fixed; cached per 1 cm otherwise)."""

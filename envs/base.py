@@ -1,4 +1,4 @@
-"""Common machinery of the crane environments (Gymnasium >= 1.0 API, DESIGN section 6).
+"""Common machinery of the crane environments (Gymnasium >= 1.0 API; README "Environment cards").
 
 Action: Box [-1, 1]^2, a rate correction superimposed on the operator's command (the thesis's
 "transparent" superposition): drive rate command = operator rate + action * drive rate limit.
@@ -21,7 +21,9 @@ Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limi
 
 from __future__ import annotations
 
+import inspect
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,6 +31,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from crane_rl.envs.cranes import CraneSpec
 from crane_rl.physics.scenes.base import SceneState
 
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
@@ -55,56 +58,60 @@ class RewardWeights:
 
 
 class CraneEnv(gym.Env):
-    """Base class; subclasses name their scene, config and scenario classes and defaults, and
-    implement how a scenario starts the scene (``_start``) and is sampled (``_sample_scenario``)."""
+    """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
+    gives its keyword arguments and their defaults in its own ``__init__`` signature, and
+    implements how a scenario starts the scene (``_start``).
+
+    ``self.crane`` is the crane's spec with the config this env built (its drive limits are the
+    scene's); ``self.config`` is that config.
+    """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
     #: names and sizes of the observation's leading (non-history) fields
     obs_fields: tuple[tuple[str, int], ...] = ()
-    #: keyword arguments every env accepts
-    env_kwargs: tuple[str, ...] = (
-        "render_mode",
-        "history_s",
-        "reward",
-        "sway_limit_deg",
-        "scenario",
-        "randomize",
-        "physics_hz",
-        "control_hz",
-        "scene",
-        "episode_s",
-    )
-    config_cls: type
-    scene_cls: type
-    scenario_cls: type
+    crane: CraneSpec
     default_scenario: Any
-    defaults: dict[str, Any] = {}
 
-    def __init__(self, **kwargs):
-        unknown = sorted(set(kwargs) - set(self.env_kwargs))
+    def __init__(
+        self,
+        *,
+        render_mode: str | None,
+        history_s: float,
+        reward: RewardWeights | Mapping[str, float] | None,
+        sway_limit_deg: float,
+        scenario: Any,
+        randomize: bool,
+        physics_hz: float,
+        control_hz: float,
+        scene: Mapping[str, Any] | None,
+        episode_s: float,
+        unknown: Mapping[str, Any],
+    ):
         if unknown:
-            raise ValueError(
-                f"unknown {type(self).__name__} option(s) {unknown}; valid options are {sorted(self.env_kwargs)}"
+            valid = sorted(
+                name
+                for name, p in inspect.signature(type(self)).parameters.items()
+                if p.kind is inspect.Parameter.KEYWORD_ONLY
             )
-        options = {**self.defaults, **kwargs}
-        scene_cfg = dict(options.get("scene") or {})
-        scene_cfg.setdefault("control_hz", options["control_hz"])
-        scene_cfg.setdefault("physics_hz", options.get("physics_hz", 240.0))
-        self.config = self.config_cls.from_dict(scene_cfg)
-        render_mode = options.get("render_mode")
+            raise ValueError(f"unknown {type(self).__name__} option(s) {sorted(unknown)}; valid options are {valid}")
+        scene_cfg = dict(scene or {})
+        scene_cfg.setdefault("control_hz", control_hz)
+        scene_cfg.setdefault("physics_hz", physics_hz)
+        self.config = self.crane.config_cls.from_dict(scene_cfg)
+        self.crane = self.crane.with_config(self.config)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
         control_hz = self.config.control_hz
         self.metadata = dict(self.metadata, render_fps=int(control_hz))
         self.control_dt = 1.0 / control_hz
-        self.history_len = int(np.ceil(options["history_s"] / self.control_dt - 1e-9))
-        reward = options.get("reward") or {}
-        self.reward_weights = RewardWeights(**reward) if isinstance(reward, dict) else reward
-        self.sway_limit = np.radians(options.get("sway_limit_deg", 80.0))
-        self.randomize = bool(options.get("randomize", True))
-        self.episode_s = float(options["episode_s"])
-        self.default_scenario = self._as_scenario(options.get("scenario") or self.default_scenario)
+        self.history_len = int(np.ceil(history_s / self.control_dt - 1e-9))
+        reward = reward or {}
+        self.reward_weights = RewardWeights(**reward) if isinstance(reward, Mapping) else reward
+        self.sway_limit = np.radians(sway_limit_deg)
+        self.randomize = bool(randomize)
+        self.episode_s = float(episode_s)
+        self.default_scenario = self._as_scenario(scenario or self.default_scenario)
         self.scenario = self.default_scenario
         self.obs_index: dict[str, slice] = {}
         bounds = []
@@ -122,10 +129,11 @@ class CraneEnv(gym.Env):
         self._history = np.zeros((2, self.history_len))
         self._last_obs: np.ndarray | None = None
         self.t = 0.0
-        self.scene = self.scene_cls(self.config, gui=self.render_mode == "human")
+        self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
 
     def _as_scenario(self, scenario):
-        return scenario if isinstance(scenario, self.scenario_cls) else self.scenario_cls.from_dict(scenario)
+        cls = self.crane.scenario_cls
+        return scenario if isinstance(scenario, cls) else cls.from_dict(scenario)
 
     def _begin_episode(self, options: dict) -> SceneState:
         """Pick the episode's scenario (pinned, sampled or the default) and start the scene."""
@@ -142,9 +150,6 @@ class CraneEnv(gym.Env):
         return self._start(scenario)
 
     # -- hooks ------------------------------------------------------------------------------
-    def _rate_limits(self) -> np.ndarray:
-        return self.scene.drives.limits.rate_max
-
     def _operator_command(self, t: float):
         return self.operator(t)
 
@@ -161,14 +166,16 @@ class CraneEnv(gym.Env):
         raise NotImplementedError
 
     def _sample_scenario(self):
-        raise NotImplementedError
+        """A scenario from the crane's training distribution."""
+        return self.crane.sample_scenario(self.np_random, duration_s=self.episode_s)
 
     def _start(self, scenario) -> SceneState:
         """Set ``self.operator`` and reset the scene for ``scenario``."""
         raise NotImplementedError
 
-    def _before_step(self) -> None:
-        """Per-step disturbances (wind gusts)."""
+    def _external_force(self) -> np.ndarray | None:
+        """Force (N) on the payload during the coming control period (wind gusts); None: none."""
+        return None
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -195,9 +202,9 @@ class CraneEnv(gym.Env):
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
         a = np.minimum(np.maximum(a, -1.0), 1.0)
         command = self._command  # the operator's command at self.t, computed by the last reset/step
-        self._before_step()
-        rate_command = command.rate + a * self._rate_limits()
-        state = self.scene.step(rate_command, 0.0)
+        force = self._external_force()
+        rate_command = command.rate + a * self.scene.drives.limits.rate_max
+        state = self.scene.step(rate_command, 0.0, force)
         self.t += self.control_dt
         next_command = self._command = self._operator_command(self.t)
         diverged = bool(state.diverged)

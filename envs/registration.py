@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("crane_rl/ShipCrane-v0", "crane_rl/ShipCraneResonance-v0", "crane_rl/TowerCrane-v0")
+#: The ship crane's ids: the randomised training env first, then the pinned thesis worst case.
+SHIP_ENV_IDS = ("crane_rl/ShipCrane-v0", "crane_rl/ShipCraneResonance-v0")
+TOWER_ENV_IDS = ("crane_rl/TowerCrane-v0",)
+ENV_IDS = SHIP_ENV_IDS + TOWER_ENV_IDS
 
 
 def register_envs() -> None:
     """Register every id once (idempotent, so re-imports and subprocess workers are safe)."""
     specs = {
-        "crane_rl/ShipCrane-v0": ("crane_rl.envs.ship_crane:ShipCraneEnv", {"randomize": True}),
-        "crane_rl/ShipCraneResonance-v0": ("crane_rl.envs.ship_crane:ShipCraneEnv", {"randomize": False}),
-        "crane_rl/TowerCrane-v0": ("crane_rl.envs.tower_crane:TowerCraneEnv", {"randomize": True}),
+        SHIP_ENV_IDS[0]: ("crane_rl.envs.ship_crane:ShipCraneEnv", {"randomize": True}),
+        SHIP_ENV_IDS[1]: ("crane_rl.envs.ship_crane:ShipCraneEnv", {"randomize": False}),
+        TOWER_ENV_IDS[0]: ("crane_rl.envs.tower_crane:TowerCraneEnv", {"randomize": True}),
     }
     for env_id, (entry_point, kwargs) in specs.items():
         if env_id not in gym.registry:

@@ -1,13 +1,16 @@
-"""``crane_rl/ShipCrane-v0`` and ``crane_rl/ShipCraneResonance-v0``: the T-ACS ship crane at sea."""
+"""``crane_rl/ShipCrane-v0`` and ``crane_rl/ShipCraneResonance-v0``: the T-ACS ship crane at sea (env card: ShipCraneEnv)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
-from crane_rl.envs.base import CraneEnv
+from crane_rl.envs.base import CraneEnv, RewardWeights
+from crane_rl.envs.cranes import SHIP_CRANE
 from crane_rl.physics.kinematics import boom_tip_target_stationary
-from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.tasks.scenarios import ShipScenario, sample_ship_scenario
+from crane_rl.tasks.scenarios import ShipScenario
 
 #: The thesis's chapter 4 worst case as a pinned scenario (ShipCraneResonance-v0).
 RESONANCE_SCENARIO = ShipScenario(
@@ -22,11 +25,63 @@ RESONANCE_SCENARIO = ShipScenario(
 
 
 class ShipCraneEnv(CraneEnv):
-    """Ship-mounted boom crane driven by sea-state ship motion. Drives: (luff, slew).
+    """``crane_rl/ShipCrane-v0`` and ``crane_rl/ShipCraneResonance-v0``: the T-ACS ship crane at sea.
 
-    ``randomize=True`` samples a scenario from the training distribution at every reset (see
-    ``crane_rl.tasks.scenarios.sample_ship_scenario``); ``randomize=False`` replays ``scenario``.
-    ``reset(options={"scenario": {...}})`` pins one scenario either way.
+    ## Description
+    The thesis's ship-mounted boom crane (T-ACS crane at location 2, Table 4.1: boom base 8.281 m
+    starboard, 18.136 m forward and 14.636 m above the ship's CG; boom 36.881 m) on a ship that
+    moves as a sea state prescribes (heave, roll and pitch from box-hull RAOs). The payload is a
+    point mass on an inextensible cable from the boom tip (section 2.1, eqs. 2.2-2.3). The policy
+    corrects the operator's luff and slew commands to keep the payload from pendulating.
+    ``ShipCraneResonance-v0`` is the thesis's chapter 4 worst case (:data:`RESONANCE_SCENARIO`).
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``: a (luff, slew) rate correction added to the operator's command,
+    scaled by the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``: 3 deg/s each by
+    default). Zero is the uncontrolled, operator-only crane. A wrong shape or NaN: ``ValueError``.
+
+    ## Observation Space
+    A flat float32 ``Box``; ``env.unwrapped.obs_index`` names each slice: ``sway`` (2, measured
+    inertial in-plane / out-of-plane angles, rad, with sensor noise), ``sway_rate`` (2, their
+    backward difference), ``drive_position``/``drive_rate`` (2 + 2, luff and slew), ``operator_position``
+    /``operator_rate`` (2 + 2, the operator's integrated command and rate), ``ship_pose``/``ship_rate``/
+    ``ship_accel`` (6 + 6 + 6: sway, surge, heave in m, roll, pitch, yaw in rad, as a motion reference
+    unit gives them), ``cable_length`` (1, m), then ``sway_in_history``/``sway_out_history``: the
+    measured angles over the last ``history_s`` seconds, oldest first (long enough for the DPF
+    delay, so DPF is a pure function of the observation). 231 values at the defaults.
+
+    ## Rewards
+    ``-dt * (sway_cost + tracking_cost + effort_cost)`` per step (``crane_rl.envs.base``), with
+    ``e_ref`` = 1 m: the tracking error is the boom tip's distance from the operator's inertial
+    target (eqs. 3.22-3.23). Each term is in ``info``.
+
+    ## Starting State
+    ``randomize=True`` (ShipCrane-v0) samples a scenario from the training distribution at every
+    reset (``crane_rl.tasks.scenarios.sample_ship_scenario``: sea state 3-6, any wave heading,
+    cable 15-35 m, payload 5-30 t, luff 30-60 deg, slew +-45 deg, hold / slewing / luffing task,
+    initial swing +-5 deg, sensor noise up to 0.2 deg); ``randomize=False`` (ShipCraneResonance-v0)
+    replays ``scenario``. ``reset(options={"scenario": {...}})`` pins one scenario either way (keys
+    of :class:`~crane_rl.tasks.scenarios.ShipScenario`).
+
+    ## Episode End
+    Terminated on a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
+    (``info["sway_limit"]``); truncated at the scenario's duration (``episode_s`` for sampled
+    scenarios, 300 s for the worst case).
+
+    ## Arguments
+    ``gym.make(id, **kwargs)`` passes every keyword below; an unknown one is a ``ValueError`` that
+    lists the valid ones. ``render_mode``: ``"rgb_array"`` (headless TinyRenderer) or ``"human"``
+    (PyBullet GUI). ``history_s``: length of the sway-history window (s). ``reward``:
+    :class:`~crane_rl.envs.base.RewardWeights` or a mapping of its fields. ``sway_limit_deg``:
+    termination threshold. ``scenario``: the scenario replayed when ``randomize`` is False.
+    ``physics_hz``/``control_hz``: simulation and control rates (physics a whole multiple of
+    control). ``scene``: :class:`~crane_rl.physics.crane_config.ShipCraneConfig` fields (they
+    override ``physics_hz``/``control_hz``). ``episode_s``: duration of sampled scenarios.
+
+    ## Version History
+    * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
+      every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id
+      stayed v0.
     """
 
     obs_fields = (
@@ -41,12 +96,37 @@ class ShipCraneEnv(CraneEnv):
         ("ship_accel", 6),
         ("cable_length", 1),
     )
-    config_cls, scene_cls, scenario_cls = ShipCraneConfig, ShipCraneScene, ShipScenario
+    crane = SHIP_CRANE
     default_scenario = RESONANCE_SCENARIO
-    defaults = {"control_hz": 20.0, "history_s": 5.0, "episode_s": 120.0}
 
-    def _sample_scenario(self) -> ShipScenario:
-        return sample_ship_scenario(self.np_random, duration_s=self.episode_s)
+    def __init__(
+        self,
+        *,
+        render_mode: str | None = None,
+        history_s: float = 5.0,
+        reward: RewardWeights | Mapping[str, float] | None = None,
+        sway_limit_deg: float = 80.0,
+        scenario: ShipScenario | Mapping[str, Any] | None = None,
+        randomize: bool = True,
+        physics_hz: float = 240.0,
+        control_hz: float = 20.0,
+        scene: Mapping[str, Any] | None = None,
+        episode_s: float = 120.0,
+        **unknown: Any,
+    ):
+        super().__init__(
+            render_mode=render_mode,
+            history_s=history_s,
+            reward=reward,
+            sway_limit_deg=sway_limit_deg,
+            scenario=scenario,
+            randomize=randomize,
+            physics_hz=physics_hz,
+            control_hz=control_hz,
+            scene=scene,
+            episode_s=episode_s,
+            unknown=unknown,
+        )
 
     def _start(self, scenario: ShipScenario):
         self.operator = scenario.operator()

@@ -1,13 +1,16 @@
-"""``crane_rl/TowerCrane-v0``: the thesis's scale-model tower crane (seed 5.3-5.4)."""
+"""``crane_rl/TowerCrane-v0``: the thesis's scale-model tower crane (env card: TowerCraneEnv)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
-from crane_rl.envs.base import CraneEnv
+from crane_rl.envs.base import CraneEnv, RewardWeights
+from crane_rl.envs.cranes import TOWER_CRANE
 from crane_rl.physics.kinematics import polar_target
-from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
-from crane_rl.tasks.scenarios import TowerScenario, sample_tower_scenario
+from crane_rl.tasks.scenarios import TowerScenario
 
 #: Thesis Fig. 5.11: in- and out-of-plane initial disturbances, no manoeuvre.
 INITIAL_SWING_SCENARIO = TowerScenario(
@@ -15,11 +18,59 @@ INITIAL_SWING_SCENARIO = TowerScenario(
 )
 
 
-class TowerCraneEnv(CraneEnv):
-    """Tower crane: jib rotation and trolley. Drives: (jib angle, trolley radius).
+#: Tower rewards: the tracking error is scaled by 5 cm (the scale model's trolley travels 0.8 m).
+TOWER_REWARD = RewardWeights(tracking_ref=0.05)
 
-    Randomised manoeuvres (trapezoidal jib rotations and trolley travel), initial swings, wind
-    gusts and sensor noise; ``reset(options={"scenario": {...}})`` pins a scenario.
+
+class TowerCraneEnv(CraneEnv):
+    """``crane_rl/TowerCrane-v0``: the thesis's scale-model tower crane.
+
+    ## Description
+    The scale-model tower crane of the thesis (sections 5.3-5.4): a jib that rotates (45 deg/s,
+    90 deg/s^2) with a trolley on it (0.2-1.05 m from the slew axis, 0.5 m/s, 2 m/s^2), a 1 m cable
+    (0.498 Hz) and a 1.45 kg payload, damping factor 0.01 1/s (the relative damping of the thesis's
+    Fig. 3.1). The policy corrects the operator's jib and trolley commands against the swing the
+    manoeuvres, initial disturbances and wind gusts cause.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``: a (jib rate, trolley rate) correction added to the operator's
+    command, scaled by the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``). Zero
+    is the uncontrolled, operator-only crane. A wrong shape or NaN: ``ValueError``.
+
+    ## Observation Space
+    As for the ship crane (``ShipCraneEnv``) without ``ship_pose``/``ship_rate``/``ship_accel``:
+    ``sway``, ``sway_rate``, ``drive_position``/``drive_rate`` (jib angle in rad, trolley radius in
+    m), ``operator_position``/``operator_rate``, ``cable_length``, then the sway-history window
+    (``history_s`` seconds, oldest first). 73 values at the defaults.
+
+    ## Rewards
+    ``-dt * (sway_cost + tracking_cost + effort_cost)`` per step (``crane_rl.envs.base``), with
+    ``e_ref`` = 0.05 m (:data:`TOWER_REWARD`): the tracking error is the trolley's distance from the
+    operator's inertial target (eqs. 3.26-3.27). Each term is in ``info``.
+
+    ## Starting State
+    ``randomize=True`` samples a scenario at every reset (``crane_rl.tasks.scenarios.sample_tower_scenario``):
+    hold, jib rotation, trolley travel or both with trapezoidal profiles at 60% of the drive limits
+    (thesis 5.4), rotations of 30-120 deg either way, trolley start and target in the crane's
+    ``trolley_range`` (``env.unwrapped.crane.trolley_range``, within the config's trolley travel),
+    cable 0.6-1.2 m, payload 1-2 kg, initial swing +-10 deg, a 0.5-3 N gust for 0.5-2 s in half the
+    episodes, sensor noise up to 0.2 deg. ``randomize=False`` replays ``scenario`` (by default the
+    thesis's Fig. 5.11 initial swing, :data:`INITIAL_SWING_SCENARIO`); ``reset(options={"scenario":
+    {...}})`` pins one (keys of :class:`~crane_rl.tasks.scenarios.TowerScenario`).
+
+    ## Episode End
+    Terminated on a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
+    (``info["sway_limit"]``); truncated at the scenario's duration (``episode_s`` for sampled ones).
+
+    ## Arguments
+    As for ``ShipCraneEnv`` (an unknown keyword is a ``ValueError`` listing the valid ones);
+    ``scene`` takes :class:`~crane_rl.physics.crane_config.TowerCraneConfig` fields (e.g.
+    ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD`.
+
+    ## Version History
+    * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
+      every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id
+      stayed v0.
     """
 
     obs_fields = (
@@ -31,16 +82,45 @@ class TowerCraneEnv(CraneEnv):
         ("operator_rate", 2),
         ("cable_length", 1),
     )
-    config_cls, scene_cls, scenario_cls = TowerCraneConfig, TowerCraneScene, TowerScenario
+    crane = TOWER_CRANE
     default_scenario = INITIAL_SWING_SCENARIO
-    defaults = {"control_hz": 20.0, "history_s": 1.5, "episode_s": 20.0, "reward": {"tracking_ref": 0.05}}
+
+    def __init__(
+        self,
+        *,
+        render_mode: str | None = None,
+        history_s: float = 1.5,
+        reward: RewardWeights | Mapping[str, float] | None = TOWER_REWARD,
+        sway_limit_deg: float = 80.0,
+        scenario: TowerScenario | Mapping[str, Any] | None = None,
+        randomize: bool = True,
+        physics_hz: float = 240.0,
+        control_hz: float = 20.0,
+        scene: Mapping[str, Any] | None = None,
+        episode_s: float = 20.0,
+        **unknown: Any,
+    ):
+        super().__init__(
+            render_mode=render_mode,
+            history_s=history_s,
+            reward=reward,
+            sway_limit_deg=sway_limit_deg,
+            scenario=scenario,
+            randomize=randomize,
+            physics_hz=physics_hz,
+            control_hz=control_hz,
+            scene=scene,
+            episode_s=episode_s,
+            unknown=unknown,
+        )
 
     def _sample_scenario(self) -> TowerScenario:
         cfg = self.config
-        return sample_tower_scenario(
+        lo, hi = self.crane.trolley_range
+        return self.crane.sample_scenario(
             self.np_random,
             duration_s=self.episode_s,
-            trolley_range=(max(0.4, cfg.trolley_min), min(1.016, cfg.trolley_max)),
+            trolley_range=(max(lo, cfg.trolley_min), min(hi, cfg.trolley_max)),
         )
 
     def _start(self, scenario: TowerScenario):
@@ -60,8 +140,8 @@ class TowerCraneEnv(CraneEnv):
             payload_mass=scenario.payload_mass,
         )
 
-    def _before_step(self) -> None:
-        self.scene.external_force = self.scenario.gust(self.t)
+    def _external_force(self) -> np.ndarray:
+        return self.scenario.gust(self.t)
 
     def operator_target(self, command) -> np.ndarray:
         """The operator's inertial trolley target (eqs. 3.26-3.27)."""

@@ -11,24 +11,17 @@ import warnings
 import numpy as np
 import pytest
 
-from crane_rl.control.dpf import (
-    DelayLine,
-    DPFController,
-    DPFGains,
-    DPFMeasurement,
-    OperatorOnly,
-    ShipCraneDPF,
-    TowerCraneDPF,
-    TrackingGains,
-    delayed_rate,
-    delayed_value,
-    load_dpf_gains,
-    load_dpf_settings,
-)
+from crane_rl.control.controller import DPFController, OperatorOnly
+from crane_rl.control.delay_line import DelayLine, delayed_rate, delayed_value
+from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_gains, load_dpf_settings
+from crane_rl.control.law import DPFMeasurement, ShipCraneDPF, TowerCraneDPF
+from crane_rl.control.stability import UnstableGainWarning, decay_rate, envelope_growth_rate, simulate_delay_equation
+from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.kinematics import boom_tip_inertial, boom_tip_target_stationary, solve_luff_slew
-from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
+from crane_rl.reports.reproduction import reproduction_ship_config, simulate
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 
 DEG = math.pi / 180.0
@@ -107,8 +100,6 @@ def test_gain_at_or_beyond_one_raises(k):
 
 
 def test_negative_delay_raises_and_unstable_pair_warns():
-    from crane_rl.control.stability import UnstableGainWarning
-
     with pytest.raises(ValueError, match=">= 0"):
         DPFGains(0.1, 0.1, -1.0, 2.5)
     cfg = ShipCraneConfig()
@@ -282,10 +273,8 @@ def test_operator_profiles_scalar_and_array_calls_agree_exactly():
 # ---------------------------------------------------------------------------- PyBullet
 def test_zero_gain_holds_the_operator_target_under_ship_motion():
     """k = 0: DPF reduces to inertial target tracking, so the boom tip stays on eqs. 3.22-3.23 while
-    the ship rolls 2 deg, pitches 1 deg and heaves 0.305 m (measured < 5 mm; tolerance 1 cm, against a
-    1.6 m excursion of the uncompensated tip)."""
-    from crane_rl.reports.reproduction import reproduction_ship_config, simulate
-
+    the ship rolls 2 deg, pitches 1 deg and heaves 0.305 m (tolerance 1 cm; the uncompensated tip
+    moves by far more)."""
     cfg = reproduction_ship_config()
     law = ShipCraneDPF(DPFGains(0.0, 0.0, 2.5, 2.5), cfg, load_dpf_settings("ship_crane")[1])
     motion = worst_case_motion(law.omega_n, duration_s=32.0, ramp_s=10.0)
@@ -295,7 +284,7 @@ def test_zero_gain_holds_the_operator_target_under_ship_motion():
     for controlled in (True, False):
         scene = ShipCraneScene(cfg)
         try:
-            run = simulate(scene, lambda: scene.reset(motion, 45 * DEG, 0.0), op, law, 30.0, controlled)
+            run = simulate(scene, lambda scene=scene: scene.reset(motion, 45 * DEG, 0.0), op, law, 30.0, controlled)
         finally:
             scene.close()
         errors[controlled] = np.max(np.linalg.norm(run.suspension_xy - target, axis=1))
@@ -306,10 +295,7 @@ def test_zero_gain_holds_the_operator_target_under_ship_motion():
 
 
 def test_tower_initial_swing_decays_below_half_degree_within_5s():
-    """Seed 5.4 / Fig. 5.11: in- and out-of-plane disturbances drop below 0.5 deg within 5 s
-    (measured here: 5 + 5 deg released at rest settle in about 3.2 s)."""
-    from crane_rl.reports.reproduction import simulate
-
+    """Seed 5.4 / Fig. 5.11: in- and out-of-plane disturbances drop below 0.5 deg within 5 s."""
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
     law = TowerCraneDPF(gains, cfg, tracking)
@@ -335,13 +321,9 @@ def test_tower_decay_matches_the_delay_equation(which):
     """PyBullet tower crane under DPF vs the linearised loop eq. 3.10 (crane_rl.control.stability).
 
     The trolley starts at the DPF target (operator radius + k L sin(mu0)), so the suspension point
-    is continuous at t = 0 and the run is eq. 3.10 with a resting history. Measured: the trace stays
-    within 0.7 % of mu0 of the delay equation's over 8 s, the envelope slope is within 1.5 % of the
-    rightmost root's decay rate (0.790 1/s) and within 0.6 % of the slope fitted the same way to
-    the delay equation's own trace."""
-    from crane_rl.control.stability import decay_rate, envelope_growth_rate, simulate_delay_equation
-    from crane_rl.reports.reproduction import simulate
-
+    is continuous at t = 0 and the run is eq. 3.10 with a resting history: the trace must follow the
+    delay equation's over 8 s, and its envelope slope the rightmost root's decay rate and the slope
+    fitted the same way to the delay equation's own trace (tolerances in the asserts)."""
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
     law = TowerCraneDPF(gains, cfg, tracking)
@@ -350,14 +332,20 @@ def test_tower_decay_matches_the_delay_equation(which):
     scene = TowerCraneScene(cfg)
     try:
         if which == "in":
-            reset = lambda: scene.reset(0.0, r0 + k * cfg.cable_length * math.sin(mu0), sway_in=mu0)
+
+            def reset():
+                return scene.reset(0.0, r0 + k * cfg.cable_length * math.sin(mu0), sway_in=mu0)
+
             operator = OperatorProfile.hold(0.0, r0)
         else:  # the jib turns the trolley across: start it on the target (fixed point in the heading)
             offset, jib0 = k * cfg.cable_length * math.sin(mu0), 0.0
             for _ in range(50):
                 jib0 = math.atan2(offset * math.cos(jib0), r0 - offset * math.sin(jib0))
             radius = math.hypot(r0 - offset * math.sin(jib0), offset * math.cos(jib0))
-            reset = lambda: scene.reset(jib0, radius, sway_out=mu0)
+
+            def reset():
+                return scene.reset(jib0, radius, sway_out=mu0)
+
             operator = OperatorProfile.hold(0.0, r0)
         run = simulate(scene, reset, operator, law, 8.0, True)
     finally:
@@ -397,11 +385,6 @@ def test_controller_wrapper_equals_pure_law():
 def test_unreachable_target_raises_when_strict_and_saturates_otherwise():
     """Heavy seas can carry the boom-tip target out of reach: the stand-alone controller says so,
     the benchmark policy (strict_reach=False) takes the closest reachable reference instead."""
-    import numpy as np
-    import pytest
-
-    from crane_rl.control.dpf import DPFMeasurement, ShipCraneDPF, load_dpf_settings
-
     gains, tracking = load_dpf_settings("ship_crane")
     m = DPFMeasurement(
         operator_position=[np.radians(5.0), 0.0],

@@ -1,5 +1,6 @@
-"""Environment contract (DESIGN section 6): API checks, determinism, bad input, reference policies."""
+"""Environment contract (README "Environment cards"): API checks, determinism, bad input, crane specs, reference policies."""
 
+import inspect
 import subprocess
 import sys
 
@@ -9,8 +10,15 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import crane_rl
-from crane_rl.baselines import make_policy
-from crane_rl.envs.tower_crane import INITIAL_SWING_SCENARIO
+from crane_rl.baselines import DPFPolicy, make_policy
+from crane_rl.control.controller import DPFController
+from crane_rl.control.gains import load_dpf_settings
+from crane_rl.control.law import ShipCraneDPF
+from crane_rl.envs.cranes import CRANES, CraneSpec, crane_spec, crane_spec_for_env_id
+from crane_rl.envs.ship_crane import RESONANCE_SCENARIO, ShipCraneEnv
+from crane_rl.envs.tower_crane import INITIAL_SWING_SCENARIO, TOWER_REWARD, TowerCraneEnv
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite
 
 SHORT = {"crane_rl/ShipCrane-v0": {"episode_s": 5.0}, "crane_rl/TowerCrane-v0": {"episode_s": 3.0}}
 
@@ -177,10 +185,6 @@ def test_physics_blow_up_terminates_with_flag(monkeypatch):
 
 def test_dpf_through_env_matches_the_controller_on_the_scene():
     """ShipCraneResonance-v0 with the DPF policy = the DPF law driving the bare scene (first 60 s)."""
-    from crane_rl.control.dpf import DPFController, ShipCraneDPF, load_dpf_settings
-    from crane_rl.envs.ship_crane import RESONANCE_SCENARIO
-    from crane_rl.physics.scenes.ship_crane import ShipCraneScene
-
     env = gym.make("crane_rl/ShipCraneResonance-v0")
     policy = make_policy("dpf", env)
     obs, _ = env.reset(seed=0)
@@ -207,3 +211,82 @@ def test_dpf_through_env_matches_the_controller_on_the_scene():
     assert np.abs(env_sway).max() < 0.5  # DPF holds the worst case (uncontrolled: > 15 deg by 60 s)
     # float32 observations are the only difference
     assert np.abs(env_sway - scene_sway).max() < 0.01
+
+
+@pytest.mark.parametrize("env_id", crane_rl.ENV_IDS)
+def test_env_exposes_its_crane_spec(env_id):
+    """``env.unwrapped.crane`` is the registered crane's spec, built with the env's own config."""
+    env = gym.make(env_id)
+    base = env.unwrapped
+    crane = base.crane
+    assert isinstance(crane, CraneSpec) and env_id in crane.env_ids
+    assert (
+        crane
+        == crane_spec_for_env_id(env_id).with_config(base.config)
+        == crane_spec(crane.name).with_config(base.config)
+    )
+    assert crane.config is base.config and isinstance(base.scene, crane.scene_cls)
+    limits = base.scene.drives.limits
+    for field in ("rate_max", "accel_max", "position_min", "position_max"):
+        assert np.array_equal(getattr(crane.drive_limits, field), getattr(limits, field))
+    assert crane.on_ship == ("ship_pose" in base.obs_index)
+    env.close()
+
+
+def test_crane_specs_name_existing_suites_gains_and_ids():
+    suites = set(available_suites())
+    for name, spec in CRANES.items():
+        assert spec.name == name and set(spec.env_ids) <= set(crane_rl.ENV_IDS)
+        for split in ("train", "val", "test", "ood", "quick"):
+            suite = getattr(spec.suites, split)
+            assert suite in suites
+            if split != "train":
+                assert SUITE_SPECS[suite][:2] == (name, split)
+            assert load_suite(suite).env_id == spec.env_id
+        load_dpf_settings(spec.dpf_gains)
+    tower_train = load_suite(CRANES["tower"].suites.train)
+    assert tuple(tower_train.sampler["params"]["trolley_range"]) == CRANES["tower"].trolley_range
+    with pytest.raises(ValueError, match="cranes are"):
+        crane_spec("gantry")
+    with pytest.raises(ValueError, match="ids are"):
+        crane_spec_for_env_id("crane_rl/Gantry-v0")
+
+
+@pytest.mark.parametrize("env_id", ["crane_rl/TowerCrane-v0", "crane_rl/ShipCrane-v0"])
+def test_dpf_policy_reads_the_crane_from_the_spec(env_id):
+    """DPF's law, gains and drive limits come from ``env.unwrapped.crane``, with the env's config."""
+    env = gym.make(env_id, scene={"damping": 0.005})
+    crane = env.unwrapped.crane
+    policy = DPFPolicy(env)
+    assert isinstance(policy.law, crane.dpf_law) and policy.law.config is crane.config
+    assert policy.law.config.damping == 0.005
+    assert policy.gains == load_dpf_settings(crane.dpf_gains)[0]
+    assert np.array_equal(policy.rate_max, crane.drive_limits.rate_max)
+    obs, _ = env.reset(seed=3)
+    for _ in range(5):
+        obs, *_ = env.step(policy.predict(obs)[0])
+    env.close()
+
+
+def test_env_signature_shows_its_defaults():
+    """Every option is an explicit keyword with its default in the signature; unknown ones are refused."""
+    ship = inspect.signature(ShipCraneEnv).parameters
+    tower = inspect.signature(TowerCraneEnv).parameters
+    assert ship["episode_s"].default == 120.0 and ship["history_s"].default == 5.0
+    assert tower["episode_s"].default == 20.0 and tower["reward"].default is TOWER_REWARD
+    with pytest.raises(ValueError, match=r"episode_seconds.*valid options are \[.*'episode_s'"):
+        TowerCraneEnv(episode_seconds=3.0)
+
+
+def test_control_modules_import_without_pybullet():
+    """The control law and controllers need no PyBullet: they read geometry from the crane configs."""
+    code = (
+        "import sys; sys.modules['pybullet'] = None; sys.modules['pybullet_utils'] = None\n"
+        "import crane_rl.control.law, crane_rl.control.controller, crane_rl.control.gains\n"
+        "import crane_rl.control.delay_line, crane_rl.physics.crane_config\n"
+        "from crane_rl.control.law import ShipCraneDPF, TowerCraneDPF\n"
+        "from crane_rl.control.gains import load_dpf_gains\n"
+        "ShipCraneDPF(load_dpf_gains('ship_crane')); TowerCraneDPF(load_dpf_gains('tower_crane'))\n"
+        "assert sys.modules['pybullet'] is None\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)

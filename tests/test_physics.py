@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum
-from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.reports import verification as v
 
@@ -207,8 +208,8 @@ def _steady_force_error_deg(physics_hz: float) -> float:
     accel = -force / cfg.payload_mass
     scene = TowerCraneScene(cfg)
     scene.reset(jib_angle=0.0, trolley=0.6)
-    scene.external_force = force
-    rows = [(s.t, s.sway_in, s.sway_out) for s in (scene.step(np.zeros(2)) for _ in range(int(10.0 * cfg.control_hz)))]
+    steps = (scene.step(np.zeros(2), external_force=force) for _ in range(int(10.0 * cfg.control_hz)))
+    rows = [(s.t, s.sway_in, s.sway_out) for s in steps]
     scene.close()
     t, sway_in, sway_out = np.array(rows).T
     ana = simulate_pendulum(

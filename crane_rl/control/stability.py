@@ -42,18 +42,18 @@ The number of roots in the rectangle |Im s| <= W, sigma_L <= Re s <= sigma_R (W 
 chain roots) is checked with the argument principle (phase of f on the contour, intervals
 bisected until every phase step is < 0.4 rad); sigma_L and sigma_R are rigorous bounds (no
 root lies outside them, see `_real_part_bounds`).  If the count disagrees, a grid of extra
-Newton starts is added.  On 600 random (k, tau/T <= 3, zeta_r <= 0.2) cases the starts
-(i)-(v) always gave the full count.  Newton runs until the step is < 1e-13 (1 + |s|); observed
-residuals are |f| ~ 1e-15 of the size of f's terms, i.e. simple roots to ~1e-13 Omega.
+Newton starts is added.  Newton runs until the step is < 1e-13 (1 + |s|);
+``tests/test_stability.py::test_roots_satisfy_characteristic_equation`` checks the residuals.
 `rightmost_root` additionally certifies that no root with a larger real part lies above
 |Im s| = W: any root with Re s >= sigma* satisfies |s (s + 2c)| <= Omega^2 / (1 - |k| e^{-sigma* tau}),
 and W is enlarged until it exceeds that bound.  Charts (`stability_chart`, `best_delay`) run
 the same starts (without (iii)) for a whole row of delays in one vectorised Newton call, with
-the same certificate; on 2400 random cases they agreed with the argument-principle-checked
-search to 1e-10.
+the same certificate; ``tests/test_stability.py::test_stability_chart_matches_pointwise`` checks
+them against the argument-principle-checked search.
 
 Time-domain cross-check (`simulate_delay_equation`): RK4 on the neutral form; envelope growth
-rates agree with Re(rightmost root) to ~1e-9 Omega (README in results/stability).
+rates agree with Re(rightmost root) (the agreement is measured in results/stability/README.md and
+``tests/test_stability.py::test_chart_against_time_domain``).
 
 Everything works in units of Omega internally (s~ = s/Omega, tau~ = Omega tau, zeta = c/Omega).
 """
@@ -67,6 +67,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from crane_rl.physics.constants import GRAVITY
 
 __all__ = [
     "UnstableGainWarning",
@@ -266,7 +269,10 @@ def _roots_nd(
     roots = _newton(starts, k, tau, zeta, box=box)
     roots = roots[np.isfinite(roots)]
     roots = _dedupe(np.concatenate([roots, np.conj(roots)]))
-    inside = lambda r: r[(np.abs(r.imag) <= w) & (r.real > sig_l) & (r.real < sig_r)]
+
+    def inside(r: np.ndarray) -> np.ndarray:
+        return r[(np.abs(r.imag) <= w) & (r.real > sig_l) & (r.real < sig_r)]
+
     roots = inside(roots)
     if verify:
         expected = _count_roots(k, tau, zeta, sig_l, sig_r, w)
@@ -327,7 +333,7 @@ def _rightmost_nd(k: float, tau: float, zeta: float, verify: bool = True, extra:
             if bound <= w:
                 return complex(top)
         if n_chain > 2000:
-            warnings.warn("rightmost_root: search height capped; result not certified", RuntimeWarning)
+            warnings.warn("rightmost_root: search height capped; result not certified", RuntimeWarning, stacklevel=2)
             return complex(top)
         n_chain *= 4
 
@@ -398,8 +404,6 @@ def best_delay(
     whose decay rate c is not the limit of the delayed loop's (for k < 0 the small-delay loop
     is unstable).
     """
-    from scipy.optimize import minimize_scalar
-
     _check_k(k)
     period = TWO_PI / omega_n
     lo, hi = tau_range if tau_range is not None else (0.0, period)
@@ -449,7 +453,10 @@ def stability_boundary(
         omega_s_max = 1.5 / math.sqrt(1.0 - k_max) + 2.0
     if deltas.size == 0:
         return []
-    h = lambda x, d: np.imag(_g(x, zeta) * np.exp(1j * TWO_PI * x * d))
+
+    def h(x: np.ndarray, d: np.ndarray) -> np.ndarray:
+        return np.imag(_g(x, zeta) * np.exp(1j * TWO_PI * x * d))
+
     ws = np.linspace(1e-3, omega_s_max, int(400 + 40 * omega_s_max * deltas.max()))
     hv = h(ws[None, :], deltas[:, None])
     di, wj = np.nonzero(np.sign(hv[:, :-1]) * np.sign(hv[:, 1:]) < 0)
@@ -630,10 +637,11 @@ def envelope_growth_rate(t: np.ndarray, mu: np.ndarray, t_start: float = 0.0) ->
 # --------------------------------------------------------------------------------------------
 def _cross_check_points(c_rel: float) -> list[tuple[str, float, float]]:
     """(label, k, delta) points for the time-domain check: stable, unstable, either side of a boundary."""
-    from scipy.optimize import brentq
-
     k_b = 0.3
-    fun = lambda d: -_rightmost_nd(k_b, TWO_PI * d, c_rel).real
+
+    def fun(d: float) -> float:
+        return -_rightmost_nd(k_b, TWO_PI * d, c_rel).real
+
     grid = np.linspace(0.3, 0.6, 31)
     vals = np.array([fun(d) for d in grid])
     j = int(np.nonzero(vals[:-1] * vals[1:] < 0)[0][0])
@@ -735,7 +743,7 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
         sig, sig_td = time_domain_check(k, d, c_rel)
         checks.append((label, k, d, sig, sig_td))
 
-    g = 9.81
+    g = GRAVITY
     design = []
     for name, length, k, tau, c in [
         ("ship crane", 27.1, 0.1, 2.5, 0.002),
@@ -800,7 +808,7 @@ def write_stability_results(outdir: Path | str = Path("results/stability"), c_re
         lines.append(f"| {label} | {k:g} | {d:.4f} | {s1:+.5f} | {s2:+.5f} | {s2 - s1:+.1e} |")
     lines += [
         "",
-        f"## Seed design points (g = 9.81 m/s^2; tower-crane damping assumed zeta_r = {c_rel}, not given in the seed)",
+        f"## Seed design points (g = {GRAVITY} m/s^2; tower-crane damping assumed zeta_r = {c_rel}, not given in the seed)",
         "",
         "| case | L (m) | T (s) | k | tau (s) | c (1/s) | decay rate (1/s) |",
         "|---|---|---|---|---|---|---|",

@@ -182,7 +182,7 @@ def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "poli
         records,
         dt=base.control_dt,
         duration_s=float(scenario["duration_s"]),
-        rate_limits=np.asarray(base.scene.drives.limits.rate_max, dtype=float),
+        rate_limits=np.asarray(base.crane.drive_limits.rate_max, dtype=float),
     )
 
 

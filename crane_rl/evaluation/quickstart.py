@@ -1,8 +1,8 @@
 """The main job (``crane-rl`` with no arguments): a quick leaderboard on this machine.
 
 Evaluates the reference policies (zero, DPF with the thesis's gains, tuned DPF) and every
-committed agent under ``results/models/<entry>/<crane>/seed<N>/`` (weights-only folders) on the
-``tower_quick`` and ``ship_quick`` suites, then aggregates and prints the leaderboard. Writes to
+committed agent under ``results/models/<entry>/<crane>/seed<N>/`` (weights-only folders) on each
+crane's quick suite (``ship_quick``, ``tower_quick``), then aggregates and prints the leaderboard. Writes to
 ``results/quick/`` by default, so the published ``results/leaderboard.md`` is never touched.
 """
 
@@ -10,10 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from crane_rl.envs.cranes import CRANES
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
 
-QUICK_SUITES = {"tower": "tower_quick", "ship": "ship_quick"}
+#: crane -> its quick suite (from the crane specs)
+QUICK_SUITES = {name: spec.suites.quick for name, spec in CRANES.items()}
 REFERENCES = ("zero", "dpf", "dpf-tuned")
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
@@ -21,31 +22,26 @@ import pandas as pd
 import yaml
 
 from crane_rl.baselines.policies import DPFPolicy
-from crane_rl.control.dpf import DPFGains, load_dpf_entry
+from crane_rl.control.gains import DPFGains, load_dpf_entry
+from crane_rl.envs.cranes import crane_spec
 from crane_rl.evaluation.evaluate import run_episode
 from crane_rl.scoring.metrics import SCORE_METRIC
-from crane_rl.tasks.scenarios import sample_ship_scenario, sample_tower_scenario
 from crane_rl.tasks.suites import load_suite
 
-CRANES = {
-    "ship": {
-        "env_id": "crane_rl/ShipCrane-v0",
-        "gains": "ship_crane",
-        "val": "ship_val",
-        "sampler": sample_ship_scenario,
-        "train_n": 4,
-        "k": (0.1, 0.2, 0.3),
-        "fraction": (0.22, 0.28),
-    },
-    "tower": {
-        "env_id": "crane_rl/TowerCrane-v0",
-        "gains": "tower_crane",
-        "val": "tower_val",
-        "sampler": sample_tower_scenario,
-        "train_n": 16,
-        "k": (0.2, 0.3, 0.4, 0.5, 0.6),
-        "fraction": (0.22, 0.25, 0.28, 0.31, 0.34),
-    },
+
+@dataclass(frozen=True)
+class TuningGrid:
+    """How one crane is tuned: training-sampler draws added to its val suite, and the grid."""
+
+    train_n: int
+    k: tuple[float, ...]
+    fraction: tuple[float, ...]
+
+
+#: The crane facts (env id, gain sets, suites, sampler) come from ``crane_rl.envs.cranes``.
+GRIDS = {
+    "ship": TuningGrid(train_n=4, k=(0.1, 0.2, 0.3), fraction=(0.22, 0.28)),
+    "tower": TuningGrid(train_n=16, k=(0.2, 0.3, 0.4, 0.5, 0.6), fraction=(0.22, 0.25, 0.28, 0.31, 0.34)),
 }
 #: Seed of the training-distribution draws used for tuning (disjoint from the suites' seeds).
 TRAIN_SEED = 7_000_000
@@ -56,24 +52,24 @@ TUNED_FILE = Path("configs") / "dpf_tuned.yaml"
 
 def tuning_scenarios(crane: str) -> list[tuple[dict, int]]:
     """(scenario, seed) pairs: the val suite plus draws from the training sampler."""
-    spec = CRANES[crane]
-    val = load_suite(spec["val"])
+    spec = crane_spec(crane)
+    val = load_suite(spec.suites.val)
     pairs = list(zip(val.scenarios, val.seeds))
     rng = np.random.default_rng(TRAIN_SEED)
-    for i in range(spec["train_n"]):
-        scenario = spec["sampler"](rng, scenario_id=f"{crane}_tune-{i:03d}")
+    for i in range(GRIDS[crane].train_n):
+        scenario = spec.sample_scenario(rng, scenario_id=f"{crane}_tune-{i:03d}")
         pairs.append((scenario.to_dict(), TRAIN_SEED + i))
     return pairs
 
 
 def tune(crane: str, k_grid=None, fraction_grid=None) -> pd.DataFrame:
     """Evaluate every grid point on the tuning scenarios; one row per (k, fraction)."""
-    spec = CRANES[crane]
-    env = gym.make(spec["env_id"])
-    base_gains, tracking, _ = load_dpf_entry(spec["gains"])
+    spec, grid = crane_spec(crane), GRIDS[crane]
+    env = gym.make(spec.env_id)
+    base_gains, tracking, _ = load_dpf_entry(spec.dpf_gains)
     pairs = tuning_scenarios(crane)
     rows = []
-    for k, fraction in itertools.product(k_grid or spec["k"], fraction_grid or spec["fraction"]):
+    for k, fraction in itertools.product(k_grid or grid.k, fraction_grid or grid.fraction):
         gains = DPFGains(k_in=k, k_out=k, tau_in=base_gains.tau_in, tau_out=base_gains.tau_out)
         policy = DPFPolicy(env, gains=gains, tracking=tracking, delay_fraction=fraction)
         values = [run_episode(env, policy, scenario, seed)[SCORE_METRIC] for scenario, seed in pairs]
@@ -96,12 +92,11 @@ def write_tuned(crane: str, table: pd.DataFrame, out_dir: Path = Path("results/d
     out_dir.mkdir(parents=True, exist_ok=True)
     table.to_csv(out_dir / f"{crane}.csv", index=False)
     best = table.sort_values(SCORE_METRIC).iloc[0]
-    spec = CRANES[crane]
-    _, tracking, _ = load_dpf_entry(spec["gains"])
+    spec = crane_spec(crane)
+    nominal, tracking, _ = load_dpf_entry(spec.dpf_gains)
     data = yaml.safe_load(TUNED_FILE.read_text()) if TUNED_FILE.exists() else {}
-    nominal = load_dpf_entry(spec["gains"])[0]
-    data[spec["gains"]] = {
-        "description": f"DPF tuned on {spec['val']} + {spec['train_n']} train-sampler scenarios "
+    data[spec.tuned_gains] = {
+        "description": f"DPF tuned on {spec.suites.val} + {GRIDS[crane].train_n} train-sampler scenarios "
         f"(crane-rl tune-dpf --crane {crane}); mean {SCORE_METRIC} {best[SCORE_METRIC]:.4f}",
         "k_in": float(best["k"]),
         "k_out": float(best["k"]),
@@ -122,12 +117,12 @@ def write_tuned(crane: str, table: pd.DataFrame, out_dir: Path = Path("results/d
         "# (tau_in/tau_out are unused then and kept at the thesis's values).\n" + yaml.safe_dump(data, sort_keys=False)
     )
     os.replace(tmp, TUNED_FILE)
-    return data[spec["gains"]]
+    return data[spec.tuned_gains]
 
 
 def add_tune_parser(subparsers) -> None:
     p = subparsers.add_parser("tune-dpf", help="tune DPF gain and delay on the train and val suites")
-    p.add_argument("--crane", choices=sorted(CRANES), required=True)
+    p.add_argument("--crane", choices=sorted(GRIDS), required=True)
     p.set_defaults(func=_run_cli)
 
 

@@ -28,7 +28,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from crane_rl.physics.kinematics import GRAVITY, boom_tip_inertial, payload_offset_from_angles, sway_angles
+from crane_rl.physics.constants import GRAVITY
+from crane_rl.physics.kinematics import boom_tip_inertial, payload_offset_from_angles, sway_angles
 from crane_rl.physics.sea.records import MotionRecord
 
 #: A suspension-point path: t -> (position, velocity, acceleration), each shape (3,), inertial, z up.

@@ -1,6 +1,6 @@
 """Crane kinematics shared by the PyBullet scenes, the DPF controller and the metrics.
 
-Frames (DESIGN section 2): inertial z up; ship frame x starboard, y forward, z up, origin O at
+Frames: inertial z up; ship frame x starboard, y forward, z up, origin O at
 the ship's centre of gravity. The ship's attitude follows the thesis's Euler sequence of
 eq. (3.19): pitch about x, then roll about the new y' axis; yaw (about z, applied first) is an
 extension for recorded motions. Hence ``R_ship = Rz(yaw) @ Rx(pitch) @ Ry(roll)``.
@@ -22,8 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-GRAVITY = 9.81
+from scipy.optimize import least_squares
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -173,8 +172,6 @@ def closest_luff_slew(
     (heavy seas can carry a target out of the boom's reach): bounded least squares from the
     current angles.
     """
-    from scipy.optimize import least_squares
-
     target = np.asarray(target_xy, dtype=float)
     lo, hi = luff_range
     x0 = np.array([np.clip(initial[0], lo, hi), initial[1]])

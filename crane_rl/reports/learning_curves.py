@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-CRANES = {"tower": "tower_val", "ship": "ship_val"}
+from crane_rl.envs.cranes import CRANES
 
 
 def _reference_returns(eval_root: Path, suite: str, n_episodes: int) -> dict[str, float]:
@@ -43,13 +43,14 @@ def learning_curves(
 
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
-    for crane, suite in CRANES.items():
+    for crane, spec in CRANES.items():
+        suite = spec.suites.val
         runs = sorted(Path(runs_root).glob(f"*/{crane}/seed*/evaluations.npz"))
         if not runs:
             continue
         fig, ax = plt.subplots(figsize=(8, 4.5))
         n_episodes = 0
-        for i, path in enumerate(runs):
+        for path in runs:
             data = np.load(path)
             entry, seed = path.parts[-4], path.parts[-2]
             mean = data["results"].mean(axis=1)

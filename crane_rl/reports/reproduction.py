@@ -14,15 +14,15 @@ Setup choices the thesis does not fix (all written into the report):
   the operator's 90-deg-every-40-s sweep alone needs 7.1 deg/s and 1.1 deg/s^2 of slew. The
   reproduction uses luff 3 deg/s, slew 10 deg/s, 2 deg/s^2 on both (:func:`reproduction_ship_config`,
   explicit values so the results do not move with the scene's defaults); the worst case is also run
-  with DESIGN's example drives (luff 2 deg/s, slew 3 deg/s, 1 deg/s^2) to show what weaker drives do.
+  with weaker example drives (luff 2 deg/s, slew 3 deg/s, 1 deg/s^2) to show what they do.
 * Scale ship model (chapter 5): :func:`ship_scale_model_config`, the full-scale geometry divided
   by 24, 1 m cable (0.498 Hz), control at 60 Hz, the payload 20000/24^3 kg, damping 0.01 1/s
   (the same relative damping, 0.0032, as the full-scale 0.002 1/s), lab-servo drive limits
   (luff 20 deg/s, slew 60 deg/s, 60 deg/s^2): Froude scaling of the full-scale drives (rates x
   sqrt(24), accelerations x 24) would give luff 9.8 deg/s, just what the worst case needs, and the
   thesis's 8-s sweep needs 35 deg/s of slew.
-* Uncontrolled = the drives track the operator's own angles (:class:`crane_rl.control.dpf.OperatorOnly`);
-  controlled = :class:`crane_rl.control.dpf.ShipCraneDPF` / :class:`crane_rl.control.dpf.TowerCraneDPF` with the
+* Uncontrolled = the drives track the operator's own angles (:class:`crane_rl.control.controller.OperatorOnly`);
+  controlled = :class:`crane_rl.control.law.ShipCraneDPF` / :class:`crane_rl.control.law.TowerCraneDPF` with the
   gains of ``configs/dpf_gains.yaml``. The ship excitation starts abruptly at t = 0, as the seed's
   sines do (no ramp).
 * Actuator effort. Drive torques are not modelled (the boom and slew inertias of the scene are
@@ -40,20 +40,21 @@ import platform
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
+import scipy
 
-from crane_rl.control.dpf import (
-    DPFController,
-    DPFMeasurement,
-    OperatorOnly,
-    ShipCraneDPF,
-    TowerCraneDPF,
-    load_dpf_settings,
-)
-from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.physics.scenes.tower_crane import INCH, TowerCraneConfig, TowerCraneScene
+import crane_rl
+from crane_rl.control.controller import DPFController, OperatorOnly
+from crane_rl.control.gains import load_dpf_settings
+from crane_rl.control.law import DPFMeasurement, ShipCraneDPF, TowerCraneDPF
+from crane_rl.control.stability import decay_rate, envelope_growth_rate
+from crane_rl.envs.cranes import SHIP_CRANE, TOWER_CRANE
+from crane_rl.physics.crane_config import INCH, ShipCraneConfig, TowerCraneConfig
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
 from crane_rl.util.provenance import git_state
@@ -66,7 +67,7 @@ DEG = math.pi / 180.0
 # --------------------------------------------------------------------------------------------
 # configurations
 # --------------------------------------------------------------------------------------------
-#: DESIGN section 3's example drive limits, too weak for the thesis's worst case (see the report).
+#: Weaker example drive limits, too weak for the thesis's worst case (see the report).
 WEAK_SHIP_DRIVES = dict(luff_rate_max_deg=2.0, slew_rate_max_deg=3.0, luff_accel_max_deg=1.0, slew_accel_max_deg=1.0)
 
 
@@ -298,7 +299,13 @@ def _ship_runs(
         law = ShipCraneDPF(gains, cfg, tracking)
         try:
             runs[label] = simulate(
-                scene, lambda: scene.reset(motion, luff0, slew0, sway_in=sway_in0), operator, law, duration, mode, label
+                scene,
+                lambda scene=scene: scene.reset(motion, luff0, slew0, sway_in=sway_in0),
+                operator,
+                law,
+                duration,
+                mode,
+                label,
             )
         finally:
             scene.close()
@@ -318,10 +325,10 @@ def exp_ch4_worst_case(quick: bool) -> Experiment:
     cfg = reproduction_ship_config()
     duration = 30.0 if quick else 320.0
     op = OperatorProfile.hold(45 * DEG, 0.0)
-    e.runs = _ship_runs(cfg, "ship_crane", duration, op, {})
+    e.runs = _ship_runs(cfg, SHIP_CRANE.dpf_gains, duration, op, {})
     default = _ship_runs(
         ShipCraneConfig(**WEAK_SHIP_DRIVES),
-        "ship_crane",
+        SHIP_CRANE.dpf_gains,
         duration,
         op,
         {},
@@ -419,7 +426,7 @@ def exp_ch4_slewing(quick: bool) -> Experiment:
     cfg = reproduction_ship_config()
     duration = 30.0 if quick else 320.0
     op = OperatorProfile(Hold(45 * DEG), SinusoidalSweep(0.0, 90 * DEG, 40.0))
-    e.runs = _ship_runs(cfg, "ship_crane", duration, op, {})
+    e.runs = _ship_runs(cfg, SHIP_CRANE.dpf_gains, duration, op, {})
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     eu, ec = u.energy_proxies(), c.energy_proxies()
     ex = "Fig. 4.4 slewing 90 deg / 40 s"
@@ -469,13 +476,11 @@ def exp_ch4_disturbance(quick: bool) -> Experiment:
     cfg = reproduction_ship_config()
     duration = 40.0 if quick else 320.0
     op = OperatorProfile.hold(45 * DEG, 0.0)
-    e.runs = _ship_runs(cfg, "ship_crane", duration, op, {}, sway_in0=60 * DEG)
+    e.runs = _ship_runs(cfg, SHIP_CRANE.dpf_gains, duration, op, {}, sway_in0=60 * DEG)
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ex = "Fig. 4.5 60 deg initial disturbance"
     t_tail = max(duration - 100.0, duration / 2)
-    from crane_rl.control.stability import decay_rate, envelope_growth_rate
-
-    gains, _ = load_dpf_settings("ship_crane")
+    gains, _ = load_dpf_settings(SHIP_CRANE.dpf_gains)
     predicted = decay_rate(gains.k_in, gains.tau_in, math.sqrt(cfg.gravity / cfg.cable_length), cfg.damping)
     t_fit = min(100.0, duration)
     w = c.t <= t_fit
@@ -635,8 +640,6 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
         _scale_motion_kwargs(),
         controlled_modes=(("uncontrolled", False), ("controlled", lambda st: abs(st.sway_in) > 20 * DEG)),
     )
-    from crane_rl.control.stability import decay_rate
-
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ts = c.switch_time
     ex = "Fig. 5.4 scale model, DPF on above 20 deg"
@@ -699,7 +702,7 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
 
 
 def _tower_runs(cfg: TowerCraneConfig, duration: float, operator: OperatorProfile, sway=(0.0, 0.0)) -> dict[str, Run]:
-    gains, tracking = load_dpf_settings("tower_crane")
+    gains, tracking = load_dpf_settings(TOWER_CRANE.dpf_gains)
     jib0, r0 = operator(0.0).position
     runs = {}
     for label, mode in (("uncontrolled", False), ("controlled", True)):
@@ -708,7 +711,7 @@ def _tower_runs(cfg: TowerCraneConfig, duration: float, operator: OperatorProfil
         try:
             runs[label] = simulate(
                 scene,
-                lambda: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
+                lambda scene=scene: scene.reset(jib0, r0, sway_in=sway[0], sway_out=sway[1]),
                 operator,
                 law,
                 duration,
@@ -804,15 +807,13 @@ def exp_ch5_tower_gantry(quick: bool) -> Experiment:
 
 
 def exp_ch5_tower_disturbance(quick: bool) -> Experiment:
-    from crane_rl.control.stability import decay_rate, envelope_growth_rate
-
     e = Experiment("ch5_tower_disturbance", "Ch. 5 tower crane, initial in- and out-of-plane disturbances (Fig. 5.11)")
     cfg = TowerCraneConfig()
     duration = 10.0
     sway = (5 * DEG, 5 * DEG)
     e.runs = _tower_runs(cfg, duration, OperatorProfile.hold(0.0, 0.6), sway)
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
-    gains, _ = load_dpf_settings("tower_crane")
+    gains, _ = load_dpf_settings(TOWER_CRANE.dpf_gains)
     omega = math.sqrt(cfg.gravity / cfg.cable_length)
     predicted = decay_rate(gains.k_in, gains.tau_in, omega, cfg.damping)
     fit_in = envelope_growth_rate(c.t, c.sway_in, t_start=0.5)
@@ -982,15 +983,9 @@ def _make_figures(e: Experiment, outdir: Path) -> None:
 # report
 # --------------------------------------------------------------------------------------------
 def _provenance() -> dict:
-    import scipy
-
-    import crane_rl
-
     commit, dirty = git_state()
     commit = commit or "unknown"
     try:
-        from importlib.metadata import version
-
         pb = version("pybullet")
     except Exception:  # pragma: no cover
         pb = "unknown"
@@ -1007,9 +1002,9 @@ def _provenance() -> dict:
 
 def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall_s: float) -> Path:
     prov = _provenance()
-    ship_g, ship_t = load_dpf_settings("ship_crane")
+    ship_g, ship_t = load_dpf_settings(SHIP_CRANE.dpf_gains)
     scale_g, scale_t = load_dpf_settings("ship_scale_model")
-    tower_g, tower_t = load_dpf_settings("tower_crane")
+    tower_g, tower_t = load_dpf_settings(TOWER_CRANE.dpf_gains)
     rc, sc, tc = reproduction_ship_config(), ship_scale_model_config(), TowerCraneConfig()
     lines = [
         "# Reproduction of the seed thesis, chapters 4-5 (crane-rl, PyBullet)",
@@ -1027,7 +1022,7 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
     lines += [
         "## Setup",
         "",
-        "- Controller: `crane_rl.control.dpf` (seed Fig. 3.5): operator target (eqs. 3.22-3.23 / 3.26-3.27) + gain x "
+        "- Controller: `crane_rl.control.law` (seed Fig. 3.5): operator target (eqs. 3.22-3.23 / 3.26-3.27) + gain x "
         "delayed payload offset (eqs. 3.24-3.25) -> inverse kinematics with the measured ship pose "
         "(eqs. 3.20-3.21) -> PD tracking (reference-rate feedforward + proportional term with a braking "
         "curve) -> drive rate commands, clipped by the scene's drives. The reference is evaluated one control "
@@ -1042,7 +1037,7 @@ def _write_report(outdir: Path, experiments: list[Experiment], quick: bool, wall
         f"- Full-scale ship (ch. 4): `ShipCraneConfig` geometry (T-ACS crane location 2), 27.1 m cable, damping "
         f"{rc.damping} 1/s, {rc.control_hz:g} Hz control, {rc.physics_hz:g} Hz physics. Drives: luff {rc.luff_rate_max_deg} "
         f"deg/s, slew {rc.slew_rate_max_deg} deg/s, {rc.luff_accel_max_deg} deg/s^2 (`reproduction_ship_config`; "
-        "DESIGN's example drives, luff 2 / slew 3 deg/s and 1 deg/s^2, cannot execute the thesis's slewing profile "
+        "weaker example drives, luff 2 / slew 3 deg/s and 1 deg/s^2, cannot execute the thesis's slewing profile "
         "and saturate in the worst case, see the rows 'weak drives').",
         f"- Scale ship model (ch. 5): `ship_scale_model_config` (1:24 geometry, 1 m cable, payload "
         f"{sc.payload_mass:.3f} kg = 20000/24^3 kg; damping"

@@ -15,14 +15,16 @@ from pathlib import Path
 import numpy as np
 
 from crane_rl.physics.analytic_pendulum import SuspensionPath, boom_tip_path, simulate_pendulum
+from crane_rl.physics.constants import GRAVITY
+from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, sway_angles
-from crane_rl.physics.scenes.ship_crane import ShipCraneConfig, ShipCraneScene
-from crane_rl.physics.scenes.tower_crane import TowerCraneConfig, TowerCraneScene
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 
 #: Thesis chapter 4: boom over the side at 45 deg luff.
 WORST_CASE_LUFF = np.radians(45.0)
-#: Ramp-in of prescribed motion (one pendulum period) so the platform starts smoothly (DESIGN 10).
+#: Ramp-in of prescribed motion (one pendulum period) so the platform starts smoothly (no kick at t = 0).
 RAMP_S = 10.0
 
 
@@ -83,7 +85,7 @@ def analytic_ship(
     return Trajectory(sol.t[1:], sol.sway_in[1:], sol.sway_out[1:])
 
 
-def section_2_2_motion(duration_s: float, length: float = 24.849, gravity: float = 9.81) -> MotionRecord:
+def section_2_2_motion(duration_s: float, length: float = 24.849, gravity: float = GRAVITY) -> MotionRecord:
     """Thesis section 2.2 base excitation (eqs. 2.11-2.13): 0.5 m, 0.25 m at w_n, 0.125 m at 2 w_n.
 
     Applied as ship sway/surge/heave (pure translation moves the boom tip by the same amount).

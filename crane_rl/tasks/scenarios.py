@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from crane_rl.physics.constants import GRAVITY
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.physics.sea.waves import ShipHull, irregular_ship_motion, sample_sea
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
@@ -24,6 +25,9 @@ SHIP_TASKS = ("hold", "slew", "luff")
 TOWER_TASKS = ("hold", "rotate", "trolley", "rotate_trolley")
 #: Motion records start with this smooth ramp so the platform does not kick the pendulum.
 RAMP_S = 10.0
+#: Trolley radii (m) of TowerCrane-v0's training distribution: from 0.4 m out to the thesis's
+#: 40 in (section 5.4), where the scale model's manoeuvres start by default.
+TOWER_TROLLEY_RANGE = (0.4, 1.016)
 
 
 @dataclass(frozen=True)
@@ -74,7 +78,7 @@ class ShipScenario:
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
-    def motion(self, gravity: float = 9.81, margin_s: float = 5.0) -> MotionRecord:
+    def motion(self, gravity: float = GRAVITY, margin_s: float = 5.0) -> MotionRecord:
         """The ship-motion record of this scenario (its own time grid, ramped in)."""
         duration = self.duration_s + margin_s
         ramp = min(RAMP_S, duration)  # a record shorter than the ramp is ramped in over its whole length
@@ -161,9 +165,9 @@ class TowerScenario:
     duration_s: float = 20.0
     task: str = "hold"
     jib0_deg: float = 0.0
-    trolley0: float = 1.016
+    trolley0: float = TOWER_TROLLEY_RANGE[1]
     rotation_deg: float = 90.0
-    trolley_target: float = 1.016
+    trolley_target: float = TOWER_TROLLEY_RANGE[1]
     cable_length: float = 1.0
     payload_mass: float = 1.45
     sway_in0_deg: float = 0.0
@@ -211,7 +215,10 @@ class TowerScenario:
 
 
 def sample_tower_scenario(
-    rng: np.random.Generator, duration_s: float = 20.0, trolley_range=(0.4, 1.016), scenario_id: str = "sampled"
+    rng: np.random.Generator,
+    duration_s: float = 20.0,
+    trolley_range: tuple[float, float] = TOWER_TROLLEY_RANGE,
+    scenario_id: str = "sampled",
 ) -> TowerScenario:
     """Training distribution of ``TowerCrane-v0`` (documented in the README's env card)."""
     task = str(rng.choice(TOWER_TASKS))

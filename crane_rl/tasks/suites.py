@@ -1,6 +1,6 @@
 """Evaluation suites: frozen lists of pinned scenarios, shipped as ``crane_rl.configs/suites/*.yaml``.
 
-DESIGN section 7: ``train`` is the sampling distribution (the env's own sampler, described by
+``train`` is the sampling distribution (the env's own sampler, described by
 ``<crane>_train.yaml``, not a list); ``val`` (for tuning and model selection), ``test`` (held out:
 never used for training or tuning) and ``ood`` (harder seas, longer cables) are frozen files; the
 ``quick`` suites (2-3 scenarios) serve smoke tests and the README's example.
@@ -30,8 +30,8 @@ Out-of-distribution suites (honest about what is and is not "unseen"):
   these seas). Wave headings stay uniform over 0-360 deg as in training: there are no "unseen"
   headings to draw, since training covers all of them. A first draft concentrated the headings in
   the beam-sea bands (75-105 / 255-285 deg) on top of sea states 6-7; with the box-hull RAOs that
-  gives 18-37 deg of roll, the uncontrolled crane hit the 80 deg sway limit in 7 of 8 episodes
-  (the score would measure only the termination penalty) and DPF's inverse kinematics failed, so
+  gives tens of degrees of roll, the uncontrolled crane hit the 80 deg sway limit in almost every
+  episode (the score would measure only the termination penalty) and DPF's inverse kinematics failed, so
   it was dropped before the files were frozen. Everything else as in training.
 - ``tower_ood``: cable length 1.2-1.45 m (training 0.6-1.2 m; the scene allows up to 1.5 m), and a
   wind gust in every episode of 3-5 N for 1-3 s (training: half the episodes, 0.5-3 N for 0.5-2 s).
@@ -50,7 +50,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from crane_rl.tasks.scenarios import ShipScenario, TowerScenario, sample_ship_scenario, sample_tower_scenario
+from crane_rl.tasks.scenarios import (
+    TOWER_TROLLEY_RANGE,
+    ShipScenario,
+    TowerScenario,
+    sample_ship_scenario,
+    sample_tower_scenario,
+)
 
 __all__ = [
     "Suite",
@@ -86,7 +92,6 @@ SUITE_SPECS: dict[str, tuple[str, str, int, int, int]] = {
 
 _SHIP_DURATION_S = 120.0
 _TOWER_DURATION_S = 20.0
-_TOWER_TROLLEY_RANGE = (0.4, 1.016)
 
 _DESCRIPTIONS = {
     "val": "validation suite: drawn from the training distribution; use it for tuning and model selection",
@@ -113,7 +118,7 @@ _TRAIN_SPECS = {
         "env_id": TOWER_ENV_ID,
         "crane": "tower",
         "sampler": "crane_rl.tasks.scenarios:sample_tower_scenario",
-        "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(_TOWER_TROLLEY_RANGE)},
+        "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(TOWER_TROLLEY_RANGE)},
     },
 }
 
@@ -239,7 +244,7 @@ def _ship_ood(rng: np.random.Generator, scenario_id: str) -> ShipScenario:
 
 def _tower_ood(rng: np.random.Generator, scenario_id: str) -> TowerScenario:
     base = sample_tower_scenario(
-        rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE, scenario_id=scenario_id
+        rng, duration_s=_TOWER_DURATION_S, trolley_range=TOWER_TROLLEY_RANGE, scenario_id=scenario_id
     )
     return dataclasses.replace(
         base,
@@ -260,7 +265,7 @@ def _sample(name: str, rng: np.random.Generator, scenario_id: str):
     if crane == "ship":
         return sample_ship_scenario(rng, duration_s=_SHIP_DURATION_S, scenario_id=scenario_id)
     return sample_tower_scenario(
-        rng, duration_s=_TOWER_DURATION_S, trolley_range=_TOWER_TROLLEY_RANGE, scenario_id=scenario_id
+        rng, duration_s=_TOWER_DURATION_S, trolley_range=TOWER_TROLLEY_RANGE, scenario_id=scenario_id
     )
 
 
@@ -333,7 +338,7 @@ def generate_suites(
             f"# crane-rl suite {name!r}: the training DISTRIBUTION (the env's own sampler), not a frozen list.\n"
         ) + yaml.safe_dump(doc, sort_keys=False, width=120)
     paths = {}
-    for name, text in texts.items():
+    for name in texts:
         path = out / f"{name}.yaml"
         if path.exists() and not overwrite:
             raise FileExistsError(

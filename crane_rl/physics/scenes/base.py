@@ -30,7 +30,7 @@ velocity (extrapolated from the last two control steps), at the payload's centre
 link and joint damping are off. The hoist is a velocity motor at the commanded (clipped) rate.
 
 Before this design every ship and crane joint was a motor-driven link in one 11-link chain; the
-motors were about 80% of Bullet's cost. ``tests/test_scene_golden.py`` pins the current scenes to
+motors dominated Bullet's cost. ``tests/test_scene_golden.py`` pins the current scenes to
 trajectories recorded with that model.
 """
 
@@ -43,6 +43,7 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from crane_rl.physics.crane_config import CraneConfig
 from crane_rl.physics.drives import RateLimitedDrives
 from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, rot_z, sway_angles
 from crane_rl.util.checks import require_divides, require_range
@@ -89,25 +90,13 @@ class CraneScene:
     ``stepSimulation`` calls that integrate them.
     """
 
-    def __init__(
-        self,
-        physics_hz: float,
-        control_hz: float,
-        damping: float,
-        payload_mass: float,
-        payload_size: tuple[float, float, float],
-        reference_cable_length: float,
-        hoist_limits: tuple[float, float, float],
-        drives: RateLimitedDrives,
-        solver_iterations: int = 10,
-        gravity: float = 9.81,
-        gui: bool = False,
-    ):
+    def __init__(self, config: CraneConfig, gui: bool = False):
+        physics_hz, control_hz = config.physics_hz, config.control_hz
         self.substeps = require_divides(physics_hz, control_hz)
         self.physics_dt = 1.0 / physics_hz
         self.control_dt = 1.0 / control_hz
-        self.damping = float(damping)
-        self.gravity = float(gravity)
+        self.damping = float(config.damping)
+        self.gravity = float(config.gravity)
         self.gui = gui
         self.client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self._cid = self.client._client
@@ -121,26 +110,27 @@ class CraneScene:
         self._set_piece_parameters = one_call and len({n for n, _ in self.pieces}) > 1
         self._forcing = self._piece_matrices()
         self._call_times = self._call_start_times()
-        self._gravity_vector = np.array([0.0, 0.0, float(gravity)])
+        self._gravity_vector = np.array([0.0, 0.0, self.gravity])
         self._hoist_velocity = float("nan")  # the hoist motor's current target (m/s)
         self._end_fractions = np.array([(self.substeps - 1) / self.substeps, 1.0])  # a substep before the end, the end
         self._base_orientation = _IDENTITY
         self.client.setPhysicsEngineParameter(
             fixedTimeStep=self.pieces[0][1] if one_call else self.physics_dt,
             numSubSteps=self.pieces[0][0] if one_call else 0,
-            numSolverIterations=int(solver_iterations),
+            numSolverIterations=int(config.solver_iterations),
             deterministicOverlappingPairs=1,
         )
-        self.payload_mass = float(payload_mass)
-        self.body = self._build_pendulum(payload_size, reference_cable_length)
-        self.drives = drives
-        self.hoist_rate_max, self.cable_length_min, self.cable_length_max = map(float, hoist_limits)
+        self.payload_mass = float(config.payload_mass)
+        self.body = self._build_pendulum(config.payload_size, config.cable_length)
+        self.drives = RateLimitedDrives(config.drive_limits(), self.control_dt)
+        self.hoist_rate_max = float(config.hoist_rate_max)
+        self.cable_length_min, self.cable_length_max = float(config.cable_length_min), float(config.cable_length_max)
         self.cable_length = self.cable_length_min
         self.hoist_rate = 0.0
         self.hoist_command = 0.0
-        self.drive_command = np.zeros(len(drives.position))
+        self.drive_command = np.zeros(len(self.drives.position))
         self.t = 0.0
-        self.external_force = np.zeros(3)
+        self.external_force = np.zeros(3)  # on the payload during the current control period (N)
         self.state: SceneState | None = None
         self._tip = np.zeros(3)
         self._tip_velocity = np.zeros(3)
@@ -275,8 +265,13 @@ class CraneScene:
         return (mass * 1e-4,) * 3
 
     # -- stepping -------------------------------------------------------------------------
-    def step(self, drive_rate_command: np.ndarray, hoist_rate: float = 0.0) -> SceneState:
-        """Advance one control period with commanded drive rates and hoist rate (m/s, + pays out)."""
+    def step(
+        self, drive_rate_command: np.ndarray, hoist_rate: float = 0.0, external_force: np.ndarray | None = None
+    ) -> SceneState:
+        """Advance one control period with commanded drive rates and hoist rate (m/s, + pays out).
+
+        ``external_force``: a force (N, inertial) on the payload's centre during this period, e.g. a
+        wind gust; None is no force."""
         if self.state is None:
             raise RuntimeError("call reset(...) before step()")
         command = np.asarray(drive_rate_command, dtype=float)
@@ -287,6 +282,7 @@ class CraneScene:
             )
         self.drive_command = command
         self.hoist_command = float(hoist_rate)
+        self.external_force = np.zeros(3) if external_force is None else np.asarray(external_force, dtype=float)
         return self.advance()
 
     def _hoist_length_at_step_end(self) -> float:

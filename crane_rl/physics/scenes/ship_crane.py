@@ -1,6 +1,6 @@
 """Ship-mounted boom crane (the thesis's T-ACS crane, location 2) on a six-DOF motion platform.
 
-Geometry from the seed's Table 4.1 converted to metres (DESIGN section 3). The ship moves as its
+Geometry from the seed's Table 4.1 converted to metres (``ShipCraneConfig``). The ship moves as its
 motion record prescribes (origin O at its centre of gravity, attitude ``Rz(yaw) Rx(pitch) Ry(roll)``,
 the thesis's eq. (3.19) sequence); the slew ring turns about the ship's z axis at the boom base R;
 the boom luffs about the slew frame's -y axis (positive luff raises the tip), with its foot on
@@ -10,92 +10,15 @@ and velocity come from these kinematics; PyBullet simulates the pendulum (``scen
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pybullet
 from scipy.spatial.transform import Rotation
 
-from crane_rl.physics.drives import DriveLimits, RateLimitedDrives
+from crane_rl.physics.crane_config import ShipCraneConfig
 from crane_rl.physics.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
 from crane_rl.physics.scenes.base import CraneScene, SceneState
 from crane_rl.physics.sea.records import MotionRecord
-from crane_rl.util.checks import from_mapping, require_divides, require_range
-
-
-@dataclass(frozen=True)
-class ShipCraneConfig:
-    """Parameters of the ship crane scene. Angles in degrees here (it is a user-facing config).
-
-    Drive limits are not in the thesis, which assumes drives strong enough to follow the controller
-    (section 3.3). Ours: luff 3 deg/s, slew 3 deg/s, both 2 deg/s^2. Holding the boom tip against
-    the chapter 4 worst case (2 deg roll at 0.096 Hz moves the 40.7 m high tip by 1.4 m) alone
-    needs about 1.9 deg/s and 1.1 deg/s^2 of luff with this geometry, so the DESIGN's example of
-    2 deg/s and 1 deg/s^2 saturates the thesis's own design point (measured: 48% of the time,
-    peak sway 2.5 deg instead of 1.0 deg). The thesis reports < 1 deg/s luff, which its stated
-    geometry does not seem to allow; see results/reproduction.
-
-    ``solver_iterations``: Bullet's constraint iterations; the only constraint left is the hoist
-    motor (one row), which converges in one.
-    """
-
-    boom_base: tuple[float, float, float] = (8.281, 18.136, 14.636)
-    boom_length: float = 36.881
-    cable_length: float = 27.1
-    payload_mass: float = 20000.0
-    payload_size: tuple[float, float, float] = (2.438, 6.096, 2.438)
-    damping: float = 0.002
-    luff_min_deg: float = 5.0
-    luff_max_deg: float = 80.0
-    slew_min_deg: float = -180.0
-    slew_max_deg: float = 180.0
-    luff_rate_max_deg: float = 3.0
-    slew_rate_max_deg: float = 3.0
-    luff_accel_max_deg: float = 2.0
-    slew_accel_max_deg: float = 2.0
-    hoist_rate_max: float = 1.0
-    cable_length_min: float = 1.0
-    cable_length_max: float = 60.0
-    physics_hz: float = 240.0
-    control_hz: float = 20.0
-    solver_iterations: int = 10
-    gravity: float = 9.81
-
-    def __post_init__(self) -> None:
-        require_range("boom_length", self.boom_length, 0.0, None, low_inclusive=False)
-        require_range("cable_length_min", self.cable_length_min, 0.0, None, low_inclusive=False)
-        require_range("cable_length_max", self.cable_length_max, self.cable_length_min, None)
-        require_range("cable_length", self.cable_length, self.cable_length_min, self.cable_length_max)
-        require_range("payload_mass", self.payload_mass, 0.0, None, low_inclusive=False)
-        require_range("damping", self.damping, 0.0, None)
-        require_range("luff_min_deg", self.luff_min_deg, 0.0, 89.0)
-        require_range("luff_max_deg", self.luff_max_deg, self.luff_min_deg, 89.0)
-        require_range("slew_max_deg", self.slew_max_deg, self.slew_min_deg, None)
-        for name in (
-            "luff_rate_max_deg",
-            "slew_rate_max_deg",
-            "luff_accel_max_deg",
-            "slew_accel_max_deg",
-            "hoist_rate_max",
-            "gravity",
-        ):
-            require_range(name, getattr(self, name), 0.0, None, low_inclusive=False)
-        require_range("solver_iterations", self.solver_iterations, 1, 1000)
-        if len(self.boom_base) != 3 or len(self.payload_size) != 3:
-            raise ValueError("boom_base and payload_size must have three components (x, y, z)")
-        require_divides(self.physics_hz, self.control_hz)
-
-    @classmethod
-    def from_dict(cls, values: dict | None) -> ShipCraneConfig:
-        values = dict(values or {})
-        for key in ("boom_base", "payload_size"):
-            if key in values:
-                values[key] = tuple(values[key])
-        return from_mapping(cls, values, "ship crane config")
-
-    @property
-    def natural_period(self) -> float:
-        return 2.0 * np.pi * np.sqrt(self.cable_length / self.gravity)
+from crane_rl.util.checks import require_range
 
 
 class ShipCraneScene(CraneScene):
@@ -104,30 +27,9 @@ class ShipCraneScene(CraneScene):
     def __init__(self, config: ShipCraneConfig | None = None, gui: bool = False):
         self.config = config or ShipCraneConfig()
         cfg = self.config
-        drives = RateLimitedDrives(
-            DriveLimits(
-                rate_max=np.radians([cfg.luff_rate_max_deg, cfg.slew_rate_max_deg]),
-                accel_max=np.radians([cfg.luff_accel_max_deg, cfg.slew_accel_max_deg]),
-                position_min=np.radians([cfg.luff_min_deg, cfg.slew_min_deg]),
-                position_max=np.radians([cfg.luff_max_deg, cfg.slew_max_deg]),
-            ),
-            1.0 / cfg.control_hz,
-        )
         self.motion: MotionRecord | None = None
         self._boom_base = np.array(cfg.boom_base, dtype=float)
-        super().__init__(
-            cfg.physics_hz,
-            cfg.control_hz,
-            cfg.damping,
-            cfg.payload_mass,
-            cfg.payload_size,
-            cfg.cable_length,
-            (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
-            drives,
-            cfg.solver_iterations,
-            cfg.gravity,
-            gui,
-        )
+        super().__init__(cfg, gui)
 
     # -- episode -------------------------------------------------------------------------------
     def reset(

@@ -9,103 +9,12 @@ pendulum hanging from it (``scenes.base``); tower, jib and trolley are kinematic
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pybullet
 
-from crane_rl.physics.drives import DriveLimits, RateLimitedDrives
+from crane_rl.physics.crane_config import TowerCraneConfig
 from crane_rl.physics.scenes.base import CraneScene, SceneState
-from crane_rl.util.checks import from_mapping, require_divides, require_range
-
-INCH = 0.0254
-
-
-@dataclass(frozen=True)
-class TowerCraneConfig:
-    """Tower crane parameters (SI; angles in degrees).
-
-    The scale model's damping factor is not reported in the thesis; 0.01 1/s gives the same
-    relative damping (c / Omega = 0.0032) as the thesis's stability chart (Fig. 3.1, 0.0033).
-    Drive limits are documented defaults for a servo-driven lab model.
-    """
-
-    tower_height: float = 1.6
-    jib_length: float = 1.1
-    trolley_min: float = 0.2
-    trolley_max: float = 1.05
-    cable_length: float = 1.0
-    payload_mass: float = 1.45
-    payload_size: tuple[float, float, float] = (8 * INCH / 2, 20 * INCH / 2, 8 * INCH / 2)
-    damping: float = 0.01
-    slew_rate_max_deg: float = 45.0
-    slew_accel_max_deg: float = 90.0
-    trolley_rate_max: float = 0.5
-    trolley_accel_max: float = 2.0
-    hoist_rate_max: float = 0.2
-    cable_length_min: float = 0.2
-    cable_length_max: float = 1.5
-    physics_hz: float = 240.0
-    control_hz: float = 60.0
-    solver_iterations: int = 10
-    gravity: float = 9.81
-
-    def __post_init__(self) -> None:
-        require_range("tower_height", self.tower_height, 0.0, None, low_inclusive=False)
-        require_range("jib_length", self.jib_length, 0.0, None, low_inclusive=False)
-        require_range("trolley_min", self.trolley_min, 0.0, self.jib_length)
-        require_range("trolley_max", self.trolley_max, self.trolley_min, self.jib_length)
-        require_range("cable_length_min", self.cable_length_min, 0.0, None, low_inclusive=False)
-        require_range("cable_length_max", self.cable_length_max, self.cable_length_min, self.tower_height)
-        require_range("cable_length", self.cable_length, self.cable_length_min, self.cable_length_max)
-        require_range("payload_mass", self.payload_mass, 0.0, None, low_inclusive=False)
-        require_range("damping", self.damping, 0.0, None)
-        for name in (
-            "slew_rate_max_deg",
-            "slew_accel_max_deg",
-            "trolley_rate_max",
-            "trolley_accel_max",
-            "hoist_rate_max",
-            "gravity",
-        ):
-            require_range(name, getattr(self, name), 0.0, None, low_inclusive=False)
-        require_range("solver_iterations", self.solver_iterations, 1, 1000)
-        require_divides(self.physics_hz, self.control_hz)
-
-    @classmethod
-    def from_dict(cls, values: dict | None) -> TowerCraneConfig:
-        values = dict(values or {})
-        if "payload_size" in values:
-            values["payload_size"] = tuple(values["payload_size"])
-        return from_mapping(cls, values, "tower crane config")
-
-    @classmethod
-    def full_scale(cls, **overrides) -> TowerCraneConfig:
-        """A full-size tower crane: 60 m jib, 50 m hook height, 20 m cable, 5 t load."""
-        values = dict(
-            tower_height=50.0,
-            jib_length=60.0,
-            trolley_min=3.0,
-            trolley_max=57.0,
-            cable_length=20.0,
-            payload_mass=5000.0,
-            payload_size=(2.4, 6.0, 2.4),
-            damping=0.002,
-            slew_rate_max_deg=4.8,
-            slew_accel_max_deg=1.0,
-            trolley_rate_max=1.0,
-            trolley_accel_max=0.5,
-            hoist_rate_max=1.0,
-            cable_length_min=2.0,
-            cable_length_max=45.0,
-            control_hz=20.0,
-        )
-        values.update(overrides)
-        return cls(**values)
-
-    @property
-    def natural_period(self) -> float:
-        return 2.0 * np.pi * np.sqrt(self.cable_length / self.gravity)
+from crane_rl.util.checks import require_range
 
 
 class TowerCraneScene(CraneScene):
@@ -113,29 +22,7 @@ class TowerCraneScene(CraneScene):
 
     def __init__(self, config: TowerCraneConfig | None = None, gui: bool = False):
         self.config = config or TowerCraneConfig()
-        cfg = self.config
-        drives = RateLimitedDrives(
-            DriveLimits(
-                rate_max=np.array([np.radians(cfg.slew_rate_max_deg), cfg.trolley_rate_max]),
-                accel_max=np.array([np.radians(cfg.slew_accel_max_deg), cfg.trolley_accel_max]),
-                position_min=np.array([-np.inf, cfg.trolley_min]),
-                position_max=np.array([np.inf, cfg.trolley_max]),
-            ),
-            1.0 / cfg.control_hz,
-        )
-        super().__init__(
-            cfg.physics_hz,
-            cfg.control_hz,
-            cfg.damping,
-            cfg.payload_mass,
-            cfg.payload_size,
-            cfg.cable_length,
-            (cfg.hoist_rate_max, cfg.cable_length_min, cfg.cable_length_max),
-            drives,
-            cfg.solver_iterations,
-            cfg.gravity,
-            gui,
-        )
+        super().__init__(self.config, gui)
 
     def reset(
         self,

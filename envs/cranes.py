@@ -1,0 +1,140 @@
+"""One spec per crane: every per-crane fact the envs, policies, evaluator and reports need.
+
+A :class:`CraneSpec` names the crane (``"ship"`` / ``"tower"``), its registered env ids, the
+classes that build it (config, scene, scenario, DPF law), its DPF gain sets, its evaluation
+suites and its training distribution's facts, together with the :class:`CraneConfig` it was
+built with (so the drive limits are the ones the scene enforces). ``env.unwrapped.crane`` is the
+spec of that env (with the env's config); :func:`crane_spec` and :func:`crane_spec_for_env_id`
+look up the default-config specs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from crane_rl.control.law import DPFLaw, ShipCraneDPF, TowerCraneDPF
+from crane_rl.envs.registration import SHIP_ENV_IDS, TOWER_ENV_IDS
+from crane_rl.physics.crane_config import CraneConfig, ShipCraneConfig, TowerCraneConfig
+from crane_rl.physics.drives import DriveLimits
+from crane_rl.physics.scenes.base import CraneScene
+from crane_rl.physics.scenes.ship_crane import ShipCraneScene
+from crane_rl.physics.scenes.tower_crane import TowerCraneScene
+from crane_rl.tasks.scenarios import (
+    TOWER_TROLLEY_RANGE,
+    ShipScenario,
+    TowerScenario,
+    sample_ship_scenario,
+    sample_tower_scenario,
+)
+
+__all__ = ["CraneSuites", "CraneSpec", "CRANES", "SHIP_CRANE", "TOWER_CRANE", "crane_spec", "crane_spec_for_env_id"]
+
+
+@dataclass(frozen=True)
+class CraneSuites:
+    """Names of a crane's evaluation suites (``crane_rl.tasks.suites``; ``train`` is the sampler)."""
+
+    train: str
+    val: str
+    test: str
+    ood: str
+    quick: str
+
+    @classmethod
+    def for_crane(cls, name: str) -> CraneSuites:
+        """The suites named ``<crane>_<split>``."""
+        return cls(*(f"{name}_{split.name}" for split in dataclasses.fields(cls)))
+
+
+@dataclass(frozen=True)
+class CraneSpec:
+    """What makes one crane of the benchmark.
+
+    ``env_ids``: registered ids, the randomised training env first. ``on_ship``: the crane stands
+    on a moving ship, so its observation carries ``ship_pose``/``ship_rate``/``ship_accel`` and
+    DPF inverts the kinematics with the measured ship pose (eqs. 3.20-3.21). ``dpf_gains``: the
+    thesis's gain set in ``configs/dpf_gains.yaml``; ``tuned_gains``: the tuned one in
+    ``configs/dpf_tuned.yaml``. ``trolley_range``: trolley radii (m) of the training
+    distribution (tower only). ``config``: the crane's parameters as built.
+    """
+
+    name: str
+    env_ids: tuple[str, ...]
+    config_cls: type[CraneConfig]
+    scene_cls: type[CraneScene]
+    scenario_cls: type
+    sample_scenario: Callable
+    dpf_law: type[DPFLaw]
+    on_ship: bool
+    dpf_gains: str
+    tuned_gains: str
+    suites: CraneSuites
+    config: CraneConfig
+    trolley_range: tuple[float, float] | None = None
+
+    @property
+    def env_id(self) -> str:
+        """The randomised training env's id."""
+        return self.env_ids[0]
+
+    @property
+    def drive_limits(self) -> DriveLimits:
+        """Rate, acceleration and travel limits of the two drives, from ``config``."""
+        return self.config.drive_limits()
+
+    def with_config(self, config: CraneConfig) -> CraneSpec:
+        """This spec for a crane built with ``config``."""
+        if not isinstance(config, self.config_cls):
+            raise TypeError(f"the {self.name} crane needs a {self.config_cls.__name__}, got {type(config).__name__}")
+        return dataclasses.replace(self, config=config)
+
+
+SHIP_CRANE = CraneSpec(
+    name="ship",
+    env_ids=SHIP_ENV_IDS,
+    config_cls=ShipCraneConfig,
+    scene_cls=ShipCraneScene,
+    scenario_cls=ShipScenario,
+    sample_scenario=sample_ship_scenario,
+    dpf_law=ShipCraneDPF,
+    on_ship=True,
+    dpf_gains="ship_crane",
+    tuned_gains="ship_crane",
+    suites=CraneSuites.for_crane("ship"),
+    config=ShipCraneConfig(),
+)
+TOWER_CRANE = CraneSpec(
+    name="tower",
+    env_ids=TOWER_ENV_IDS,
+    config_cls=TowerCraneConfig,
+    scene_cls=TowerCraneScene,
+    scenario_cls=TowerScenario,
+    sample_scenario=sample_tower_scenario,
+    dpf_law=TowerCraneDPF,
+    on_ship=False,
+    dpf_gains="tower_crane",
+    tuned_gains="tower_crane",
+    suites=CraneSuites.for_crane("tower"),
+    config=TowerCraneConfig(),
+    trolley_range=TOWER_TROLLEY_RANGE,
+)
+#: Every crane by name.
+CRANES: dict[str, CraneSpec] = {spec.name: spec for spec in (SHIP_CRANE, TOWER_CRANE)}
+
+
+def crane_spec(name: str) -> CraneSpec:
+    """The spec of crane ``name`` (``"ship"`` or ``"tower"``), with its default config."""
+    try:
+        return CRANES[name]
+    except KeyError:
+        raise ValueError(f"unknown crane {name!r}; cranes are {sorted(CRANES)}") from None
+
+
+def crane_spec_for_env_id(env_id: str) -> CraneSpec:
+    """The spec of the crane that the registered ``env_id`` simulates (default config)."""
+    for spec in CRANES.values():
+        if env_id in spec.env_ids:
+            return spec
+    raise ValueError(f"no crane is registered as {env_id!r}; ids are {[i for s in CRANES.values() for i in s.env_ids]}")
