@@ -3,16 +3,17 @@
 import numpy as np
 import pytest
 
-from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum
+from crane_rl.physics.analytic_pendulum import harmonic_path, simulate_pendulum, spline_path
+from crane_rl.physics.constants import GRAVITY
 from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.reports import verification as v
+from crane_rl.reports.reproduction import ship_scale_model_config
 
 
 def test_energy_conserved_with_damping_off():
-    # Measured 9e-4 of the swing energy over 100 s at 240 Hz.
     assert abs(v.free_swing_energy_drift(duration_s=100.0)) < 5e-3
 
 
@@ -36,7 +37,6 @@ def test_pybullet_matches_analytic_worst_case_first_60s():
     pyb = v.run_ship_scene(cfg, motion, 60.0)
     ana = v.analytic_ship(cfg, motion, pyb.t)
     assert v.max_abs_deg(pyb.sway_in) > 15.0
-    # Measured 0.001 deg over 30 s and 0.02 deg over 60 s.
     assert v.max_abs_deg((pyb.sway_in - ana.sway_in)[pyb.t <= 30]) < 0.01
     assert v.max_abs_deg(pyb.sway_in - ana.sway_in) < 0.1
     assert v.max_abs_deg(pyb.sway_out - ana.sway_out) < 0.1
@@ -44,7 +44,7 @@ def test_pybullet_matches_analytic_worst_case_first_60s():
 
 def test_two_analytic_formulations_agree():
     """Eqs. (2.2)-(2.3) (re-derived signs) against a Cartesian constrained-particle model."""
-    length, omega = 24.849, np.sqrt(9.81 / 24.849)
+    length, omega = 24.849, np.sqrt(GRAVITY / 24.849)
     path = harmonic_path((0.5, 0.25, 0.125), (omega, omega, 2 * omega))
     t = np.linspace(0.0, 100.0, 2001)
     a = simulate_pendulum(path, length, 0.007, t, sway0=(0.2, -0.1), form="angles")
@@ -63,8 +63,8 @@ def test_analytic_energy_conserved_for_still_base():
 @pytest.mark.slow
 def test_physics_step_convergence_worst_case():
     """The worst-case peak sway over 200 s converges at first order in the physics step (Bullet's
-    semi-implicit Euler), and 240 Hz is within 2.5% of the extrapolated limit (measured: in-plane
-    0.3%, out-of-plane 2.1%; 240 -> 480 Hz moves the out-of-plane peak by 1.07%)."""
+    semi-implicit Euler), and 240 Hz is within 2.5% of the extrapolated limit (results/verification
+    reports the measured changes)."""
     result = v.step_convergence(200.0)
     for plane in ("in", "out"):
         assert 0.7 < result[plane]["order"] < 1.5, plane
@@ -106,8 +106,6 @@ def test_tower_trolley_move_matches_analytic():
         rows.append((s.t, *s.suspension_point, s.sway_in, s.sway_out))
     scene.close()
     rows = np.array(rows)
-    from crane_rl.physics.analytic_pendulum import spline_path
-
     times = np.concatenate([[0.0], rows[:, 0]])
     points = np.vstack([[0.3, 0.0, cfg.tower_height], rows[:, 1:4]])
     sol = simulate_pendulum(spline_path(times, points), cfg.cable_length, cfg.damping, times)
@@ -154,8 +152,6 @@ def test_reset_rejects_impossible_geometry():
 def test_scale_model_ship_crane_has_the_pendulum_period():
     """A 1:24 ship crane with a 1.45 kg payload on 1 m swings at 2 pi sqrt(L/g): the cable-joint
     links must not add inertia comparable to m L^2 (they once detuned it to 3.1 s)."""
-    from crane_rl.reports.reproduction import ship_scale_model_config
-
     cfg = ship_scale_model_config(damping=0.0)
     assert cfg.payload_mass < 2.0
     still = MotionRecord(np.linspace(0.0, 21.0, 8), np.zeros((8, 6)))
@@ -165,21 +161,20 @@ def test_scale_model_ship_crane_has_the_pendulum_period():
 
 def test_tower_moving_drives_match_analytic_and_converge():
     """Slewing and trolley travel at speed: the scene's suspension-frame physics against the analytic
-    pendulum on the exact trolley path (measured over 12 s: 0.053 deg at 240 Hz, 0.026 deg at 480 Hz)."""
+    pendulum on the exact trolley path over 12 s, converging with the physics rate."""
     coarse = v.tower_moving_drives_error(240.0, duration_s=12.0)
     fine = v.tower_moving_drives_error(480.0, duration_s=12.0)
     assert coarse < 0.08
     assert fine < 0.6 * coarse
-    # 300 Hz: 5 substeps per control step, split into uneven pieces (2 + 3); measured 0.042 deg,
-    # on the first-order line (about 13 deg Hz / physics_hz) through the even cases.
+    # 300 Hz: 5 substeps per control step, split into uneven pieces (2 + 3); on the first-order
+    # line through the even cases.
     uneven = v.tower_moving_drives_error(300.0, duration_s=12.0)
     assert fine < uneven < coarse
 
 
 def test_abrupt_start_matches_analytic():
     """The thesis's sines start at full amplitude (no ramp): the payload, at rest relative to the
-    moving boom tip, must not be kicked at t = 0. The old full-chain model was (1 deg within 1 s);
-    measured now: 1e-4 deg over 10 s."""
+    moving boom tip, must not be kicked at t = 0 (the old full-chain model was)."""
     cfg = ShipCraneConfig()
     motion = worst_case_motion(np.sqrt(cfg.gravity / cfg.cable_length), duration_s=12.0)
     pyb = v.run_ship_scene(cfg, motion, 10.0)
@@ -225,8 +220,8 @@ def _steady_force_error_deg(physics_hz: float) -> float:
 
 def test_steady_payload_force_equals_support_acceleration():
     """A constant horizontal force F on the payload is the support accelerating at -F/m: the scene
-    under a 3 N push (the top of the tower gust range, 24 deg of swing) against the analytic
-    pendulum, converging at first order (measured 0.085 deg at 240 Hz, 0.038 at 480 Hz)."""
+    under a 3 N push (the top of the tower gust range) against the analytic
+    pendulum, converging at first order."""
     coarse, fine = _steady_force_error_deg(240.0), _steady_force_error_deg(480.0)
     assert coarse < 0.1
     assert fine < 0.6 * coarse
@@ -236,7 +231,7 @@ def test_large_swing_is_the_same_at_any_heading():
     """An 89 deg free swing (0.5 deg out of plane), damping off, is the same motion whichever way
     the jib points: the cable joints' frame is turned to the heading at reset, away from the
     universal joint's singularity. (With a world-fixed frame and the jib at 90 deg the two runs
-    differed by 18.6 deg within 10 s and the energy drifted by 5%.)"""
+    differed widely and the energy drifted.)"""
     cfg = TowerCraneConfig(damping=0.0)
     runs = []
     for jib_angle in (0.0, np.pi / 2):

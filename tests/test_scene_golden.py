@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from crane_rl.physics.constants import GRAVITY
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
@@ -39,7 +40,7 @@ def _column(rows, name):
 @pytest.fixture(scope="module")
 def ship_rows():
     scene = ShipCraneScene()
-    motion = worst_case_motion(np.sqrt(9.81 / scene.config.cable_length), duration_s=DURATION_S + 5.0, ramp_s=10.0)
+    motion = worst_case_motion(np.sqrt(GRAVITY / scene.config.cable_length), duration_s=DURATION_S + 5.0, ramp_s=10.0)
     scene.reset(motion, np.radians(45.0), np.radians(10.0), sway_in=np.radians(5.0), sway_out=np.radians(-2.0))
     rows = record(scene, ship_commands, int(DURATION_S * scene.config.control_hz))
     scene.close()

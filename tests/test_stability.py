@@ -10,8 +10,9 @@ import pytest
 from scipy.optimize import brentq
 
 from crane_rl.control import stability as st
+from crane_rl.physics.constants import GRAVITY
 
-G = 9.81
+G = GRAVITY
 TWO_PI = 2 * math.pi
 ZETA = 0.0033  # relative damping of the thesis's Fig. 3.1
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from crane_rl.physics.constants import GRAVITY
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion
@@ -63,7 +64,7 @@ def record(scene, commands, steps: int) -> dict[str, np.ndarray]:
 
 def main() -> None:
     ship = ShipCraneScene()
-    motion = worst_case_motion(np.sqrt(9.81 / ship.config.cable_length), duration_s=DURATION_S + 5.0, ramp_s=10.0)
+    motion = worst_case_motion(np.sqrt(GRAVITY / ship.config.cable_length), duration_s=DURATION_S + 5.0, ramp_s=10.0)
     ship.reset(motion, np.radians(45.0), np.radians(10.0), sway_in=np.radians(5.0), sway_out=np.radians(-2.0))
     ship_rows = record(ship, ship_commands, int(DURATION_S * ship.config.control_hz))
     tower = TowerCraneScene()
