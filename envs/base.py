@@ -51,6 +51,8 @@ OBS_BOUNDS = {
 
 @dataclass(frozen=True)
 class RewardWeights:
+    """Reference scales and weights of the reward terms (see the module docstring)."""
+
     sway_ref_deg: float = 5.0
     tracking_ref: float = 1.0
     w_track: float = 0.1

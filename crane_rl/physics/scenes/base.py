@@ -130,7 +130,7 @@ class CraneScene:
         self.hoist_command = 0.0
         self.drive_command = np.zeros(len(self.drives.position))
         self.t = 0.0
-        self.external_force = np.zeros(3)  # on the payload during the current control period (N)
+        self._external_force = np.zeros(3)  # on the payload during the current control period (N)
         self.state: SceneState | None = None
         self._tip = np.zeros(3)
         self._tip_velocity = np.zeros(3)
@@ -249,7 +249,7 @@ class CraneScene:
         self._previous_relative_velocity = np.zeros(3)
         self.cable_length, self.hoist_rate, self.hoist_command = float(length), 0.0, 0.0
         self.drive_command = np.zeros(len(self.drives.position))
-        self.external_force = np.zeros(3)
+        self._external_force = np.zeros(3)
         self.state, self._relative_velocity = self._measure()
         if self.gui:
             self._place_visuals()
@@ -282,7 +282,7 @@ class CraneScene:
             )
         self.drive_command = command
         self.hoist_command = float(hoist_rate)
-        self.external_force = np.zeros(3) if external_force is None else np.asarray(external_force, dtype=float)
+        self._external_force = np.zeros(3) if external_force is None else np.asarray(external_force, dtype=float)
         return self.advance()
 
     def _hoist_length_at_step_end(self) -> float:
@@ -341,7 +341,7 @@ class CraneScene:
         relative = self._relative_velocity
         relative_slope = (relative - self._previous_relative_velocity) / dt
         v_mid = u0 + mid_velocity @ accelerations + relative + mid_times * relative_slope
-        forces = ((-2.0 * self.damping * self.payload_mass) * v_mid + self.external_force).tolist()
+        forces = ((-2.0 * self.damping * self.payload_mass) * v_mid + self._external_force).tolist()
         gravities = (-accelerations - self._gravity_vector).tolist()
         self.cable_length = self._hoist_length_at_step_end()
         self._set_hoist_velocity(self.hoist_rate)
