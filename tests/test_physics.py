@@ -128,6 +128,35 @@ def test_bad_ship_config_names_the_field(bad, field):
         ShipCraneConfig(**bad)
 
 
+@pytest.mark.parametrize("cls", [ShipCraneConfig, TowerCraneConfig])
+@pytest.mark.parametrize(
+    "bad, field",
+    [
+        ({"physics_hz": 250.0, "control_hz": 20.0}, "integer multiple"),
+        ({"damping": -0.1}, "damping"),
+        ({"payload_mass": 0.0}, "payload_mass"),
+        ({"hoist_rate_max": 0.0}, "hoist_rate_max"),
+        ({"gravity": 0.0}, "gravity"),
+    ],
+)
+def test_shared_crane_config_checks(cls, bad, field):
+    """Both cranes' configs run the checks of the shared CraneConfig base."""
+    with pytest.raises(ValueError, match=field):
+        cls(**bad)
+
+
+def test_crane_configs_build_the_scenes_drive_limits():
+    """A scene's drives enforce exactly its config's ``drive_limits()``."""
+    for cfg, scene_cls in ((ShipCraneConfig(), ShipCraneScene), (TowerCraneConfig(), TowerCraneScene)):
+        scene = scene_cls(cfg)
+        expected = cfg.drive_limits()
+        for name in ("rate_max", "accel_max", "position_min", "position_max"):
+            assert np.array_equal(getattr(scene.drives.limits, name), getattr(expected, name)), name
+        scene.close()
+    with pytest.raises(ValueError, match="cable_length_max"):
+        TowerCraneConfig(cable_length_max=2.0)  # longer than the tower is high
+
+
 def test_unknown_config_key_lists_valid_keys():
     with pytest.raises(ValueError, match="valid keys"):
         ShipCraneConfig.from_dict({"boom_lenght": 30.0})
