@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import re
 import shutil
 import subprocess
@@ -84,6 +85,19 @@ def _pyproject() -> dict:
     return tomllib.loads((ROOT / "pyproject.toml").read_text())
 
 
+def _local_imports(tree: ast.AST) -> list[tuple[int, str]]:
+    """(line, module) of every import inside a function or class body."""
+    found = []
+    for scope in ast.walk(tree):
+        if isinstance(scope, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            for node in ast.walk(scope):
+                if isinstance(node, ast.ImportFrom) and node.module:
+                    found.append((node.lineno, node.module))
+                elif isinstance(node, ast.Import):
+                    found += [(node.lineno, alias.name) for alias in node.names]
+    return found
+
+
 @pytest.mark.parametrize("folder", ["crane_rl", "envs", "baselines"])
 def test_no_function_local_project_imports(folder):
     """No function-local imports of crane_rl modules, except the ones ruff's PLC0415 lets through too
@@ -91,10 +105,9 @@ def test_no_function_local_project_imports(folder):
     lazy = _pyproject()["tool"]["ruff"]["lint"]["flake8-tidy-imports"]["banned-module-level-imports"]
     offenders = []
     for path in sorted((ROOT / folder).rglob("*.py")):
-        for number, line in enumerate(path.read_text().splitlines(), 1):
-            m = re.match(r"^\s+(?:from (crane_rl[.\w]*) import|import (crane_rl[.\w]*))", line)
-            if m and (m.group(1) or m.group(2)) not in lazy:
-                offenders.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+        for number, module in _local_imports(ast.parse(path.read_text())):
+            if module.split(".")[0] == "crane_rl" and module not in lazy:
+                offenders.append(f"{path.relative_to(ROOT)}:{number}: {module}")
     assert not offenders, "\n".join(offenders)
 
 

@@ -57,11 +57,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 import crane_rl
 import crane_rl.baselines
 import crane_rl.envs
+from crane_rl.baselines import POLICY_NAMES, make_policy
 from crane_rl.scoring import metrics as M
 from crane_rl.scoring.stats import iqm
 from crane_rl.tasks.suites import Suite, load_suite
@@ -125,11 +127,6 @@ def _looks_like_path(name: str) -> bool:
 
 def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
     """Env and policy (in the main process for the pre-flight check, and in every worker)."""
-    import gymnasium as gym
-
-    import crane_rl  # noqa: F401 - registers the ids (spawned workers start bare)
-    from crane_rl.baselines import make_policy
-
     env = gym.make(env_id)
     try:
         policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
@@ -140,8 +137,6 @@ def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
 
 
 def _check_policy_name(policy: str) -> None:
-    from crane_rl.baselines import POLICY_NAMES
-
     if policy in POLICY_NAMES:
         return
     if ":" in policy and not Path(policy).exists() and not re.match(r"^[A-Za-z]:[\\/]", policy):
@@ -182,7 +177,7 @@ def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "poli
         records,
         dt=base.control_dt,
         duration_s=float(scenario["duration_s"]),
-        rate_limits=np.asarray(base.scene.drives.limits.rate_max, dtype=float),
+        rate_limits=np.asarray(base.crane.drive_limits.rate_max, dtype=float),
     )
 
 

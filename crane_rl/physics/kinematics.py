@@ -1,6 +1,6 @@
 """Crane kinematics shared by the PyBullet scenes, the DPF controller and the metrics.
 
-Frames (DESIGN section 2): inertial z up; ship frame x starboard, y forward, z up, origin O at
+Frames: inertial z up; ship frame x starboard, y forward, z up, origin O at
 the ship's centre of gravity. The ship's attitude follows the thesis's Euler sequence of
 eq. (3.19): pitch about x, then roll about the new y' axis; yaw (about z, applied first) is an
 extension for recorded motions. Hence ``R_ship = Rz(yaw) @ Rx(pitch) @ Ry(roll)``.
@@ -23,8 +23,6 @@ import math
 
 import numpy as np
 from scipy.optimize import least_squares
-
-GRAVITY = 9.81
 
 
 def rot_x(angle: float) -> np.ndarray:
