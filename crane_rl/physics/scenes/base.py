@@ -441,12 +441,16 @@ class CraneScene:
         if getattr(self, "client", None) is not None:
             try:
                 self.client.disconnect()
-            except pybullet.error:
+            except _BULLET_ERROR:  # already disconnected
                 pass
             self.client = None
 
     def __del__(self):
         self.close()
+
+
+#: held here so that close() still works while the interpreter tears the pybullet module down
+_BULLET_ERROR = pybullet.error
 
 
 def _bullet_steps_exactly(n: int, tau: float) -> bool:

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Re-evaluate every published v0 leaderboard row into a scratch folder and require each per-episode
+# CSV to equal the committed one byte for byte (exit 1 and the differing files otherwise).
+#
+#   bash tools/check_v0_rows.sh [WORKERS] [PUBLISHED]
+#
+# PUBLISHED is the committed v0 results folder (default results/eval). About 15-30 min on 2 cores.
+set -euo pipefail
+workers="${1:-2}"
+published="${2:-results/eval}"
+scratch="$(mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+for csv in "$published"/*/*.csv; do
+  suite="$(basename "$(dirname "$csv")")"
+  run="$(basename "$csv" .csv)"
+  policy="$(python -c 'import csv, sys; print(next(csv.DictReader(open(sys.argv[1])))["policy"])' "$csv")"
+  label="$(python -c 'import csv, sys; print(next(csv.DictReader(open(sys.argv[1])))["label"])' "$csv")"
+  seed="$(python -c 'import csv, sys; print(next(csv.DictReader(open(sys.argv[1])))["seed_label"])' "$csv")"
+  crane-rl evaluate "$policy" --suite "$suite" --workers "$workers" --out "$scratch" --no-progress \
+    --label "$label" ${seed:+--seed-label "$seed"} > /dev/null
+  cmp -s "$csv" "$scratch/$suite/$run.csv" && echo "same      $suite/$run" || echo "DIFFERENT $suite/$run"
+done | tee "$scratch/report.txt"
+! grep -q DIFFERENT "$scratch/report.txt"
