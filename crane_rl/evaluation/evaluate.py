@@ -55,6 +55,7 @@ import time
 from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import gymnasium as gym
@@ -66,6 +67,7 @@ import crane_rl.envs
 from crane_rl.baselines import POLICY_NAMES, make_policy
 from crane_rl.scoring import metrics as M
 from crane_rl.scoring.stats import iqm
+from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import Suite, load_suite
 from crane_rl.util.atomic import write_files
 from crane_rl.util.checks import int_at_least
@@ -99,10 +101,18 @@ SUMMARY_METRICS = (
     "saturation",
     "episode_return",
 )
-#: modules that cannot change an episode's numbers, left out of the provenance ``source_hash``
-_NOT_EPISODE_CODE = frozenset({"evaluation/leaderboard.py", "scoring/stats.py", "cli.py"})
-_NOT_EPISODE_FOLDERS = frozenset({"reports"})
-_SUBPACKAGES = frozenset({"envs", "baselines", "configs"})
+#: code that cannot change an episode's numbers (path prefixes inside crane_rl/), left out of the
+#: provenance ``source_hash``; the mapped subpackages are hashed from their own folders
+_NOT_EPISODE_CODE = (
+    "cli.py",
+    "reports/",
+    "scoring/stats.py",
+    "evaluation/leaderboard/",
+    "evaluation/sweep/",
+    "evaluation/quickstart.py",
+    "evaluation/tune_dpf.py",
+)
+_SUBPACKAGES = ("envs/", "baselines/", "configs/")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
 
 
@@ -156,8 +166,10 @@ def _as_action(action, shape: tuple[int, ...], policy_name: str) -> np.ndarray:
     return a
 
 
-def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "policy") -> dict[str, Any]:
-    """One pinned episode; returns its metrics (:func:`crane_rl.scoring.metrics.episode_metrics`)."""
+def run_episode(
+    env, policy, scenario: dict, seed: int, policy_name: str = "policy", metrics: ModuleType = M
+) -> dict[str, Any]:
+    """One pinned episode; returns its metrics (``metrics.episode_metrics``: the env's benchmark version's)."""
     base = env.unwrapped
     obs, _ = env.reset(seed=int(seed), options={"scenario": dict(scenario)})
     shape = tuple(env.action_space.shape)
@@ -173,7 +185,7 @@ def run_episode(env, policy, scenario: dict, seed: int, policy_name: str = "poli
         records.append(info)
         if terminated or truncated:
             break
-    return M.episode_metrics(
+    return metrics.episode_metrics(
         records,
         dt=base.control_dt,
         duration_s=float(scenario["duration_s"]),
@@ -190,11 +202,11 @@ def _worker_init(env_id: str, policy_name: str, allow_pickle: bool = False) -> N
     env, policy = _build(env_id, policy_name, allow_pickle)
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(1)
-    _WORKER.update(env=env, policy=policy, name=policy_name)
+    _WORKER.update(env=env, policy=policy, name=policy_name, metrics=metric_module(env_id))
 
 
 def _worker_episode(index: int, scenario: dict, seed: int) -> tuple[int, dict]:
-    return index, run_episode(_WORKER["env"], _WORKER["policy"], scenario, seed, _WORKER["name"])
+    return index, run_episode(_WORKER["env"], _WORKER["policy"], scenario, seed, _WORKER["name"], _WORKER["metrics"])
 
 
 # ----------------------------------------------------------------------------- provenance
@@ -213,9 +225,7 @@ def source_hash() -> str:
         root = Path(package.__file__).resolve().parent
         for f in sorted(root.rglob("*.py")):
             relative = f.relative_to(root).as_posix()
-            if package is crane_rl and (
-                relative in _NOT_EPISODE_CODE or relative.split("/")[0] in _SUBPACKAGES | _NOT_EPISODE_FOLDERS
-            ):
+            if package is crane_rl and relative.startswith(_NOT_EPISODE_CODE + _SUBPACKAGES):
                 continue  # (a regular install nests the subpackages; they are hashed on their own)
             src.update(f"{package.__name__}/{relative}".encode())
             src.update(f.read_bytes())
@@ -340,6 +350,7 @@ def evaluate(
         raise EvaluationError(f"label {label!r} already ends in -seed<N>; pass the seed with --seed-label only")
     name = run_name(label, seed_label)
     _check_policy_name(policy)
+    metrics = metric_module(s.env_id)
 
     # Pre-flight: build env and policy here and take one action, so that a missing or corrupt model
     # or a wrong action shape fails before any work and before anything is written.
@@ -367,7 +378,7 @@ def evaluate(
         if int(workers) == 1 or n == 1:
             for i, scenario, seed in jobs:  # in this process, with the pre-flight env and policy
                 try:
-                    results[i] = run_episode(env, pol, scenario, seed, policy)
+                    results[i] = run_episode(env, pol, scenario, seed, policy, metrics)
                 except Exception as exc:  # noqa: BLE001
                     raise EvaluationError(
                         f"episode {scenario['scenario_id']} (seed {seed}) failed: {type(exc).__name__}: {exc}"
@@ -439,14 +450,14 @@ def evaluate(
         "complete": complete,
         "n_episodes": n,
         "n_scenarios_suite": n_suite,
-        "metrics_hash": M.METRICS_HASH,
-        "score_metric": M.SCORE_METRIC,
+        "metrics_hash": metrics.METRICS_HASH,
+        "score_metric": metrics.SCORE_METRIC,
         "workability_bound_deg": M.WORKABILITY_BOUND_DEG,
         "residual_fraction": M.RESIDUAL_FRACTION,
         "scenario_ids": [j[1]["scenario_id"] for j in jobs],
         "episode_seeds": [j[2] for j in jobs],
         "provenance": provenance(
-            metrics_hash=M.METRICS_HASH,
+            metrics_hash=metrics.METRICS_HASH,
             source_hash=source_hash(),
             command=command,
             workers=int(workers),
@@ -456,7 +467,7 @@ def evaluate(
         "csv": f"{name}.csv",
         "csv_sha256": hashlib.sha256(csv_text.encode()).hexdigest(),
         "columns": columns,
-        "episodes": [{k: r[k] for k in ["scenario_id", "episode_seed", *M.METRIC_NAMES]} for r in rows],
+        "episodes": [{k: r[k] for k in ["scenario_id", "episode_seed", *metrics.METRIC_NAMES]} for r in rows],
     }
     summary = to_json_safe(summary)
     csv_path = json_path = None

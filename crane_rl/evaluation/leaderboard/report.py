@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.evaluation.leaderboard.runs import collect, metric_module
+from crane_rl.evaluation.leaderboard.runs import collect
 from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, suite_table
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
@@ -343,4 +343,4 @@ def add_leaderboard_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-__all__ = ["CSV_COLUMNS", "build_leaderboard", "add_leaderboard_parser", "metric_module"]
+__all__ = ["CSV_COLUMNS", "build_leaderboard", "add_leaderboard_parser"]

@@ -14,10 +14,8 @@ import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
 
-from crane_rl.scoring import metrics as metrics_v0
-from crane_rl.scoring import metrics_v1
+from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import Suite, available_suites, load_suite
 
 _SEED_RE = re.compile(r"^(?P<entry>.+)-seed(?P<seed>\d+)$")
@@ -31,16 +29,6 @@ def entry_and_seed(run: str) -> tuple[str, int | None]:
     """``ppo-seed3`` -> ``("ppo", 3)``; ``dpf`` -> ``("dpf", None)``."""
     m = _SEED_RE.match(run)
     return (m.group("entry"), int(m.group("seed"))) if m else (run, None)
-
-
-def benchmark_version(suite: Suite) -> int:
-    """0 or 1: the benchmark version of a suite, read off its env id (``...-v0`` / ``...-v1``)."""
-    return 1 if suite.env_id.endswith("-v1") else 0
-
-
-def metric_module(suite: Suite) -> ModuleType:
-    """The metric module that scores ``suite``: v0's frozen file or v1's declared version."""
-    return metrics_v1 if benchmark_version(suite) == 1 else metrics_v0
 
 
 @dataclass
@@ -70,11 +58,11 @@ def _check_summary(p: Path, data: object, known: set[str], suites: dict[str, Sui
     problems = []
     if p.parent.name != suite:
         problems.append(f"{p}: summary of suite {suite!r} in folder {p.parent.name!r}")
-    expected = metric_module(spec).METRICS_HASH
+    expected = metric_module(spec.env_id).METRICS_HASH
     if data.get("metrics_hash") != expected:
         problems.append(
             f"{p}: metrics_hash {str(data.get('metrics_hash'))[:12]} != current {expected[:12]} "
-            f"(computed with another version of {metric_module(spec).__name__})"
+            f"(computed with another version of {metric_module(spec.env_id).__name__})"
         )
     if data.get("suite_hash") != spec.hash:
         problems.append(
@@ -88,7 +76,7 @@ def _check_summary(p: Path, data: object, known: set[str], suites: dict[str, Sui
     run = Run(path=p, run=name, entry=entry, seed=seed, suite=suite, summary=data)
     try:
         run.episodes = {str(e["scenario_id"]): dict(e) for e in data["episodes"]}
-        score_metric = metric_module(spec).SCORE_METRIC
+        score_metric = metric_module(spec.env_id).SCORE_METRIC
         for e in run.episodes.values():
             float(e[score_metric])
     except (KeyError, TypeError, ValueError) as exc:

@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from crane_rl.evaluation.leaderboard.runs import Run, benchmark_version, metric_module
+from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
+from crane_rl.scoring.versions import benchmark_version, metric_module
 from crane_rl.tasks.suites import load_suite
 
 #: the score's normalisers: 0 and 1 of every suite's scale
@@ -75,8 +76,8 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
     """The rows, score matrices, breakdown and notes of one suite (module docstring)."""
     spec = load_suite(suite)
     ids = spec.scenario_ids
-    version = benchmark_version(spec)
-    metric = metric_module(spec).SCORE_METRIC
+    version = benchmark_version(spec.env_id)
+    metric = metric_module(spec.env_id).SCORE_METRIC
     entries: dict[str, list[Run]] = {}
     for r in runs:
         entries.setdefault(r.entry, []).append(r)
@@ -165,7 +166,7 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
                 "diverged": int(sum(bool(ep["diverged"]) for ep in episodes)),
                 "sway_limit": int(sum(bool(ep["sway_limit"]) for ep in episodes)),
                 "dpf_relative_sway_iqm": 1.0 - gap,
-                "metrics_hash": metric_module(spec).METRICS_HASH,
+                "metrics_hash": metric_module(spec.env_id).METRICS_HASH,
                 "suite_hash": spec.hash,
             }
         )
