@@ -1,4 +1,4 @@
-"""Residual policies on top of a base controller (DESIGN section 7).
+"""Residual policies on top of a base controller (README, "Policies").
 
 The applied action is ``clip(a_base + scale * a_residual, -1, 1)``: ``a_base`` comes from a base
 policy (normally DPF) evaluated on the RAW observation, ``a_residual`` is what the learner

@@ -3,7 +3,7 @@
 Ship response through closed-form parametric RAOs of a box-like hull (:func:`heave_rao`,
 :func:`pitch_rao`, :func:`roll_rao`) of the ship's length, beam, draft and metacentric height.
 
-Conventions (DESIGN section 2): SI units, radians. Ship frame x starboard, y forward,
+Conventions: SI units, radians. Ship frame x starboard, y forward,
 z up, origin at the ship's CG, which the hull model places amidships on the centreline.
 Roll is positive starboard-down (right-hand about +y), pitch positive bow-up
 (right-hand about +x). The wave heading ``beta`` is the direction of wave *travel*
@@ -43,7 +43,7 @@ class ShipHull:
 
     Defaults are the T-ACS crane ship of the seed thesis (Table 4.1): length between
     perpendiculars 192.94 m, beam 23.16 m, KG 6.648 m, GM 2.871 m. The draft (9.1 m) is
-    not in the seed and is assumed (DESIGN section 3).
+    not in the thesis and is assumed.
 
     ``roll_damping_ratio`` (fraction of critical, linear equivalent) defaults to 0.05:
     total (wave radiation + eddy + friction + bilge keel) equivalent linear roll damping
@@ -111,7 +111,7 @@ class ShipHull:
         ``C = 0.373 + 0.023 B/d - 0.043 L/100`` (L in m): IMO Intact Stability Code 2008,
         Part A, 2.3.4 (weather criterion; from Res. A.749(18)). For the default ship
         ``T = 9.53 s``, close to the 10.4 s period of the 27.1 m payload pendulum,
-        which is why roll excites pendulation so strongly here (DESIGN section 4).
+        which is why roll excites pendulation so strongly here.
         """
         c = 0.373 + 0.023 * self.beam / self.draft - 0.043 * self.length / 100.0
         return 2.0 * c * self.beam / math.sqrt(self.gm)

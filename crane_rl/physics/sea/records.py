@@ -2,11 +2,11 @@
 
 A :class:`MotionRecord` holds the six rigid-body motions of the ship on *its own* time
 grid and interpolates them with one cubic spline, so the physics step of the simulator
-never changes the scenario (DESIGN section 2: a step-convergence study must be able to
+never changes the scenario (a step-convergence study must be able to
 converge). Positions, velocities and accelerations all come from the same spline, so the
 platform's target velocities are consistent with its target positions.
 
-Conventions (DESIGN section 2): SI units and radians; ship frame x starboard, y forward,
+Conventions (README, "Physics"): SI units and radians; ship frame x starboard, y forward,
 z up, origin at the ship's centre of gravity. The six channels, always in this order::
 
     sway (x, m), surge (y, m), heave (z, m),
@@ -77,7 +77,7 @@ def smoothstep5(x: np.ndarray | float) -> np.ndarray:
 
     It rises from 0 to 1 on [0, 1] with zero first *and* second derivative at both ends
     (C2), so multiplying a motion by it starts the platform at rest: zero position,
-    velocity and acceleration at t = 0 (DESIGN section 10: a platform that jumps to a
+    velocity and acceleration at t = 0 (a platform that jumps to a
     non-zero velocity kicks the pendulum).
     """
     x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
@@ -223,7 +223,7 @@ class MotionRecord:
 
         The ramp is the quintic smoothstep :func:`smoothstep5` of ``(t - t0) / ramp_s``:
         position, velocity and acceleration of the ramped motion are all zero at ``t0``,
-        so the motion platform starts from rest (DESIGN section 10 pitfall). ``ramp_s = 0``
+        so the motion platform starts from rest (an abrupt start kicks the payload). ``ramp_s = 0``
         returns an unramped copy.
         """
         ramp_s = float(ramp_s)

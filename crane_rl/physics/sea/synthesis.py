@@ -161,7 +161,7 @@ def irregular_ship_motion(
     the order of the wave orbital motion, so this understates horizontal excitation.
 
     ``ramp_s`` (default 20 s, about two roll periods) multiplies the record by a C2
-    ramp so the platform starts at rest (DESIGN section 10); 0 disables it. With
+    ramp so the platform starts at rest (an abrupt start kicks the payload); 0 disables it. With
     ``return_waves=True`` the function returns ``(record, components)``; the wave
     elevation at the CG on the record's grid is ``components.elevation(record.t)``
     (not ramped).
