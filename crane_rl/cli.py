@@ -33,7 +33,7 @@ def _verify(args: argparse.Namespace) -> int:
     return 0
 
 
-def _benchmark(args: argparse.Namespace) -> int:
+def _throughput(args: argparse.Namespace) -> int:
     data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats, training=args.training)
     print(json.dumps({key: data[key] for key in ("scenes", "envs", "training")}, indent=2))
     return 0
@@ -70,7 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--section-2-2-s", type=float, default=600.0)
     p.set_defaults(func=_verify)
 
-    p = sub.add_parser("benchmark", help="simulated seconds per wall second and step/raw-stepping ratio")
+    # "benchmark" stays as an alias: in a benchmark project the command is named for what it measures
+    p = sub.add_parser(
+        "throughput", aliases=["benchmark"], help="simulated seconds per wall second and step/raw-stepping ratio"
+    )
     p.add_argument("--out", default="results")
     p.add_argument("--duration-s", type=float, default=60.0)
     p.add_argument("--repeats", type=int, default=5)
@@ -80,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=True,
         help="also measure PPO and SAC training throughput (needs the rl extra)",
     )
-    p.set_defaults(func=_benchmark)
+    p.set_defaults(func=_throughput)
 
     p = sub.add_parser("reproduce", help="the thesis's DPF simulations and experiments, controlled vs uncontrolled")
     p.add_argument("--out", default="results/reproduction")

@@ -222,7 +222,7 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
     lines = [
         "# Performance",
         "",
-        "Regenerate with `crane-rl benchmark` (writes this file and perf.json).",
+        "Regenerate with `crane-rl throughput` (writes this file and perf.json).",
         "",
         f"Machine: {m['platform']}, {m['processor']}, {m['cpu_count']} logical CPUs, Python {m['python']}; "
         f"{m['note']}, {data['repeats']} trials.",

@@ -1,11 +1,11 @@
-"""crane-rl benchmark: the command runs and writes consistent figures (speed targets live in results/perf.md)."""
+"""crane-rl throughput: the command runs and writes consistent figures (speed targets live in results/perf.md)."""
 
 import json
 
 from crane_rl.reports.throughput import write_perf
 
 
-def test_benchmark_writes_consistent_figures(tmp_path):
+def test_throughput_writes_consistent_figures(tmp_path):
     data = write_perf(tmp_path, duration_s=1.0, repeats=1, vector_sizes=(1,), training=False)
     for scene in data["scenes"].values():
         assert scene["sim_s_per_wall_s"] > 0 and scene["raw_sim_s_per_wall_s"] > 0
