@@ -29,11 +29,11 @@ from statistics import median
 
 import gymnasium as gym
 import numpy as np
-import pybullet
 
 from crane_rl.baselines.hyperparams import parse_params
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training import run_training
+from crane_rl.physics.bullet import pybullet
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.physics.sea.records import worst_case_motion

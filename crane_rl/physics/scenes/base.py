@@ -40,9 +40,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet
-from pybullet_utils import bullet_client
 
+from crane_rl.physics.bullet import connect, pybullet
 from crane_rl.physics.crane_config import CraneConfig
 from crane_rl.physics.drives import RateLimitedDrives
 from crane_rl.physics.kinematics import heading_radial, payload_offset_from_angles, rot_z, sway_angles
@@ -98,7 +97,7 @@ class CraneScene:
         self.damping = float(config.damping)
         self.gravity = float(config.gravity)
         self.gui = gui
-        self.client = bullet_client.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.client = connect(gui)
         self._cid = self.client._client
         first = self.substeps // 2 if self.substeps > 1 else 1
         self.pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
@@ -441,16 +440,12 @@ class CraneScene:
         if getattr(self, "client", None) is not None:
             try:
                 self.client.disconnect()
-            except _BULLET_ERROR:  # already disconnected
+            except Exception:  # noqa: BLE001 - already disconnected, or pybullet torn down at exit
                 pass
             self.client = None
 
     def __del__(self):
         self.close()
-
-
-#: held here so that close() still works while the interpreter tears the pybullet module down
-_BULLET_ERROR = pybullet.error
 
 
 def _bullet_steps_exactly(n: int, tau: float) -> bool:

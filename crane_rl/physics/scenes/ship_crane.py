@@ -11,9 +11,9 @@ and velocity come from these kinematics; PyBullet simulates the pendulum (``scen
 from __future__ import annotations
 
 import numpy as np
-import pybullet
 from scipy.spatial.transform import Rotation
 
+from crane_rl.physics.bullet import pybullet
 from crane_rl.physics.crane_config import ShipCraneConfig
 from crane_rl.physics.kinematics import boom_tip_in_ship, boom_tip_in_ship_rate, rot_y, rot_z, ship_rotation_and_rate
 from crane_rl.physics.scenes.base import CraneScene, SceneState

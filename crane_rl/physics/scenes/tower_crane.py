@@ -10,8 +10,8 @@ pendulum hanging from it (``scenes.base``); tower, jib and trolley are kinematic
 from __future__ import annotations
 
 import numpy as np
-import pybullet
 
+from crane_rl.physics.bullet import pybullet
 from crane_rl.physics.crane_config import TowerCraneConfig
 from crane_rl.physics.scenes.base import CraneScene, SceneState
 from crane_rl.util.checks import require_range
