@@ -41,6 +41,7 @@ from crane_rl.baselines.hyperparams import ALGOS, parse_params
 from crane_rl.baselines.policies import POLICY_NAMES
 from crane_rl.baselines.train_config import VEC_ENVS, TrainConfig
 from crane_rl.baselines.training import train
+from crane_rl.util.commands import add_command
 
 __all__ = ["add_train_parser", "build_parser", "config_from_args", "parse_env_kwargs"]
 
@@ -111,12 +112,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def add_train_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``train`` on a ``parser.add_subparsers()`` object (``set_defaults(func=...)`` -> int)."""
-    p = subparsers.add_parser(
-        "train",
-        help="train PPO/SAC (optionally residual on DPF) with Stable-Baselines3",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(subparsers, "train", help="train PPO/SAC with Stable-Baselines3", doc=__doc__, full_doc=True)
     return _configure(p)
 
 

@@ -108,7 +108,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except (ValueError, FileNotFoundError) as exc:
+        # bad input: one line naming the problem (and what the command left untouched), no traceback
         print(f"crane-rl {args.command}: error: {exc}", file=sys.stderr)
+        if getattr(args, "error_note", None):
+            print(args.error_note, file=sys.stderr)
         return 2
 
 

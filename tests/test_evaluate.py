@@ -1,6 +1,5 @@
 """Suites, ``crane-rl evaluate`` and ``crane-rl leaderboard`` (on the small tower_quick suite)."""
 
-import argparse
 import hashlib
 import json
 import shutil
@@ -10,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_rl.evaluation.evaluate import EvaluationError, add_evaluate_parser, evaluate
-from crane_rl.evaluation.leaderboard import LeaderboardError, add_leaderboard_parser, build_leaderboard, entry_and_seed
+from crane_rl.cli import main as cli_main
+from crane_rl.evaluation.evaluate import EvaluationError, evaluate
+from crane_rl.evaluation.leaderboard import LeaderboardError, build_leaderboard, entry_and_seed
 from crane_rl.scoring import metrics as M
 from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
 
@@ -143,10 +143,7 @@ def test_corrupt_and_missing_model_refused(tmp_path):
         evaluate(str(tmp_path / "missing.zip"), QUICK, out_dir=out, progress=False)
     assert not out.exists()
     # the CLI turns it into exit code 2 with a message
-    parser = argparse.ArgumentParser()
-    add_evaluate_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["evaluate", str(bad), "--suite", QUICK, "--out", str(out), "--no-progress"])
-    assert args.func(args) == 2
+    assert cli_main(["evaluate", str(bad), "--suite", QUICK, "--out", str(out), "--no-progress"]) == 2
     assert not out.exists()
 
 
@@ -231,7 +228,4 @@ def test_leaderboard_refuses_mixed_hashes(quick_results, tmp_path):
     with pytest.raises(LeaderboardError, match=r"zero\.json: suite_hash ffffffffffff"):
         build_leaderboard(tmp_path / "eval", tmp_path / "lb", n_boot=10, plots=False)
     assert not (tmp_path / "lb").exists()
-    parser = argparse.ArgumentParser()
-    add_leaderboard_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["leaderboard", "--results", str(tmp_path / "eval"), "--out", str(tmp_path / "lb")])
-    assert args.func(args) == 2
+    assert cli_main(["leaderboard", "--results", str(tmp_path / "eval"), "--out", str(tmp_path / "lb")]) == 2

@@ -3,7 +3,6 @@ backend errors before any job starts, the Ray path with a stand-in ray module, a
 
 from __future__ import annotations
 
-import argparse
 import json
 import socket
 import sys
@@ -19,9 +18,9 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 from crane_rl.baselines import train  # noqa: E402
-from crane_rl.evaluation.sweep import (  # noqa: E402  # noqa: E402
+from crane_rl.cli import main as cli_main  # noqa: E402
+from crane_rl.evaluation.sweep import (  # noqa: E402
     SweepError,
-    add_sweep_parser,
     backends,
     driver,
     job_specs,
@@ -42,10 +41,7 @@ def _config(tmp_path, name="sweep.yaml", **overrides) -> Path:
 
 
 def _cli(argv) -> int:
-    parser = argparse.ArgumentParser(prog="crane-rl")
-    add_sweep_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["sweep", *map(str, argv)])
-    return args.func(args)
+    return cli_main(["sweep", *map(str, argv)])
 
 
 def _status(out: Path) -> dict:

@@ -71,6 +71,7 @@ from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import Suite, load_suite
 from crane_rl.util.atomic import write_files
 from crane_rl.util.checks import int_at_least
+from crane_rl.util.commands import add_command
 from crane_rl.util.json_safe import json_text, to_json_safe
 from crane_rl.util.provenance import provenance
 
@@ -483,23 +484,11 @@ def evaluate(
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    try:
-        result = evaluate(
-            args.policy,
-            args.suite,
-            episodes=args.episodes,
-            workers=args.workers,
-            out_dir=args.out,
-            label=args.label,
-            seed_label=args.seed_label,
-            progress=not args.no_progress,
-            command=" ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None,
-            allow_pickle=args.allow_pickle,
-        )
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl evaluate: error: {exc}", file=sys.stderr)
-        print("nothing was written", file=sys.stderr)
-        return 2
+    options = {k: getattr(args, k) for k in ("episodes", "workers", "label", "seed_label", "allow_pickle")}
+    command = " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None
+    result = evaluate(
+        args.policy, args.suite, out_dir=args.out, progress=not args.no_progress, command=command, **options
+    )
     agg = result.summary["aggregate"]
     print(
         f"{result.summary['run']} on {result.summary['suite']} ({result.summary['n_episodes']} episodes): "
@@ -515,10 +504,8 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl evaluate`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser(
-        "evaluate",
-        help="run a policy on every scenario of a frozen suite (CSV + JSON)",
-        description=__doc__.split("\n\n")[0],
+    p = add_command(
+        subparsers, "evaluate", help="run a policy on every scenario of a frozen suite (CSV + JSON)", doc=__doc__
     )
     p.add_argument(
         "policy",
@@ -527,10 +514,7 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument("--suite", required=True, help="suite name, e.g. tower_test, ship_test, tower_ood, ship_quick")
     p.add_argument(
-        "--episodes",
-        type=int_at_least(1),
-        default=None,
-        help="only the first N scenarios (a partial run, written under <out>/<suite>/partial/)",
+        "--episodes", type=int_at_least(1), help="only the first N scenarios (a partial run: <out>/<suite>/partial/)"
     )
     p.add_argument(
         "--workers",
@@ -541,10 +525,7 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--out", default=DEFAULT_OUT, help="output root (files go to <out>/<suite>/)")
     p.add_argument("--label", default=None, help="entry name (default: the policy name or model name)")
     p.add_argument(
-        "--seed-label",
-        type=int_at_least(0),
-        default=None,
-        help="training seed of a learned entry: the run is named <label>-seed<N>",
+        "--seed-label", type=int_at_least(0), help="training seed of a learned entry: the run is <label>-seed<N>"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
@@ -553,5 +534,5 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
         help="allow loading a pickled SB3 model (model.zip / vecnormalize.pkl); unpickling can run "
         "arbitrary code, so only for your own runs. Weights-only folders never need it",
     )
-    p.set_defaults(func=_run_cli)
+    p.set_defaults(func=_run_cli, error_note="nothing was written")
     return p

@@ -142,16 +142,12 @@ def simulate_pendulum(
     mu0 = np.asarray(sway0, dtype=float)
     w0 = np.asarray(sway_rate0, dtype=float)
     span = (float(t_eval[0]), float(t_eval[-1]))
+
+    def solve(rhs, y0: np.ndarray):
+        return solve_ivp(rhs, span, y0, method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol)
+
     if form == "angles":
-        sol = solve_ivp(
-            _angle_rhs(path, length, damping, gravity, e_r, e_t),
-            span,
-            np.concatenate([mu0, w0]),
-            method="DOP853",
-            t_eval=t_eval,
-            rtol=rtol,
-            atol=atol,
-        )
+        sol = solve(_angle_rhs(path, length, damping, gravity, e_r, e_t), np.concatenate([mu0, w0]))
         mu_in, mu_out = sol.y[0], sol.y[1]
         offsets = np.array([payload_offset_from_angles(a, b, length, e_r) for a, b in zip(mu_in, mu_out)])
         offset_rates = _offset_rates(mu_in, mu_out, sol.y[2], sol.y[3], length, e_r, e_t)
@@ -159,15 +155,7 @@ def simulate_pendulum(
         d0 = payload_offset_from_angles(mu0[0], mu0[1], length, e_r)
         eps = 1e-7
         d0_rate = (payload_offset_from_angles(mu0[0] + eps * w0[0], mu0[1] + eps * w0[1], length, e_r) - d0) / eps
-        sol = solve_ivp(
-            _cartesian_rhs(path, length, damping, gravity),
-            span,
-            np.concatenate([d0, d0_rate]),
-            method="DOP853",
-            t_eval=t_eval,
-            rtol=rtol,
-            atol=atol,
-        )
+        sol = solve(_cartesian_rhs(path, length, damping, gravity), np.concatenate([d0, d0_rate]))
         offsets, offset_rates = sol.y[:3].T, sol.y[3:].T
         angles = np.array([sway_angles(d, e_r) for d in offsets])
         mu_in, mu_out = angles[:, 0], angles[:, 1]

@@ -78,7 +78,7 @@ def reproduction_ship_config(**overrides) -> ShipCraneConfig:
 def ship_scale_model_config(scale: float = 24.0, **overrides) -> ShipCraneConfig:
     """The thesis's 1:24 T-ACS crane model on the Carpal-wrist platform (section 5.1), see module doc."""
     base = ShipCraneConfig()
-    values = dict(
+    scaled = dict(
         boom_base=tuple(float(v) / scale for v in base.boom_base),
         boom_length=base.boom_length / scale,
         cable_length=1.0,
@@ -95,8 +95,7 @@ def ship_scale_model_config(scale: float = 24.0, **overrides) -> ShipCraneConfig
         physics_hz=240.0,
         control_hz=60.0,
     )
-    values.update(overrides)
-    return ShipCraneConfig(**values)
+    return ShipCraneConfig(**{**scaled, **overrides})
 
 
 # --------------------------------------------------------------------------------------------

@@ -43,6 +43,7 @@ def run_ship_scene(
     config: ShipCraneConfig,
     motion: MotionRecord,
     duration_s: float,
+    *,
     luff: float = WORST_CASE_LUFF,
     slew: float = 0.0,
     sway0: tuple[float, float] = (0.0, 0.0),

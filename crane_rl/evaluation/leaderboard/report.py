@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +29,7 @@ from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
 from crane_rl.tasks.suites import load_suite
 from crane_rl.util.atomic import write_files
+from crane_rl.util.commands import add_command
 
 CSV_COLUMNS = (
     "suite",
@@ -311,11 +311,7 @@ def build_leaderboard(
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    try:
-        result = build_leaderboard(args.results, args.out, n_boot=args.n_boot, seed=args.seed, plots=not args.no_plots)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl leaderboard: error: {exc}", file=sys.stderr)
-        return 2
+    result = build_leaderboard(args.results, args.out, n_boot=args.n_boot, seed=args.seed, plots=not args.no_plots)
     for r in result["rows"]:
         print(
             f"{r['suite']:16s} {r['entry']:16s} IQM {r['iqm_score']:7.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]  "
@@ -329,17 +325,13 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_leaderboard_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl leaderboard`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser(
-        "leaderboard",
-        help="aggregate evaluation summaries into a leaderboard (results/v1/leaderboard.{md,csv})",
-        description=__doc__.split("\n\n")[0],
-    )
+    p = add_command(subparsers, "leaderboard", help="aggregate evaluation summaries into a leaderboard", doc=__doc__)
     p.add_argument("--results", default="results/v1/eval", help="folder of <suite>/<run>.json summaries")
     p.add_argument("--out", default="results/v1", help="where leaderboard.md/.csv and the plots go")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap replicates")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.set_defaults(func=_run_cli)
+    p.set_defaults(func=_run_cli, error_note="nothing was written")
     return p
 
 

@@ -64,6 +64,7 @@ from crane_rl.evaluation.sweep.backends import BACKENDS
 from crane_rl.evaluation.sweep.config import packaged_sweeps
 from crane_rl.evaluation.sweep.driver import run_sweep
 from crane_rl.util.checks import int_at_least
+from crane_rl.util.commands import add_command
 
 __all__ = ["add_sweep_parser"]
 
@@ -79,10 +80,6 @@ def _run_cli(args: argparse.Namespace) -> int:
             connect_timeout=args.connect_timeout,
             dry_run=args.dry_run,
         )
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"crane-rl sweep: error: {exc}", file=sys.stderr)
-        print("no job was started", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:  # before any job started (while validating or connecting)
         print("crane-rl sweep: interrupted", file=sys.stderr)
         return 130
@@ -91,11 +88,8 @@ def _run_cli(args: argparse.Namespace) -> int:
 
 def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``crane-rl sweep`` (``set_defaults(func=...)``; the func returns an exit code)."""
-    p = subparsers.add_parser(
-        "sweep",
-        help="train + evaluate an algo x env x seed grid (local processes or Ray)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    p = add_command(
+        subparsers, "sweep", help="train and evaluate an algo x env x seed grid", doc=__doc__, full_doc=True
     )
     p.add_argument("config", help=f"sweep YAML file, or a packaged sweep name ({', '.join(packaged_sweeps())})")
     p.add_argument(
@@ -122,5 +116,5 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
         "--connect-timeout", type=float, default=15.0, help="seconds to wait for the Ray address to answer (default 15)"
     )
     p.add_argument("--dry-run", action="store_true", help="validate and list the jobs and their state; run nothing")
-    p.set_defaults(func=_run_cli)
+    p.set_defaults(func=_run_cli, error_note="no job was started")
     return p

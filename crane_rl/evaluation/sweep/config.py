@@ -141,22 +141,8 @@ def _check_train_args(value, where: str) -> dict:
             )
         if name not in valid:
             raise SweepError(f"{where}: unknown key {key!r}; valid keys are {valid}")
-        if name == "params":
-            if isinstance(v, list) and all(isinstance(x, str) for x in v):
-                try:
-                    v = parse_params(v)
-                except ValueError as exc:
-                    raise SweepError(f"{where}.params: {exc}") from None
-            if not isinstance(v, dict):
-                raise SweepError(f"{where}.params must be a mapping of hyperparameter -> value, got {v!r}")
-        if name == "env_kwargs":
-            if isinstance(v, str):
-                try:
-                    v = parse_env_kwargs(v)
-                except ValueError as exc:
-                    raise SweepError(f"{where}.env_kwargs: {exc}") from None
-            if not isinstance(v, dict):
-                raise SweepError(f"{where}.env_kwargs must be a mapping of env keyword arguments, got {v!r}")
+        if name in _MAPPING_ARGS:
+            v = _as_mapping(f"{where}.{name}", v, *_MAPPING_ARGS[name])
         if name == "hyperparams" and isinstance(v, str):
             v = str(Path(v).expanduser().resolve())  # relative to the current folder; workers may start elsewhere
         out[name] = v
@@ -187,6 +173,29 @@ def _check_int(value, key: str, where: str, minimum: int, allow_none: bool = Tru
         raise SweepError(
             f"{where}: {key!r} must be an integer >= {minimum}{' or null' if allow_none else ''}, got {value!r}"
         )
+    return value
+
+
+#: train args that are mappings, written in a sweep file either as one or in their CLI text form:
+#: name -> (is the CLI form, parse it, what the mapping holds)
+_MAPPING_ARGS = {
+    "params": (
+        lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v),
+        parse_params,
+        "hyperparameter -> value",
+    ),
+    "env_kwargs": (lambda v: isinstance(v, str), parse_env_kwargs, "env keyword arguments"),
+}
+
+
+def _as_mapping(where: str, value: Any, is_text: Callable[[Any], bool], parse: Callable[[Any], dict], holds: str):
+    if is_text(value):
+        try:
+            value = parse(value)
+        except ValueError as exc:
+            raise SweepError(f"{where}: {exc}") from None
+    if not isinstance(value, dict):
+        raise SweepError(f"{where} must be a mapping of {holds}, got {value!r}")
     return value
 
 

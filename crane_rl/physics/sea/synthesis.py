@@ -12,7 +12,7 @@ flows from the env's ``np_random``).
 from __future__ import annotations
 
 import math
-from typing import Literal, NamedTuple, overload
+from typing import NamedTuple
 
 import numpy as np
 
@@ -98,38 +98,6 @@ def wave_elevation_components(
     if total > 0.0:
         amp *= math.sqrt(m0_band / total)
     return WaveComponents(omega, amp, phase)
-
-
-@overload
-def irregular_ship_motion(
-    hs: float,
-    tp: float,
-    heading: float,
-    hull: ShipHull = ...,
-    gamma: float = ...,
-    duration_s: float = ...,
-    dt: float = ...,
-    n_components: int = ...,
-    *,
-    rng: np.random.Generator,
-    ramp_s: float = ...,
-    return_waves: Literal[False] = ...,
-) -> MotionRecord: ...
-@overload
-def irregular_ship_motion(
-    hs: float,
-    tp: float,
-    heading: float,
-    hull: ShipHull = ...,
-    gamma: float = ...,
-    duration_s: float = ...,
-    dt: float = ...,
-    n_components: int = ...,
-    *,
-    rng: np.random.Generator,
-    ramp_s: float = ...,
-    return_waves: Literal[True],
-) -> tuple[MotionRecord, WaveComponents]: ...
 
 
 def irregular_ship_motion(
