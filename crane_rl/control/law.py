@@ -25,6 +25,9 @@ sway angles in rad, sampled every ``history_dt`` seconds, the LAST row the newes
 current measurement) -- with at least ``law.history_samples`` rows. An environment can therefore
 hand a policy an observation holding that window and evaluate DPF from the observation alone
 (``crane_rl.control.controller.DPFController`` keeps the window for simulations).
+``evaluate`` computes the delayed offset (eqs. 3.24-3.25) and hands it to ``track(measurement,
+offset, offset_rate)``, the tracking half alone (inverse kinematics, PD): any other offset of the
+inertial target can be tracked the same way.
 
 Sensors: the law reads only what a real crane measures (thesis 3.3: cable angles, luff and slew
 angles and rates, ship motion sensors, cable length). It never reads the payload position or
@@ -264,6 +267,23 @@ class DPFLaw:
         return self.evaluate(measurement, sway_history).rate_command
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
+        """The delayed offset from the sway window (eqs. 3.24-3.25), then :meth:`track`."""
+        raise NotImplementedError
+
+    def track(
+        self,
+        measurement: DPFMeasurement,
+        offset: np.ndarray,
+        offset_rate: np.ndarray,
+        delayed_sway: np.ndarray | None = None,
+    ) -> DPFOutput:
+        """DPF's tracking half: the suspension point to ``operator target + offset`` (inertial xy, m).
+
+        Inverse kinematics with the measured ship pose (eqs. 3.20-3.21 / 3.26-3.27) gives the
+        reference drive positions, PD with the reference rate's feedforward the rate command (module
+        docstring). ``offset``/``offset_rate`` are for t + lead. :meth:`evaluate` passes DPF's delayed
+        offset; anything else may move the suspension point (an env's ``target_offset`` action mode).
+        ``delayed_sway`` is recorded in the output (NaN when None: no sway feedback)."""
         raise NotImplementedError
 
 
@@ -312,6 +332,19 @@ class ShipCraneDPF(DPFLaw):
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
         m = measurement
         h = self._history(sway_history)
+        heading = m.platform_pose[5] + m.drive_position[1]
+        heading_rate = m.drive_rate[1] + (m.platform_rate[5] if m.platform_rate is not None else 0.0)
+        offset, offset_rate, delayed = self._offset(h, m.cable_length, heading, heading_rate)
+        return self.track(m, offset, offset_rate, delayed)
+
+    def track(
+        self,
+        measurement: DPFMeasurement,
+        offset: np.ndarray,
+        offset_rate: np.ndarray,
+        delayed_sway: np.ndarray | None = None,
+    ) -> DPFOutput:
+        m = measurement
         lead = self.lead
         # ship pose and its rate extrapolated to t + lead
         pose, pose_rate = m.platform_pose, m.platform_rate
@@ -321,9 +354,7 @@ class ShipCraneDPF(DPFLaw):
             pose_rate = pose_rate + lead * accel
         op = m.operator_position + lead * m.operator_rate
         x_i, x_i_rate = self.operator_target(*op, *m.operator_rate)
-        heading = m.platform_pose[5] + m.drive_position[1]
-        heading_rate = m.drive_rate[1] + (m.platform_rate[5] if m.platform_rate is not None else 0.0)
-        offset, offset_rate, delayed = self._offset(h, m.cable_length, heading, heading_rate)
+        delayed = np.full(3, np.nan) if delayed_sway is None else delayed_sway
         target = x_i + offset
         try:
             q_ref = np.array(
@@ -407,14 +438,25 @@ class TowerCraneDPF(DPFLaw):
         )
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
-        m, cfg = measurement, self.config
+        m = measurement
         h = self._history(sway_history)
+        offset, offset_rate, delayed = self._offset(h, m.cable_length, m.drive_position[0], m.drive_rate[0])
+        return self.track(m, offset, offset_rate, delayed)
+
+    def track(
+        self,
+        measurement: DPFMeasurement,
+        offset: np.ndarray,
+        offset_rate: np.ndarray,
+        delayed_sway: np.ndarray | None = None,
+    ) -> DPFOutput:
+        m, cfg = measurement, self.config
         theta_i, r_i = m.operator_position + self.lead * m.operator_rate
         theta_i_rate, r_i_rate = m.operator_rate
         x_i = polar_target(r_i, theta_i)
         e_r_i = np.array([math.cos(theta_i), math.sin(theta_i)])
         x_i_rate = r_i_rate * e_r_i + r_i * theta_i_rate * np.array([-e_r_i[1], e_r_i[0]])
-        offset, offset_rate, delayed = self._offset(h, m.cable_length, m.drive_position[0], m.drive_rate[0])
+        delayed = np.full(3, np.nan) if delayed_sway is None else delayed_sway
         target = x_i + offset
         target_rate = x_i_rate + offset_rate
         radius, angle = solve_radius_angle(target, reference_angle=m.drive_position[0])

@@ -4,6 +4,16 @@ A scenario pins everything random about an episode, so an evaluation suite is a 
 scenarios and every policy meets exactly the same seas (a paired design). ``sample_*`` draw
 from the training distribution with the env's ``np_random``; ``*.from_dict`` refuses unknown
 keys with the list of valid ones. Angles are in degrees here (user-facing), SI otherwise.
+
+Realism knobs (both cranes, all no-ops at their defaults, so scenarios written before them load and
+replay unchanged): ``latency_steps`` (the drive-rate command reaches the drives that many control
+steps late), ``drive_lag_s`` (first-order lag of the drives' commanded rate, before their limits),
+``damping_scale`` (the plant's damping factor c of eqs. 2.2-2.3 is the crane config's times this: a
+model mismatch for model-based controllers such as DPF, whose stability margin eq. 3.10 reads c),
+``cable_length_error`` (relative error of the cable length the sensors report); ship only:
+``mru_noise`` and ``mru_bias``, levels of the motion reference unit's white noise and per-episode
+bias in multiples of :data:`MRU_SCALE`. The ``robust=True`` samplers add them to the training
+distribution from :data:`ROBUST_RANGES`.
 """
 
 from __future__ import annotations
@@ -28,11 +38,54 @@ RAMP_S = 10.0
 #: Trolley radii (m) of TowerCrane-v0's training distribution: from 0.4 m out to the thesis's
 #: 40 in (section 5.4), where the scale model's manoeuvres start by default.
 TOWER_TROLLEY_RANGE = (0.4, 1.016)
+#: Standard deviation of a level-1 MRU error per channel: rows pose, rate, acceleration; columns sway,
+#: surge, heave (m, m/s, m/s^2) and roll, pitch, yaw (rad, rad/s, rad/s^2). A marine motion reference
+#: unit's order of accuracy: 5 cm heave / 0.02 deg attitude, 2 cm/s / 0.01 deg/s, 2 cm/s^2 / 0.01 deg/s^2.
+MRU_SCALE = np.array(
+    [
+        [0.05, 0.05, 0.05, *np.radians([0.02, 0.02, 0.02])],
+        [0.02, 0.02, 0.02, *np.radians([0.01, 0.01, 0.01])],
+        [0.02, 0.02, 0.02, *np.radians([0.01, 0.01, 0.01])],
+    ]
+)
+#: Ranges of the realism knobs in the robust training distributions (``robust=True``), uniform;
+#: ``latency_steps`` an integer in the closed range, ``drive_lag_s`` per crane.
+ROBUST_RANGES = {
+    "mru_noise": (0.5, 2.0),
+    "mru_bias": (0.0, 1.0),
+    "latency_steps": (0, 2),
+    "drive_lag_s": {"ship": (0.0, 0.3), "tower": (0.0, 0.05)},
+    "damping_scale": (0.5, 2.0),
+    "cable_length_error": (-0.05, 0.05),
+}
+
+
+def _check_realism(scenario) -> None:
+    """Validate the realism knobs both scenario classes share (module docstring)."""
+    steps = scenario.latency_steps
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 0 <= steps <= 100:
+        raise ValueError(f"latency_steps must be an integer in [0, 100], got {steps!r}")
+    require_range("drive_lag_s", scenario.drive_lag_s, 0.0, 10.0)
+    require_range("damping_scale", scenario.damping_scale, 0.0, 100.0)
+    require_range("cable_length_error", scenario.cable_length_error, -0.5, 0.5)
+
+
+def _sample_realism(rng: np.random.Generator, crane: str) -> dict:
+    """The shared realism knobs drawn from :data:`ROBUST_RANGES` (``crane``: ``"ship"``/``"tower"``)."""
+    r = ROBUST_RANGES
+    low, high = r["latency_steps"]
+    return {
+        "latency_steps": int(rng.integers(low, high + 1)),
+        "drive_lag_s": float(rng.uniform(*r["drive_lag_s"][crane])),
+        "damping_scale": float(rng.uniform(*r["damping_scale"])),
+        "cable_length_error": float(rng.uniform(*r["cable_length_error"])),
+    }
 
 
 @dataclass(frozen=True)
 class ShipScenario:
-    """One ship-crane episode. ``sea`` is one of SEA_KINDS, ``task`` one of SHIP_TASKS."""
+    """One ship-crane episode. ``sea`` is one of SEA_KINDS, ``task`` one of SHIP_TASKS; the realism
+    knobs (``mru_noise`` ... ``cable_length_error``) are described in the module docstring."""
 
     scenario_id: str = "custom"
     duration_s: float = 120.0
@@ -57,6 +110,12 @@ class ShipScenario:
     sway_in0_deg: float = 0.0
     sway_out0_deg: float = 0.0
     sensor_noise_deg: float = 0.0
+    mru_noise: float = 0.0
+    mru_bias: float = 0.0
+    latency_steps: int = 0
+    drive_lag_s: float = 0.0
+    damping_scale: float = 1.0
+    cable_length_error: float = 0.0
 
     def __post_init__(self) -> None:
         if self.sea not in SEA_KINDS:
@@ -70,6 +129,9 @@ class ShipScenario:
         require_range("tp", self.tp, 0.0, None, low_inclusive=False)
         require_range("task_period_s", self.task_period_s, 0.0, None, low_inclusive=False)
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
+        require_range("mru_noise", self.mru_noise, 0.0, 100.0)
+        require_range("mru_bias", self.mru_bias, 0.0, 100.0)
+        _check_realism(self)
 
     @classmethod
     def from_dict(cls, values: dict) -> ShipScenario:
@@ -121,9 +183,16 @@ class ShipScenario:
 
 
 def sample_ship_scenario(
-    rng: np.random.Generator, duration_s: float = 120.0, sea_states=(3, 4, 5, 6), scenario_id: str = "sampled"
+    rng: np.random.Generator,
+    duration_s: float = 120.0,
+    sea_states: tuple[int, ...] = (3, 4, 5, 6),
+    scenario_id: str = "sampled",
+    robust: bool = False,
 ) -> ShipScenario:
-    """Training distribution of ``ShipCrane-v0`` (documented in the README's env card)."""
+    """Training distribution of ``ShipCrane-v0`` (documented in the README's env card).
+
+    ``robust=True`` adds the realism knobs from :data:`ROBUST_RANGES`, drawn after the rest, so
+    the same generator state gives the same sea, load and task with or without them."""
     code = int(rng.choice(sea_states))
     hs, tp = sample_sea(code, rng)
     task = str(rng.choice(SHIP_TASKS, p=[0.5, 0.3, 0.2]))
@@ -134,7 +203,7 @@ def sample_ship_scenario(
         amplitude, period = float(rng.uniform(-15.0, 15.0)), float(rng.uniform(40.0, 80.0))
     else:
         amplitude, period = 0.0, 40.0
-    return ShipScenario(
+    scenario = ShipScenario(
         scenario_id=scenario_id,
         duration_s=duration_s,
         sea="irregular",
@@ -154,12 +223,22 @@ def sample_ship_scenario(
         sway_out0_deg=float(rng.uniform(-5.0, 5.0)),
         sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
     )
+    if not robust:
+        return scenario
+    return dataclasses.replace(
+        scenario,
+        mru_noise=float(rng.uniform(*ROBUST_RANGES["mru_noise"])),
+        mru_bias=float(rng.uniform(*ROBUST_RANGES["mru_bias"])),
+        **_sample_realism(rng, "ship"),
+    )
 
 
 @dataclass(frozen=True)
 class TowerScenario:
     """One tower-crane episode. ``task`` is one of TOWER_TASKS; gusts are a constant horizontal
-    force on the payload (N) from ``gust_start_s`` for ``gust_duration_s``, at ``gust_heading_deg``."""
+    force on the payload (N) from ``gust_start_s`` for ``gust_duration_s``, at ``gust_heading_deg``.
+    The realism knobs (``latency_steps`` ... ``cable_length_error``) are described in the module
+    docstring."""
 
     scenario_id: str = "custom"
     duration_s: float = 20.0
@@ -177,6 +256,10 @@ class TowerScenario:
     gust_start_s: float = 5.0
     gust_duration_s: float = 2.0
     sensor_noise_deg: float = 0.0
+    latency_steps: int = 0
+    drive_lag_s: float = 0.0
+    damping_scale: float = 1.0
+    cable_length_error: float = 0.0
 
     def __post_init__(self) -> None:
         if self.task not in TOWER_TASKS:
@@ -184,6 +267,7 @@ class TowerScenario:
         require_range("duration_s", self.duration_s, 0.0, None, low_inclusive=False)
         require_range("gust_duration_s", self.gust_duration_s, 0.0, None)
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
+        _check_realism(self)
 
     @classmethod
     def from_dict(cls, values: dict) -> TowerScenario:
@@ -219,13 +303,17 @@ def sample_tower_scenario(
     duration_s: float = 20.0,
     trolley_range: tuple[float, float] = TOWER_TROLLEY_RANGE,
     scenario_id: str = "sampled",
+    robust: bool = False,
 ) -> TowerScenario:
-    """Training distribution of ``TowerCrane-v0`` (documented in the README's env card)."""
+    """Training distribution of ``TowerCrane-v0`` (documented in the README's env card).
+
+    ``robust=True`` adds the realism knobs from :data:`ROBUST_RANGES` (drawn after the rest, as
+    for :func:`sample_ship_scenario`)."""
     task = str(rng.choice(TOWER_TASKS))
     lo, hi = trolley_range
     trolley0 = float(rng.uniform(lo, hi))
     gust = bool(rng.random() < 0.5)
-    return TowerScenario(
+    scenario = TowerScenario(
         scenario_id=scenario_id,
         duration_s=duration_s,
         task=task,
@@ -243,3 +331,4 @@ def sample_tower_scenario(
         gust_duration_s=float(rng.uniform(0.5, 2.0)),
         sensor_noise_deg=float(rng.uniform(0.0, 0.2)),
     )
+    return dataclasses.replace(scenario, **_sample_realism(rng, "tower")) if robust else scenario

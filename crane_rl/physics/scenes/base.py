@@ -57,7 +57,11 @@ _CABLE_IN, _CABLE_OUT, _PAYLOAD = 0, 1, 2
 
 @dataclass
 class SceneState:
-    """What the scene measured at the end of a control step (SI units, radians)."""
+    """What the scene measured at the end of a control step (SI units, radians).
+
+    ``drive_saturation``: which limit clipped each drive in the step, shape (3, n_drives), rows
+    ``crane_rl.physics.drives.SATURATION_KINDS`` (rate, accel, travel); ``drive_saturated`` is
+    their OR."""
 
     t: float
     sway_in: float
@@ -67,6 +71,7 @@ class SceneState:
     drive_position: np.ndarray
     drive_rate: np.ndarray
     drive_saturated: np.ndarray
+    drive_saturation: np.ndarray
     cable_length: float
     suspension_point: np.ndarray
     payload_position: np.ndarray
@@ -255,6 +260,14 @@ class CraneScene:
             self._place_visuals()
         return self.state
 
+    def set_damping(self, damping: float) -> None:
+        """The damping factor ``c`` (1/s) of the force ``-2 c m v`` (eqs. 2.2-2.3) from now on.
+
+        The environments scale the config's factor per scenario (``damping_scale``): a plant whose
+        damping differs from the one a model-based controller assumes."""
+        require_range("damping", damping, 0.0, None)
+        self.damping = float(damping)
+
     def set_payload_mass(self, mass: float) -> None:
         self.payload_mass = float(mass)
         self.client.changeDynamics(self.body, _PAYLOAD, mass=mass, localInertiaDiagonal=self._payload_inertia(mass))
@@ -410,6 +423,7 @@ class CraneScene:
             drive_position=self.drives.position.copy(),
             drive_rate=self.drives.rate.copy(),
             drive_saturated=self.drives.saturated.copy(),
+            drive_saturation=self.drives.saturation.copy(),
             cable_length=length,
             suspension_point=tip.copy(),
             payload_position=pos,
