@@ -1,8 +1,16 @@
 """Common machinery of the crane environments (Gymnasium >= 1.0 API; README "Environment cards").
 
-Action: Box [-1, 1]^2, a rate correction superimposed on the operator's command (the thesis's
-"transparent" superposition): drive rate command = operator rate + action * drive rate limit.
-A zero action is the uncontrolled, operator-only crane.
+Action: Box [-1, 1]^2, in one of :data:`ACTION_MODES` (the ``action_mode`` keyword):
+
+* ``"rate"``: a rate correction superimposed on the operator's command (the thesis's
+  "transparent" superposition): drive rate command = operator rate + action * drive rate limit.
+  A zero action is the uncontrolled, operator-only crane.
+* ``"target_offset"``: an offset of the suspension point's inertial target, (in-plane / radial
+  along the slew heading, out-of-plane / tangential) times the crane's ``max_offset_m``, which the
+  crane tracks the way DPF does (``DPFLaw.track``: operator target + offset -> inverse kinematics
+  with the measured ship pose, eqs. 3.20-3.21 / 3.26-3.27 -> PD with feedforward -> rate command).
+  A zero action holds the operator's inertial target (a motion-compensated crane, not the
+  operator-only one); DPF itself is the offset of eqs. 3.24-3.25.
 
 Observation: a flat float32 vector of what a real crane measures; ``obs_index`` names every
 slice (``env.unwrapped.obs_index["sway_in_history"]`` etc.). It ends with a history window of
@@ -16,7 +24,21 @@ Reward (per control step, integrated over time so it does not depend on the cont
 ``effort_cost = w_effort |a|^2``. Each term is in ``info``.
 
 Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
-(``info["sway_limit"]``) terminates; the scenario's duration truncates.
+(``info["sway_limit"]``) terminates; the scenario's duration truncates. From benchmark v1 on, the
+terminating step's reward also carries ``info["termination_penalty"]``, the rest of the scenario
+charged at the sway cost of the limit in both planes, ``-(duration - t) 2 (limit / sway_ref)^2``:
+as the v1 metrics count unsimulated time as sway at the limit, dying early never pays.
+
+Randomness: scenarios are sampled with ``np_random``. In v0 the sensor noise draws from it too; from
+v1 on every measurement error (sway-sensor noise, MRU noise and bias) draws from ``noise_rng``,
+seeded at each reset by ``np_random.integers(2**63)`` before the scenario is sampled, so the noise
+of an episode is a function of the reset's seed alone: a pinned scenario replays the noise of the
+sampled one, whatever the env did before.
+
+Realism knobs of the scenario (``crane_rl.tasks.scenarios``; no-ops at their defaults, in every
+version): ``latency_steps`` delays the drive-rate command (an env-side queue), ``drive_lag_s`` and
+``damping_scale`` are handed to the scene's drives and damping at reset, ``cable_length_error``
+scales the observed cable length; the ship env adds the MRU errors.
 """
 
 from __future__ import annotations
@@ -31,8 +53,16 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from crane_rl.control.gains import load_dpf_settings
+from crane_rl.control.law import DPFLaw, DPFMeasurement
 from crane_rl.envs.cranes import CraneSpec
+from crane_rl.envs.registration import BENCHMARK_VERSIONS
+from crane_rl.physics.drives import SATURATION_KINDS
+from crane_rl.physics.kinematics import heading_radial
 from crane_rl.physics.scenes.base import SceneState
+
+#: The action modes (module docstring).
+ACTION_MODES = ("rate", "target_offset")
 
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
 OBS_BOUNDS = {
@@ -62,7 +92,8 @@ class RewardWeights:
 class CraneEnv(gym.Env):
     """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
     gives its keyword arguments and their defaults in its own ``__init__`` signature, and
-    implements how a scenario starts the scene (``_start``).
+    implements how a scenario starts the scene (``_start``) and the slew heading of its measured
+    fields (``_heading``, for the ``target_offset`` action mode).
 
     ``self.crane`` is the crane's spec with the config this env built (its drive limits are the
     scene's); ``self.config`` is that config.
@@ -87,6 +118,8 @@ class CraneEnv(gym.Env):
         control_hz: float,
         scene: Mapping[str, Any] | None,
         episode_s: float,
+        benchmark_version: int,
+        action_mode: str,
         unknown: Mapping[str, Any],
     ):
         if unknown:
@@ -96,6 +129,12 @@ class CraneEnv(gym.Env):
                 if p.kind is inspect.Parameter.KEYWORD_ONLY
             )
             raise ValueError(f"unknown {type(self).__name__} option(s) {sorted(unknown)}; valid options are {valid}")
+        if benchmark_version not in BENCHMARK_VERSIONS:
+            raise ValueError(f"benchmark_version must be one of {list(BENCHMARK_VERSIONS)}, got {benchmark_version!r}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {list(ACTION_MODES)}, got {action_mode!r}")
+        self.benchmark_version = int(benchmark_version)
+        self.action_mode = action_mode
         scene_cfg = dict(scene or {})
         scene_cfg.setdefault("control_hz", control_hz)
         scene_cfg.setdefault("physics_hz", physics_hz)
@@ -130,15 +169,30 @@ class CraneEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._history = np.zeros((2, self.history_len))
         self._last_obs: np.ndarray | None = None
+        self._last_fields: dict[str, Any] = {}
+        self._pending: list[np.ndarray] = []  # drive-rate commands on their way (latency_steps)
+        self.noise_rng: np.random.Generator | None = None  # set at every reset (_begin_episode)
         self.t = 0.0
+        self.tracker = self._offset_tracker() if action_mode == "target_offset" else None
         self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
+
+    def _offset_tracker(self) -> DPFLaw:
+        """DPF's law with the crane's tracking gains, used only for its tracking half (``track``)."""
+        gains, tracking = load_dpf_settings(self.crane.dpf_gains)
+        reach = {"strict_reach": False} if self.crane.on_ship else {}
+        return self.crane.dpf_law(gains, self.config, tracking, check_stability=False, **reach)
 
     def _as_scenario(self, scenario):
         cls = self.crane.scenario_cls
         return scenario if isinstance(scenario, cls) else cls.from_dict(scenario)
 
     def _begin_episode(self, options: dict) -> SceneState:
-        """Pick the episode's scenario (pinned, sampled or the default) and start the scene."""
+        """Seed the episode's measurement noise (v1), pick its scenario (pinned, sampled or the
+        default), apply its realism knobs and start the scene."""
+        if self.benchmark_version >= 1:
+            self.noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+        else:
+            self.noise_rng = self.np_random
         pinned = options.get("scenario")
         if pinned is not None:
             scenario = self._as_scenario(pinned)
@@ -149,7 +203,12 @@ class CraneEnv(gym.Env):
         self.scenario = scenario
         self.duration_s = scenario.duration_s
         self.sensor_noise = np.radians(scenario.sensor_noise_deg)
-        return self._start(scenario)
+        self.scene.set_damping(self.config.damping * scenario.damping_scale)
+        self.scene.drives.set_lag(scenario.drive_lag_s)
+        state = self._start(scenario)
+        self._pending = [state.drive_rate.copy() for _ in range(scenario.latency_steps)]
+        self._draw_episode_errors()
+        return state
 
     # -- hooks ------------------------------------------------------------------------------
     def _operator_command(self, t: float):
@@ -179,6 +238,13 @@ class CraneEnv(gym.Env):
         """Force (N) on the payload during the coming control period (wind gusts); None: none."""
         return None
 
+    def _draw_episode_errors(self) -> None:
+        """Draw the episode's constant sensor errors from ``noise_rng`` (the ship's MRU bias)."""
+
+    def _heading(self, fields: Mapping[str, Any]) -> tuple[float, float]:
+        """The measured slew heading (rad, from inertial x) and its rate, from the observation's fields."""
+        raise NotImplementedError
+
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -193,7 +259,9 @@ class CraneEnv(gym.Env):
         command = self._operator_command(self.t)
         self._command = command
         obs = self._observation(state, command, measured)
-        info = self._info(state, command, np.zeros(2), {}, self._tracking_error(state, command))
+        costs = dict.fromkeys(("sway_cost", "tracking_cost", "effort_cost"), 0.0)
+        info = self._info(state, command, np.zeros(2), costs, self._tracking_error(state, command))
+        info.update(rate_command=np.full(2, np.nan), diverged=False, sway_limit=False, termination_penalty=0.0)
         return obs, info
 
     def step(self, action):
@@ -205,8 +273,15 @@ class CraneEnv(gym.Env):
         a = np.minimum(np.maximum(a, -1.0), 1.0)
         command = self._command  # the operator's command at self.t, computed by the last reset/step
         force = self._external_force()
-        rate_command = command.rate + a * self.scene.drives.limits.rate_max
-        state = self.scene.step(rate_command, 0.0, force)
+        if self.tracker is None:
+            rate_command = command.rate + a * self.scene.drives.limits.rate_max
+        else:
+            rate_command = self._track_offset(a)
+        applied = rate_command
+        if self._pending:
+            self._pending.append(rate_command)
+            applied = self._pending.pop(0)
+        state = self.scene.step(applied, 0.0, force)
         self.t += self.control_dt
         next_command = self._command = self._operator_command(self.t)
         diverged = bool(state.diverged)
@@ -232,18 +307,57 @@ class CraneEnv(gym.Env):
         sway_limit = (not diverged) and max(abs(state.sway_in), abs(state.sway_out)) > self.sway_limit
         terminated = bool(diverged or sway_limit)
         truncated = bool((not terminated) and self.t >= self.duration_s - 1e-9)
+        penalty = self._termination_penalty() if terminated and self.benchmark_version >= 1 else 0.0
+        if penalty:
+            reward += penalty
         obs = self._last_obs.copy() if diverged else self._observation(state, next_command, measured)
         info = self._info(state, next_command, a, costs, tracking_error)
-        info.update(diverged=diverged, sway_limit=bool(sway_limit))
+        info.update(
+            rate_command=np.array(rate_command, dtype=float),
+            diverged=diverged,
+            sway_limit=bool(sway_limit),
+            termination_penalty=float(penalty),
+        )
         return obs, float(reward), terminated, truncated, info
+
+    def _termination_penalty(self) -> float:
+        """The rest of the scenario at the sway cost of the limit in both planes (v1; module docstring)."""
+        sway_ref = math.radians(self.reward_weights.sway_ref_deg)
+        return -max(self.duration_s - self.t, 0.0) * 2.0 * (self.sway_limit / sway_ref) ** 2
+
+    def _track_offset(self, a: np.ndarray) -> np.ndarray:
+        """``target_offset`` mode: the rate command that tracks operator target + offset (module docstring).
+
+        The offset is resolved along the measured slew heading extrapolated to t + lead, where the
+        law evaluates its reference; it turns with the heading (its rate), the action held."""
+        f = self._last_fields
+        law = self.tracker
+        measurement = DPFMeasurement(
+            operator_position=f["operator_position"],
+            operator_rate=f["operator_rate"],
+            drive_position=f["drive_position"],
+            drive_rate=f["drive_rate"],
+            cable_length=float(f["cable_length"]),
+            platform_pose=f.get("ship_pose", np.zeros(6)),
+            platform_rate=f.get("ship_rate"),
+            platform_accel=f.get("ship_accel"),
+        )
+        heading, heading_rate = self._heading(f)
+        e_r = heading_radial(heading + law.lead * heading_rate)[:2]
+        e_t = np.array([-e_r[1], e_r[0]])
+        radial, tangential = a * self.crane.max_offset_m
+        offset = radial * e_r + tangential * e_t
+        offset_rate = heading_rate * (radial * e_t - tangential * e_r)
+        return law.track(measurement, offset, offset_rate).rate_command
 
     def _measure(self, state: SceneState) -> np.ndarray:
         """Sway angles as the encoders give them: true angles plus the scenario's sensor noise."""
-        noise = self.sensor_noise * self.np_random.standard_normal(2) if self.sensor_noise > 0 else 0.0
+        noise = self.sensor_noise * self.noise_rng.standard_normal(2) if self.sensor_noise > 0 else 0.0
         return np.array([state.sway_in, state.sway_out]) + noise
 
     def _observation(self, state: SceneState, command, measured: np.ndarray) -> np.ndarray:
         fields = self._fields(state, command)
+        fields["cable_length"] = fields["cable_length"] * (1.0 + self.scenario.cable_length_error)
         fields["sway"] = measured
         # Encoders give angles; rates are their backward difference, noise included.
         fields["sway_rate"] = (self._history[:, -1] - self._history[:, -2]) / self.control_dt
@@ -254,7 +368,7 @@ class CraneEnv(gym.Env):
         np.minimum(np.maximum(leading, self._leading_low, out=leading), self._leading_high, out=leading)
         obs[self.obs_index["sway_in_history"]] = self._history[0]
         obs[self.obs_index["sway_out_history"]] = self._history[1]
-        self._last_obs = obs
+        self._last_obs, self._last_fields = obs, fields
         return obs
 
     def _info(self, state: SceneState, command, action: np.ndarray, costs: dict, tracking_error: float) -> dict:
@@ -265,6 +379,7 @@ class CraneEnv(gym.Env):
             "drive_position": state.drive_position.copy(),
             "drive_rate": state.drive_rate.copy(),
             "drive_saturated": state.drive_saturated.copy(),
+            **{f"saturated_{kind}": state.drive_saturation[i].copy() for i, kind in enumerate(SATURATION_KINDS)},
             "operator_position": command.position.copy(),
             "operator_rate": command.rate.copy(),
             "tracking_error": float(tracking_error),

@@ -1,6 +1,7 @@
 """One spec per crane: every per-crane fact the envs, policies, evaluator and reports need.
 
-A :class:`CraneSpec` names the crane (``"ship"`` / ``"tower"``), its registered env ids, the
+A :class:`CraneSpec` names the crane (``"ship"`` / ``"tower"``), its registered env ids (per
+benchmark version), the
 classes that build it (config, scene, scenario, DPF law), its DPF gain sets, its evaluation
 suites and its training distribution's facts, together with the :class:`CraneConfig` it was
 built with (so the drive limits are the ones the scene enforces). ``env.unwrapped.crane`` is the
@@ -15,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from crane_rl.control.law import DPFLaw, ShipCraneDPF, TowerCraneDPF
-from crane_rl.envs.registration import SHIP_ENV_IDS, TOWER_ENV_IDS
+from crane_rl.envs.registration import SHIP_ENV_IDS_BY_VERSION, TOWER_ENV_IDS_BY_VERSION
 from crane_rl.physics.crane_config import CraneConfig, ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.drives import DriveLimits
 from crane_rl.physics.scenes.base import CraneScene
@@ -52,7 +53,10 @@ class CraneSuites:
 class CraneSpec:
     """What makes one crane of the benchmark.
 
-    ``env_ids``: registered ids, the randomised training env first. ``on_ship``: the crane stands
+    ``env_ids_by_version``: registered ids per benchmark version (index = version), the randomised
+    training env first; ``env_ids`` all of them. ``max_offset_m``: the largest offset (m) of the
+    suspension point's inertial target that an action commands in the envs' ``target_offset`` action
+    mode (a full action of 1 in one direction). ``on_ship``: the crane stands
     on a moving ship, so its observation carries ``ship_pose``/``ship_rate``/``ship_accel`` and
     DPF inverts the kinematics with the measured ship pose (eqs. 3.20-3.21). ``dpf_gains``: the
     thesis's gain set in ``configs/dpf_gains.yaml``; ``tuned_gains``: the tuned one in
@@ -61,7 +65,7 @@ class CraneSpec:
     """
 
     name: str
-    env_ids: tuple[str, ...]
+    env_ids_by_version: tuple[tuple[str, ...], ...]
     config_cls: type[CraneConfig]
     scene_cls: type[CraneScene]
     scenario_cls: type
@@ -72,12 +76,26 @@ class CraneSpec:
     tuned_gains: str
     suites: CraneSuites
     config: CraneConfig
+    max_offset_m: float
     trolley_range: tuple[float, float] | None = None
 
     @property
+    def env_ids(self) -> tuple[str, ...]:
+        """Every registered id of this crane, oldest benchmark version first."""
+        return tuple(env_id for ids in self.env_ids_by_version for env_id in ids)
+
+    @property
     def env_id(self) -> str:
-        """The randomised training env's id."""
-        return self.env_ids[0]
+        """The randomised training env's id in benchmark v0 (the v0 suites' env)."""
+        return self.env_id_for(0)
+
+    def env_id_for(self, version: int) -> str:
+        """The randomised training env's id in benchmark ``version``."""
+        if not 0 <= version < len(self.env_ids_by_version):
+            raise ValueError(
+                f"unknown benchmark version {version!r}; versions are {list(range(len(self.env_ids_by_version)))}"
+            )
+        return self.env_ids_by_version[version][0]
 
     @property
     def drive_limits(self) -> DriveLimits:
@@ -93,7 +111,7 @@ class CraneSpec:
 
 SHIP_CRANE = CraneSpec(
     name="ship",
-    env_ids=SHIP_ENV_IDS,
+    env_ids_by_version=SHIP_ENV_IDS_BY_VERSION,
     config_cls=ShipCraneConfig,
     scene_cls=ShipCraneScene,
     scenario_cls=ShipScenario,
@@ -104,10 +122,11 @@ SHIP_CRANE = CraneSpec(
     tuned_gains="ship_crane",
     suites=CraneSuites.for_crane("ship"),
     config=ShipCraneConfig(),
+    max_offset_m=2.0,
 )
 TOWER_CRANE = CraneSpec(
     name="tower",
-    env_ids=TOWER_ENV_IDS,
+    env_ids_by_version=TOWER_ENV_IDS_BY_VERSION,
     config_cls=TowerCraneConfig,
     scene_cls=TowerCraneScene,
     scenario_cls=TowerScenario,
@@ -118,6 +137,7 @@ TOWER_CRANE = CraneSpec(
     tuned_gains="tower_crane",
     suites=CraneSuites.for_crane("tower"),
     config=TowerCraneConfig(),
+    max_offset_m=0.1,
     trolley_range=TOWER_TROLLEY_RANGE,
 )
 #: Every crane by name.

@@ -10,7 +10,7 @@ import numpy as np
 from crane_rl.envs.base import CraneEnv, RewardWeights
 from crane_rl.envs.cranes import SHIP_CRANE
 from crane_rl.physics.kinematics import boom_tip_target_stationary
-from crane_rl.tasks.scenarios import ShipScenario
+from crane_rl.tasks.scenarios import MRU_SCALE, ShipScenario
 
 #: The thesis's chapter 4 worst case as a pinned scenario (ShipCraneResonance-v0).
 RESONANCE_SCENARIO = ShipScenario(
@@ -98,6 +98,7 @@ class ShipCraneEnv(CraneEnv):
     )
     crane = SHIP_CRANE
     default_scenario = RESONANCE_SCENARIO
+    _mru_bias: np.ndarray | None = None  # this episode's MRU bias (rows pose, rate, accel); None: none
 
     def __init__(
         self,
@@ -112,6 +113,8 @@ class ShipCraneEnv(CraneEnv):
         control_hz: float = 20.0,
         scene: Mapping[str, Any] | None = None,
         episode_s: float = 120.0,
+        benchmark_version: int = 0,
+        action_mode: str = "rate",
         **unknown: Any,
     ):
         super().__init__(
@@ -125,6 +128,8 @@ class ShipCraneEnv(CraneEnv):
             control_hz=control_hz,
             scene=scene,
             episode_s=episode_s,
+            benchmark_version=benchmark_version,
+            action_mode=action_mode,
             unknown=unknown,
         )
 
@@ -147,14 +152,41 @@ class ShipCraneEnv(CraneEnv):
             command.position[0], command.position[1], np.array(cfg.boom_base), cfg.boom_length
         )
 
+    def _draw_episode_errors(self) -> None:
+        """The MRU's bias for the episode: ``mru_bias`` x ``MRU_SCALE`` x a standard normal per channel."""
+        level = self.scenario.mru_bias
+        self._mru_bias = level * MRU_SCALE * self.noise_rng.standard_normal(MRU_SCALE.shape) if level > 0 else None
+
+    def _mru(self, state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ship pose, rate and acceleration as the MRU gives them: the true ones plus the episode's
+        bias and white noise of ``mru_noise`` x ``MRU_SCALE`` (the true ones, untouched, by default)."""
+        exact = (state.platform_pose, state.platform_rate, state.platform_accel)
+        noise = self.scenario.mru_noise
+        if self._mru_bias is None and noise == 0:
+            return exact
+        measured = np.array(exact)
+        if self._mru_bias is not None:
+            measured += self._mru_bias
+        if noise > 0:
+            measured += noise * MRU_SCALE * self.noise_rng.standard_normal(MRU_SCALE.shape)
+        return measured[0], measured[1], measured[2]
+
+    def _heading(self, fields) -> tuple[float, float]:
+        """Measured ship yaw plus slew, the in-plane axis of eqs. 3.24-3.25, and its rate."""
+        return (
+            float(fields["ship_pose"][5] + fields["drive_position"][1]),
+            float(fields["ship_rate"][5] + fields["drive_rate"][1]),
+        )
+
     def _fields(self, state, command) -> dict:
+        pose, rate, accel = self._mru(state)
         return {
             "drive_position": state.drive_position,
             "drive_rate": state.drive_rate,
             "operator_position": command.position,
             "operator_rate": command.rate,
-            "ship_pose": state.platform_pose,
-            "ship_rate": state.platform_rate,
-            "ship_accel": state.platform_accel,
+            "ship_pose": pose,
+            "ship_rate": rate,
+            "ship_accel": accel,
             "cable_length": state.cable_length,
         }

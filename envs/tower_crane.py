@@ -98,6 +98,8 @@ class TowerCraneEnv(CraneEnv):
         control_hz: float = 20.0,
         scene: Mapping[str, Any] | None = None,
         episode_s: float = 20.0,
+        benchmark_version: int = 0,
+        action_mode: str = "rate",
         **unknown: Any,
     ):
         super().__init__(
@@ -111,6 +113,8 @@ class TowerCraneEnv(CraneEnv):
             control_hz=control_hz,
             scene=scene,
             episode_s=episode_s,
+            benchmark_version=benchmark_version,
+            action_mode=action_mode,
             unknown=unknown,
         )
 
@@ -146,6 +150,10 @@ class TowerCraneEnv(CraneEnv):
     def operator_target(self, command) -> np.ndarray:
         """The operator's inertial trolley target (eqs. 3.26-3.27)."""
         return polar_target(command.position[1], command.position[0])
+
+    def _heading(self, fields) -> tuple[float, float]:
+        """The jib angle, the in-plane axis of eqs. 3.26-3.27, and its rate."""
+        return float(fields["drive_position"][0]), float(fields["drive_rate"][0])
 
     def _fields(self, state, command) -> dict:
         return {

@@ -10,7 +10,7 @@
 # Raise n_timesteps (e.g. --params n_timesteps=1e6) for serious experiments.
 # ShipCraneResonance-v0 episodes are 3000 steps (~6 s): use --eval-episodes 2 there (one fixed scenario).
 
-crane_rl/TowerCrane-v0:
+crane_rl/TowerCrane-v0: &tower
   n_timesteps: !!float 1.2e5
   policy: 'MlpPolicy'
   n_envs: 1
@@ -26,7 +26,7 @@ crane_rl/TowerCrane-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64])"
 
-crane_rl/ShipCrane-v0:
+crane_rl/ShipCrane-v0: &ship
   n_timesteps: !!float 8e4
   policy: 'MlpPolicy'
   n_envs: 1
@@ -42,7 +42,7 @@ crane_rl/ShipCrane-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64])"
 
-crane_rl/ShipCraneResonance-v0:
+crane_rl/ShipCraneResonance-v0: &resonance
   n_timesteps: !!float 7e5
   policy: 'MlpPolicy'
   n_envs: 2
@@ -57,3 +57,9 @@ crane_rl/ShipCraneResonance-v0:
   clip_range: 0.2
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64])"
+
+# Benchmark v1's ids (same envs, v1's contract: see the env cards' Version History) start from the
+# v0 entries.
+crane_rl/TowerCrane-v1: *tower
+crane_rl/ShipCrane-v1: *ship
+crane_rl/ShipCraneResonance-v1: *resonance

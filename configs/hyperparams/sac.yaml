@@ -11,7 +11,7 @@
 # ShipCraneResonance-v0 episodes are 3000 steps (~6 s): use --eval-episodes 2 there (one fixed scenario).
 # The buffer (1e5) holds the whole run.
 
-crane_rl/TowerCrane-v0:
+crane_rl/TowerCrane-v0: &tower
   n_timesteps: !!float 1e4
   policy: 'MlpPolicy'
   n_envs: 1
@@ -27,7 +27,7 @@ crane_rl/TowerCrane-v0:
   ent_coef: 'auto'
   policy_kwargs: "dict(net_arch=[128, 128])"
 
-crane_rl/ShipCrane-v0:
+crane_rl/ShipCrane-v0: &ship
   n_timesteps: !!float 1e4
   policy: 'MlpPolicy'
   n_envs: 1
@@ -43,7 +43,7 @@ crane_rl/ShipCrane-v0:
   ent_coef: 'auto'
   policy_kwargs: "dict(net_arch=[128, 128])"
 
-crane_rl/ShipCraneResonance-v0:
+crane_rl/ShipCraneResonance-v0: &resonance
   n_timesteps: !!float 4e4
   policy: 'MlpPolicy'
   n_envs: 1
@@ -58,3 +58,9 @@ crane_rl/ShipCraneResonance-v0:
   tau: 0.005
   ent_coef: 'auto'
   policy_kwargs: "dict(net_arch=[256, 256])"
+
+# Benchmark v1's ids (same envs, v1's contract: see the env cards' Version History) start from the
+# v0 entries.
+crane_rl/TowerCrane-v1: *tower
+crane_rl/ShipCrane-v1: *ship
+crane_rl/ShipCraneResonance-v1: *resonance
