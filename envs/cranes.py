@@ -122,7 +122,7 @@ SHIP_CRANE = CraneSpec(
     tuned_gains="ship_crane",
     suites=CraneSuites.for_crane("ship"),
     config=ShipCraneConfig(),
-    max_offset_m=2.0,
+    max_offset_m=2.0,  # the v1 tracking margin (metrics_v1.TRACKING_MARGIN_M): a full offset still passes
 )
 TOWER_CRANE = CraneSpec(
     name="tower",
@@ -137,7 +137,7 @@ TOWER_CRANE = CraneSpec(
     tuned_gains="tower_crane",
     suites=CraneSuites.for_crane("tower"),
     config=TowerCraneConfig(),
-    max_offset_m=0.1,
+    max_offset_m=0.1,  # a tenth of the 1 m cable: DPF's k L sin(mu) at a 10 deg swing is of that order
     trolley_range=TOWER_TROLLEY_RANGE,
 )
 #: Every crane by name.

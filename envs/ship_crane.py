@@ -1,4 +1,4 @@
-"""``crane_rl/ShipCrane-v0`` and ``crane_rl/ShipCraneResonance-v0``: the T-ACS ship crane at sea (env card: ShipCraneEnv)."""
+"""``crane_rl/ShipCrane-v0/-v1`` and ``crane_rl/ShipCraneResonance-v0/-v1``: the T-ACS ship crane at sea (env card: ShipCraneEnv)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ RESONANCE_SCENARIO = ShipScenario(
 
 
 class ShipCraneEnv(CraneEnv):
-    """``crane_rl/ShipCrane-v0`` and ``crane_rl/ShipCraneResonance-v0``: the T-ACS ship crane at sea.
+    """``crane_rl/ShipCrane-v0``/``-v1`` and ``crane_rl/ShipCraneResonance-v0``/``-v1``: the T-ACS ship crane at sea.
 
     ## Description
     The thesis's ship-mounted boom crane (T-ACS crane at location 2, Table 4.1: boom base 8.281 m
@@ -33,12 +33,18 @@ class ShipCraneEnv(CraneEnv):
     moves as a sea state prescribes (heave, roll and pitch from box-hull RAOs). The payload is a
     point mass on an inextensible cable from the boom tip (section 2.1, eqs. 2.2-2.3). The policy
     corrects the operator's luff and slew commands to keep the payload from pendulating.
-    ``ShipCraneResonance-v0`` is the thesis's chapter 4 worst case (:data:`RESONANCE_SCENARIO`).
+    ``ShipCraneResonance-v*`` is the thesis's chapter 4 worst case (:data:`RESONANCE_SCENARIO`).
 
     ## Action Space
-    ``Box(-1, 1, (2,), float32)``: a (luff, slew) rate correction added to the operator's command,
-    scaled by the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``: 3 deg/s each by
-    default). Zero is the uncontrolled, operator-only crane. A wrong shape or NaN: ``ValueError``.
+    ``Box(-1, 1, (2,), float32)``; a wrong shape or NaN: ``ValueError``. ``action_mode="rate"``
+    (default): a (luff, slew) rate correction added to the operator's command, scaled by the drive
+    rate limits (``env.unwrapped.crane.drive_limits.rate_max``: 3 deg/s each by default); zero is the
+    uncontrolled, operator-only crane. ``action_mode="target_offset"``: an offset of the boom tip's
+    inertial target, (along, across) the measured slew heading (ship yaw + slew, as eqs. 3.24-3.25),
+    times ``env.unwrapped.crane.max_offset_m`` (2 m, the v1 tracking margin), tracked as DPF tracks
+    its own offset (``DPFLaw.track``: inverse kinematics with the measured ship pose, eqs.
+    3.20-3.21, PD with feedforward); zero holds the operator's inertial target against the ship's
+    motion (not the operator-only crane).
 
     ## Observation Space
     A flat float32 ``Box``; ``env.unwrapped.obs_index`` names each slice: ``sway`` (2, measured
@@ -46,27 +52,44 @@ class ShipCraneEnv(CraneEnv):
     backward difference), ``drive_position``/``drive_rate`` (2 + 2, luff and slew), ``operator_position``
     /``operator_rate`` (2 + 2, the operator's integrated command and rate), ``ship_pose``/``ship_rate``/
     ``ship_accel`` (6 + 6 + 6: sway, surge, heave in m, roll, pitch, yaw in rad, as a motion reference
-    unit gives them), ``cable_length`` (1, m), then ``sway_in_history``/``sway_out_history``: the
+    unit gives them: with the scenario's ``mru_noise``/``mru_bias``, if any), ``cable_length`` (1, m,
+    times ``1 + cable_length_error``), then ``sway_in_history``/``sway_out_history``: the
     measured angles over the last ``history_s`` seconds, oldest first (long enough for the DPF
     delay, so DPF is a pure function of the observation). 231 values at the defaults.
 
     ## Rewards
     ``-dt * (sway_cost + tracking_cost + effort_cost)`` per step (``crane_rl.envs.base``), with
     ``e_ref`` = 1 m: the tracking error is the boom tip's distance from the operator's inertial
-    target (eqs. 3.22-3.23). Each term is in ``info``.
+    target (eqs. 3.22-3.23). Each term is in ``info``; v1 adds ``info["termination_penalty"]`` on
+    the terminating step (Episode End). The reward is a shaped per-step cost for training, *not*
+    the score: the v1 score (``crane_rl.scoring.metrics_v1``) is the RMS sway relative to the
+    operator-only crane's and DPF's on the same scenarios, and an episode whose tracking RMS
+    exceeds the operator-only crane's by more than 2 m fails (it scores at most 0), however little
+    it sways. The reward's tracking term only leans the same way.
 
     ## Starting State
     ``randomize=True`` (ShipCrane-v0) samples a scenario from the training distribution at every
     reset (``crane_rl.tasks.scenarios.sample_ship_scenario``: sea state 3-6, any wave heading,
     cable 15-35 m, payload 5-30 t, luff 30-60 deg, slew +-45 deg, hold / slewing / luffing task,
-    initial swing +-5 deg, sensor noise up to 0.2 deg); ``randomize=False`` (ShipCraneResonance-v0)
+    initial swing +-5 deg, sensor noise up to 0.2 deg); ``randomize=False`` (ShipCraneResonance)
     replays ``scenario``. ``reset(options={"scenario": {...}})`` pins one scenario either way (keys
-    of :class:`~crane_rl.tasks.scenarios.ShipScenario`).
+    of :class:`~crane_rl.tasks.scenarios.ShipScenario`). Its realism knobs (no-ops by default, both
+    versions): ``mru_noise``/``mru_bias`` (MRU white noise / per-episode bias, multiples of
+    ``MRU_SCALE``: 5 cm and 0.02 deg on the pose, 2 cm/s and 0.01 deg/s, 2 cm/s^2 and 0.01 deg/s^2),
+    ``latency_steps``, ``drive_lag_s``, ``damping_scale``, ``cable_length_error``
+    (``crane_rl.tasks.scenarios``; ``sample_ship_scenario(rng, robust=True)`` draws them too).
+    Randomness: the scenario comes from ``np_random``; in v1 all measurement noise (sway sensors,
+    MRU) comes from ``env.unwrapped.noise_rng``, seeded at each reset from ``np_random`` *before*
+    the scenario is sampled, so ``reset(seed=s)`` gives the same noise whether the scenario is
+    sampled or pinned (v0 draws the noise from ``np_random`` after the scenario).
 
     ## Episode End
     Terminated on a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
     (``info["sway_limit"]``); truncated at the scenario's duration (``episode_s`` for sampled
-    scenarios, 300 s for the worst case).
+    scenarios, 300 s for the worst case). In v1 the terminating step's reward also carries
+    ``info["termination_penalty"] = -(duration - t) * 2 (sway_limit / sway_ref)^2``: the rest of the
+    scenario at the sway cost of the limit in both planes, as the metrics charge unsimulated time,
+    so dying early never pays (0.0 on every other step, and always in v0).
 
     ## Arguments
     ``gym.make(id, **kwargs)`` passes every keyword below; an unknown one is a ``ValueError`` that
@@ -77,11 +100,24 @@ class ShipCraneEnv(CraneEnv):
     ``physics_hz``/``control_hz``: simulation and control rates (physics a whole multiple of
     control). ``scene``: :class:`~crane_rl.physics.crane_config.ShipCraneConfig` fields (they
     override ``physics_hz``/``control_hz``). ``episode_s``: duration of sampled scenarios.
+    ``benchmark_version``: 0 or 1, set by the id (``env.unwrapped.benchmark_version``).
+    ``action_mode``: ``"rate"`` (default) or ``"target_offset"`` (Action Space).
+
+    ``info`` (reset and step have the same keys; reset fills step-only values with zeros, False,
+    or NaN for ``rate_command``): v0's keys, plus ``rate_command`` (the drive-rate command the
+    controller sent, before latency, lag and limits), ``saturated_rate``/``saturated_accel``/
+    ``saturated_travel`` (per drive: which limit clipped; ``drive_saturated`` is their OR) and
+    ``termination_penalty``.
 
     ## Version History
     * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
       every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id
-      stayed v0.
+      stayed v0. Later additions that leave it bit-identical: the realism knobs (no-ops at their
+      defaults), ``action_mode``, the extra ``info`` keys.
+    * v1: a sway-limit or blow-up termination is charged the rest of the episode
+      (``termination_penalty``); measurement noise draws from its own per-episode generator
+      (``noise_rng``). Otherwise v0 (``tests/test_envs_v1.py`` pins that the two agree without
+      noise and termination).
     """
 
     obs_fields = (

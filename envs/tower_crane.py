@@ -1,4 +1,4 @@
-"""``crane_rl/TowerCrane-v0``: the thesis's scale-model tower crane (env card: TowerCraneEnv)."""
+"""``crane_rl/TowerCrane-v0``/``-v1``: the thesis's scale-model tower crane (env card: TowerCraneEnv)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ TOWER_REWARD = RewardWeights(tracking_ref=0.05)
 
 
 class TowerCraneEnv(CraneEnv):
-    """``crane_rl/TowerCrane-v0``: the thesis's scale-model tower crane.
+    """``crane_rl/TowerCrane-v0``/``-v1``: the thesis's scale-model tower crane.
 
     ## Description
     The scale-model tower crane of the thesis (sections 5.3-5.4): a jib that rotates (45 deg/s,
@@ -33,20 +33,28 @@ class TowerCraneEnv(CraneEnv):
     manoeuvres, initial disturbances and wind gusts cause.
 
     ## Action Space
-    ``Box(-1, 1, (2,), float32)``: a (jib rate, trolley rate) correction added to the operator's
-    command, scaled by the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``). Zero
-    is the uncontrolled, operator-only crane. A wrong shape or NaN: ``ValueError``.
+    ``Box(-1, 1, (2,), float32)``; a wrong shape or NaN: ``ValueError``. ``action_mode="rate"``
+    (default): a (jib rate, trolley rate) correction added to the operator's command, scaled by
+    the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``); zero is the
+    uncontrolled, operator-only crane. ``action_mode="target_offset"``: an offset of the trolley's
+    inertial target, (radial, tangential) to the jib's current heading, times
+    ``env.unwrapped.crane.max_offset_m`` (0.1 m, a tenth of the cable), tracked as DPF tracks its
+    offset (``DPFLaw.track``, eqs. 3.26-3.27); zero follows the operator's target.
 
     ## Observation Space
     As for the ship crane (``ShipCraneEnv``) without ``ship_pose``/``ship_rate``/``ship_accel``:
     ``sway``, ``sway_rate``, ``drive_position``/``drive_rate`` (jib angle in rad, trolley radius in
-    m), ``operator_position``/``operator_rate``, ``cable_length``, then the sway-history window
+    m), ``operator_position``/``operator_rate``, ``cable_length`` (times ``1 + cable_length_error``),
+    then the sway-history window
     (``history_s`` seconds, oldest first). 73 values at the defaults.
 
     ## Rewards
     ``-dt * (sway_cost + tracking_cost + effort_cost)`` per step (``crane_rl.envs.base``), with
     ``e_ref`` = 0.05 m (:data:`TOWER_REWARD`): the tracking error is the trolley's distance from the
-    operator's inertial target (eqs. 3.26-3.27). Each term is in ``info``.
+    operator's inertial target (eqs. 3.26-3.27). Each term is in ``info``; v1 adds the terminal
+    penalty (Episode End). As for the ship crane, the reward is a shaped per-step cost, not the
+    v1 score: that counts RMS sway relative to the operator-only crane's and DPF's, and fails an
+    episode (score at most 0) whose tracking RMS exceeds the operator-only crane's by 0.25 m.
 
     ## Starting State
     ``randomize=True`` samples a scenario at every reset (``crane_rl.tasks.scenarios.sample_tower_scenario``):
@@ -56,21 +64,29 @@ class TowerCraneEnv(CraneEnv):
     cable 0.6-1.2 m, payload 1-2 kg, initial swing +-10 deg, a 0.5-3 N gust for 0.5-2 s in half the
     episodes, sensor noise up to 0.2 deg. ``randomize=False`` replays ``scenario`` (by default the
     thesis's Fig. 5.11 initial swing, :data:`INITIAL_SWING_SCENARIO`); ``reset(options={"scenario":
-    {...}})`` pins one (keys of :class:`~crane_rl.tasks.scenarios.TowerScenario`).
+    {...}})`` pins one (keys of :class:`~crane_rl.tasks.scenarios.TowerScenario`; its realism knobs
+    ``latency_steps``, ``drive_lag_s``, ``damping_scale``, ``cable_length_error`` are no-ops by
+    default, ``sample_tower_scenario(rng, robust=True)`` draws them). Randomness as for the ship
+    crane: v1's sensor noise comes from ``env.unwrapped.noise_rng``, seeded before the scenario.
 
     ## Episode End
     Terminated on a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
     (``info["sway_limit"]``); truncated at the scenario's duration (``episode_s`` for sampled ones).
+    v1 charges a termination ``info["termination_penalty"] = -(duration - t) * 2 (sway_limit /
+    sway_ref)^2`` (as for the ship crane).
 
     ## Arguments
     As for ``ShipCraneEnv`` (an unknown keyword is a ``ValueError`` listing the valid ones);
     ``scene`` takes :class:`~crane_rl.physics.crane_config.TowerCraneConfig` fields (e.g.
-    ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD`.
+    ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD`;
+    ``benchmark_version`` and ``action_mode`` and the ``info`` keys as there.
 
     ## Version History
     * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
       every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id
-      stayed v0.
+      stayed v0. Later additions that leave it bit-identical: the realism knobs, ``action_mode``,
+      the extra ``info`` keys.
+    * v1: the terminal penalty and the separate noise generator (as for the ship crane).
     """
 
     obs_fields = (
