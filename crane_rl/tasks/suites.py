@@ -57,6 +57,7 @@ from crane_rl.tasks.scenarios import (
     sample_ship_scenario,
     sample_tower_scenario,
 )
+from crane_rl.tasks.suite_pins import SUITE_SHA256
 
 __all__ = [
     "Suite",
@@ -66,19 +67,22 @@ __all__ = [
     "suite_path",
     "generate_suites",
     "GENERATOR_SEED",
+    "GENERATOR_SEED_V1",
     "SUITE_SPECS",
+    "SUITE_SPECS_V1",
     "SHIP_ENV_ID",
     "TOWER_ENV_ID",
 ]
 
+#: v0's env ids (the ids of every other version differ in the suffix)
 SHIP_ENV_ID = "crane_rl/ShipCrane-v0"
 TOWER_ENV_ID = "crane_rl/TowerCrane-v0"
-#: The seed the committed suite files were generated with.
+#: The seed the committed v0 suite files were generated with.
 GENERATOR_SEED = 20240611
 SUITE_PACKAGE = "crane_rl.configs"
 SUITE_DIR = "suites"
 
-#: name -> (crane, split, size, spawn key, episode-seed base)
+#: name -> (crane, split, size, spawn key, episode-seed base) of benchmark v0's frozen suites
 SUITE_SPECS: dict[str, tuple[str, str, int, int, int]] = {
     "tower_val": ("tower", "val", 16, 11, 1_100_000),
     "tower_test": ("tower", "test", 32, 12, 1_200_000),
@@ -90,6 +94,22 @@ SUITE_SPECS: dict[str, tuple[str, str, int, int, int]] = {
     "ship_quick": ("ship", "quick", 2, 24, 2_400_000),
 }
 
+#: The seed of benchmark v1's suite files.
+GENERATOR_SEED_V1 = 20261215
+#: benchmark v1's frozen suites: large enough to rank (IQM intervals), with the robust split
+SUITE_SPECS_V1: dict[str, tuple[str, str, int, int, int]] = {
+    "tower_v1_val": ("tower", "val", 64, 31, 3_100_000),
+    "tower_v1_test": ("tower", "test", 128, 32, 3_200_000),
+    "tower_v1_ood": ("tower", "ood", 64, 33, 3_300_000),
+    "tower_v1_quick": ("tower", "quick", 3, 34, 3_400_000),
+    "tower_v1_robust": ("tower", "robust", 64, 35, 3_500_000),
+    "ship_v1_val": ("ship", "val", 64, 41, 4_100_000),
+    "ship_v1_test": ("ship", "test", 128, 42, 4_200_000),
+    "ship_v1_ood": ("ship", "ood", 64, 43, 4_300_000),
+    "ship_v1_quick": ("ship", "quick", 2, 44, 4_400_000),
+    "ship_v1_robust": ("ship", "robust", 64, 45, 4_500_000),
+}
+
 _SHIP_DURATION_S = 120.0
 _TOWER_DURATION_S = 20.0
 
@@ -98,29 +118,38 @@ _DESCRIPTIONS = {
     "test": "held-out test suite: drawn from the training distribution; never train or tune on it",
     "quick": "smoke-test suite (a few scenarios from the training distribution, disjoint from val/test)",
     "ship_ood": (
-        "out-of-distribution: sea states 6-7 (Hs 4-9 m; training 3-6), cables 35-45 m (training 15-35 m); "
-        "wave headings uniform as in training (no heading is unseen); otherwise the training distribution"
+        "out-of-distribution: sea states 6-7 (Hs 4-9 m; training 3-6), cables 35-45 m (training 15-35 m); wave headings "
+        "uniform as in training (no heading is unseen); otherwise the training distribution"
     ),
     "tower_ood": (
         "out-of-distribution: cables 1.2-1.45 m (training 0.6-1.2 m), a 3-5 N gust for 1-3 s in every "
         "episode (training: 50%, 0.5-3 N, 0.5-2 s); otherwise the training distribution"
     ),
+    "robust": (
+        "robustness: the training distribution with the realism knobs drawn from ROBUST_RANGES "
+        "(crane_rl.tasks.scenarios): MRU noise and bias (ship), actuator latency, drive lag, damping and "
+        "cable-length model mismatch; never train or tune on it"
+    ),
 }
 
-_TRAIN_SPECS = {
-    "ship_train": {
-        "env_id": SHIP_ENV_ID,
-        "crane": "ship",
-        "sampler": "crane_rl.tasks.scenarios:sample_ship_scenario",
-        "params": {"duration_s": _SHIP_DURATION_S, "sea_states": [3, 4, 5, 6]},
-    },
-    "tower_train": {
-        "env_id": TOWER_ENV_ID,
-        "crane": "tower",
-        "sampler": "crane_rl.tasks.scenarios:sample_tower_scenario",
-        "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(TOWER_TROLLEY_RANGE)},
-    },
-}
+
+def _train_specs(version: int) -> dict[str, dict]:
+    """The training distributions (the env's own sampler) of one benchmark version."""
+    infix = "" if version == 0 else f"v{version}_"
+    return {
+        f"ship_{infix}train": {
+            "env_id": f"crane_rl/ShipCrane-v{version}",
+            "crane": "ship",
+            "sampler": "crane_rl.tasks.scenarios:sample_ship_scenario",
+            "params": {"duration_s": _SHIP_DURATION_S, "sea_states": [3, 4, 5, 6]},
+        },
+        f"tower_{infix}train": {
+            "env_id": f"crane_rl/TowerCrane-v{version}",
+            "crane": "tower",
+            "sampler": "crane_rl.tasks.scenarios:sample_tower_scenario",
+            "params": {"duration_s": _TOWER_DURATION_S, "trolley_range": list(TOWER_TROLLEY_RANGE)},
+        },
+    }
 
 
 @dataclass(frozen=True)
@@ -180,10 +209,17 @@ def load_suite(name: str) -> Suite:
     """Load and validate a shipped suite (every scenario is checked against its dataclass)."""
     path = suite_path(name)
     raw = path.read_bytes()
+    digest = hashlib.sha256(raw).hexdigest()
+    pinned = SUITE_SHA256.get(name)
+    if pinned is None or digest != pinned:
+        raise ValueError(
+            f"suite file {name}.yaml has sha256 {digest[:12]}, but the package pins "
+            f"{'no suite of that name' if pinned is None else pinned[:12]}: frozen suites never change; "
+            "save a changed suite under a new name and pin it (tools/pin_suites.py)"
+        )
     data = yaml.safe_load(raw)
     if not isinstance(data, dict):
         raise ValueError(f"suite file {name}.yaml is not a mapping")
-    digest = hashlib.sha256(raw).hexdigest()
     crane = data.get("crane")
     if crane not in ("ship", "tower"):
         raise ValueError(f"suite {name}: crane must be 'ship' or 'tower', got {crane!r}")
@@ -256,46 +292,48 @@ def _tower_ood(rng: np.random.Generator, scenario_id: str) -> TowerScenario:
     )
 
 
-def _sample(name: str, rng: np.random.Generator, scenario_id: str):
-    crane, split = SUITE_SPECS[name][:2]
-    if name == "ship_ood":
-        return _ship_ood(rng, scenario_id)
-    if name == "tower_ood":
-        return _tower_ood(rng, scenario_id)
+def _sample(crane: str, split: str, rng: np.random.Generator, scenario_id: str):
+    """One scenario of a suite's split: ood has its own recipe, robust adds the realism knobs."""
+    if split == "ood":
+        return _ship_ood(rng, scenario_id) if crane == "ship" else _tower_ood(rng, scenario_id)
+    robust = split == "robust"
     if crane == "ship":
-        return sample_ship_scenario(rng, duration_s=_SHIP_DURATION_S, scenario_id=scenario_id)
+        return sample_ship_scenario(rng, duration_s=_SHIP_DURATION_S, scenario_id=scenario_id, robust=robust)
     return sample_tower_scenario(
-        rng, duration_s=_TOWER_DURATION_S, trolley_range=TOWER_TROLLEY_RANGE, scenario_id=scenario_id
+        rng, duration_s=_TOWER_DURATION_S, trolley_range=TOWER_TROLLEY_RANGE, scenario_id=scenario_id, robust=robust
     )
 
 
-def _header(name: str) -> str:
+def _header(name: str, seed: int) -> str:
     return (
         f"# crane-rl evaluation suite {name!r}: FROZEN. Generated once by\n"
-        f"# crane_rl.tasks.suites.generate_suites(seed={GENERATOR_SEED}) and committed; never regenerated at\n"
+        f"# crane_rl.tasks.suites.generate_suites(seed={seed}) and committed; never regenerated at\n"
         f"# evaluation time. Editing this file changes its hash and invalidates stored results.\n"
     )
 
 
 def generate_suites(
-    seed: int = GENERATOR_SEED, out_dir: str | Path | None = None, overwrite: bool = False
+    seed: int = GENERATOR_SEED, out_dir: str | Path | None = None, overwrite: bool = False, version: int = 0
 ) -> dict[str, Path]:
-    """Write every suite file (frozen lists and the train descriptions) into ``out_dir`` (default:
-    the package's ``configs/suites``). Refuses to overwrite existing files unless ``overwrite``:
-    the committed files are frozen; this function documents how they were made.
+    """Write every suite file of one benchmark version (frozen lists and the train descriptions) into
+    ``out_dir`` (default: the package's ``configs/suites``). Refuses to overwrite existing files
+    unless ``overwrite``: the committed files are frozen; this function documents how they were made.
 
-    Scenario contents of suite ``name`` come from ``default_rng(SeedSequence(seed, spawn_key=(k,)))``
-    with ``k = SUITE_SPECS[name][3]``; episode ``i`` has reset seed ``SUITE_SPECS[name][4] + i``.
+    Version 0 uses :data:`SUITE_SPECS` (seed :data:`GENERATOR_SEED`), version 1
+    :data:`SUITE_SPECS_V1` (seed :data:`GENERATOR_SEED_V1`). Scenario contents of suite ``name`` come
+    from ``default_rng(SeedSequence(seed, spawn_key=(k,)))`` with ``k`` its spawn key; episode ``i``
+    has reset seed ``base + i``.
     """
+    specs = {0: SUITE_SPECS, 1: SUITE_SPECS_V1}[version]
     out = Path(out_dir) if out_dir is not None else Path(str(_suite_root()))
     out.mkdir(parents=True, exist_ok=True)
     texts: dict[str, str] = {}
     sea_seeds: dict[int, str] = {}
-    for name, (crane, split, size, key, seed_base) in SUITE_SPECS.items():
+    for name, (crane, split, size, key, seed_base) in specs.items():
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(key,)))
         items = []
         for i in range(size):
-            scenario = _sample(name, rng, f"{name}-{i:03d}")
+            scenario = _sample(crane, split, rng, f"{name}-{i:03d}")
             d = _rounded(scenario.to_dict())
             if crane == "ship":
                 if d["sea_seed"] in sea_seeds:
@@ -307,20 +345,21 @@ def generate_suites(
         doc = {
             "name": name,
             "kind": "frozen",
-            "env_id": SHIP_ENV_ID if crane == "ship" else TOWER_ENV_ID,
+            "env_id": f"crane_rl/{'ShipCrane' if crane == 'ship' else 'TowerCrane'}-v{version}",
             "crane": crane,
             "split": split,
-            "description": _DESCRIPTIONS.get(name, _DESCRIPTIONS.get(split, "")),
+            "description": _DESCRIPTIONS.get(f"{crane}_{split}", _DESCRIPTIONS.get(split, "")),
             "generator": {
                 "function": "crane_rl.tasks.suites:generate_suites",
                 "seed": seed,
+                "version": version,
                 "spawn_key": key,
                 "episode_seed_base": seed_base,
             },
             "scenarios": items,
         }
-        texts[name] = _header(name) + yaml.safe_dump(doc, sort_keys=False, width=120)
-    for name, spec in _TRAIN_SPECS.items():
+        texts[name] = _header(name, seed) + yaml.safe_dump(doc, sort_keys=False, width=120)
+    for name, spec in _train_specs(version).items():
         doc = {
             "name": name,
             "kind": "sampler",
