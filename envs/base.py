@@ -89,6 +89,13 @@ class RewardWeights:
     w_effort: float = 0.01
 
 
+def keyword_arguments(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
+    """A subclass ``__init__``'s keywords, for the base class: each crane's signature documents its
+    own defaults (what ``help()`` and the env card show); the base does the work with them."""
+    values = {k: v for k, v in frame_locals.items() if k not in ("self", "__class__", "unknown")}
+    return {**values, "unknown": frame_locals.get("unknown", {})}
+
+
 class CraneEnv(gym.Env):
     """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
     gives its keyword arguments and their defaults in its own ``__init__`` signature, and

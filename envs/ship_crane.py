@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.envs.base import CraneEnv, RewardWeights
+from crane_rl.envs.base import CraneEnv, RewardWeights, keyword_arguments
 from crane_rl.envs.cranes import SHIP_CRANE
 from crane_rl.physics.kinematics import boom_tip_target_stationary
 from crane_rl.tasks.scenarios import MRU_SCALE, ShipScenario
@@ -153,21 +153,7 @@ class ShipCraneEnv(CraneEnv):
         action_mode: str = "rate",
         **unknown: Any,
     ):
-        super().__init__(
-            render_mode=render_mode,
-            history_s=history_s,
-            reward=reward,
-            sway_limit_deg=sway_limit_deg,
-            scenario=scenario,
-            randomize=randomize,
-            physics_hz=physics_hz,
-            control_hz=control_hz,
-            scene=scene,
-            episode_s=episode_s,
-            benchmark_version=benchmark_version,
-            action_mode=action_mode,
-            unknown=unknown,
-        )
+        super().__init__(**keyword_arguments(locals()))
 
     def _start(self, scenario: ShipScenario):
         self.operator = scenario.operator()

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.envs.base import CraneEnv, RewardWeights
+from crane_rl.envs.base import CraneEnv, RewardWeights, keyword_arguments
 from crane_rl.envs.cranes import TOWER_CRANE
 from crane_rl.physics.kinematics import polar_target
 from crane_rl.tasks.scenarios import TowerScenario
@@ -118,21 +118,7 @@ class TowerCraneEnv(CraneEnv):
         action_mode: str = "rate",
         **unknown: Any,
     ):
-        super().__init__(
-            render_mode=render_mode,
-            history_s=history_s,
-            reward=reward,
-            sway_limit_deg=sway_limit_deg,
-            scenario=scenario,
-            randomize=randomize,
-            physics_hz=physics_hz,
-            control_hz=control_hz,
-            scene=scene,
-            episode_s=episode_s,
-            benchmark_version=benchmark_version,
-            action_mode=action_mode,
-            unknown=unknown,
-        )
+        super().__init__(**keyword_arguments(locals()))
 
     def _sample_scenario(self) -> TowerScenario:
         cfg = self.config
