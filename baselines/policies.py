@@ -19,7 +19,7 @@ from crane_rl.control.law import DPFMeasurement
 
 #: The built-in reference policies, by name (the one list: evaluation, residual bases and the
 #: weights-only format derive theirs from it).
-POLICY_NAMES = ("zero", "dpf", "dpf-tuned")
+POLICY_NAMES = ("zero", "dpf", "dpf-tuned", "dpf-unfiltered")
 
 
 class _BatchPolicy:
@@ -49,6 +49,11 @@ class DPFPolicy(_BatchPolicy):
     sway history window and returns the rate correction relative to the operator, normalised by
     the drive rate limits and clipped to [-1, 1] (the env's action convention). The crane (its law,
     gain set, config and drive limits) comes from the env's spec, ``env.unwrapped.crane``.
+
+    ``filtered``: read the sway window through the gain set's measurement filter
+    (``filter_half_width_s``, ``crane_rl.control.law``). None (default) follows the env's benchmark
+    version: filtered on v1, unfiltered on v0, whose archived leaderboard rows were made with the
+    unfiltered law and must keep reproducing bit for bit.
     """
 
     def __init__(
@@ -59,6 +64,7 @@ class DPFPolicy(_BatchPolicy):
         gains: DPFGains | None = None,
         tracking: TrackingGains | None = None,
         delay_fraction: float | None = None,
+        filtered: bool | None = None,
     ):
         base = env.unwrapped
         crane = base.crane
@@ -68,6 +74,8 @@ class DPFPolicy(_BatchPolicy):
         name = gains_name or crane.dpf_gains
         file_gains, file_tracking, file_fraction = load_dpf_entry(name, gains_file)
         self.gains = gains or file_gains
+        if not (base.benchmark_version >= 1 if filtered is None else filtered):
+            self.gains = dataclasses.replace(self.gains, filter_half_width_s=0.0)
         self.tracking = tracking or file_tracking
         self.delay_fraction = file_fraction if delay_fraction is None else delay_fraction
         self._law_cls = crane.dpf_law
@@ -122,14 +130,18 @@ class DPFPolicy(_BatchPolicy):
 
 def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
     """A built-in reference policy by name (one of ``POLICY_NAMES``): ``"zero"``, ``"dpf"`` (the
-    thesis's gains for this env) or ``"dpf-tuned"`` (gains tuned on the train and val suites,
-    ``configs/dpf_tuned.yaml``). These never load files of others, so residual bases (training,
-    reloading, weights-only models) are resolved here.
+    thesis's gains for this env), ``"dpf-tuned"`` (gains tuned on the train and val suites,
+    ``configs/dpf_tuned.yaml``) -- both with the measurement filter on the v1 envs only -- or
+    ``"dpf-unfiltered"`` (the thesis's gains without the filter on every version: the base the
+    archived residual models were trained on). These never load files of others, so residual
+    bases (training, reloading, weights-only models) are resolved here.
     """
     if name == "zero":
         return ZeroPolicy()
     if name == "dpf":
         return DPFPolicy(env, **kwargs)
+    if name == "dpf-unfiltered":
+        return DPFPolicy(env, filtered=False, **kwargs)
     if name == "dpf-tuned":
         return DPFPolicy(
             env,

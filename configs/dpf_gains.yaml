@@ -6,6 +6,10 @@
 # (measured, ship crane worst case, 300 s, drives limited to 1 deg/s^2: peak sway 2.2 deg at
 # Kp = 0.2, 14 deg at 0.5, 62 deg at 1.0; with 2 deg/s^2 drives Kp = 2 gives a smaller steady
 # swing, 0.04 vs 0.10 deg, but a larger start-up peak, 1.61 vs 1.38 deg).
+# filter_half_width_s: half-width of the centred cubic Savitzky-Golay fit through which the law reads
+# the delayed sway angles and rates (crane_rl.control.delay_line; 0 = unfiltered). Used by the `dpf`
+# policy on the benchmark-v1 envs only (v0 keeps the thesis's unfiltered law). Chosen by measurement
+# on ship_test / tower_test with the suites' sensor noise (results/dpf_filter/README.md).
 
 ship_crane:
   description: "Full-scale T-ACS crane, 27.1 m cable (T = 10.44 s); seed 4.1: k = 0.1, tau = 2.5 s (about T/4)"
@@ -13,6 +17,7 @@ ship_crane:
   k_out: 0.1
   tau_in: 2.5
   tau_out: 2.5
+  filter_half_width_s: 1.5  # rate gain 0.999 at Omega = 0.60 rad/s, rate noise / 78 (20 Hz)
   tracking:
     kp: [0.2, 0.2]   # 1/s, about 0.33 x the pendulation frequency (0.60 rad/s)
 
@@ -31,5 +36,6 @@ tower_crane:
   k_out: 0.4
   tau_in: 0.56
   tau_out: 0.56
+  filter_half_width_s: 0.5  # the longest tau - lead allows at 20 Hz; rate gain 0.987 at Omega = 3.13 rad/s
   tracking:
     kp: [2.0, 2.0]   # 1/s; the lab drives do not saturate, so a stiffer loop is safe

@@ -8,6 +8,7 @@ tower_crane:
   k_out: 0.6
   tau_in: 0.56
   tau_out: 0.56
+  filter_half_width_s: 0.5
   delay_fraction: 0.22
   tracking:
     kp:
@@ -23,6 +24,7 @@ ship_crane:
   k_out: 0.3
   tau_in: 2.5
   tau_out: 2.5
+  filter_half_width_s: 1.5
   delay_fraction: 0.22
   tracking:
     kp:

@@ -73,6 +73,8 @@ class CraneEnv(gym.Env):
     obs_fields: tuple[tuple[str, int], ...] = ()
     crane: CraneSpec
     default_scenario: Any
+    #: the benchmark contract this env implements (v1 envs set 1; policies such as DPF read it)
+    benchmark_version: int = 0
 
     def __init__(
         self,

@@ -5,6 +5,7 @@ Fast (a few seconds in all): the PyBullet checks are short runs of the ship and 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -113,9 +114,9 @@ def test_negative_delay_raises_and_unstable_pair_warns():
 
 
 def test_default_gains_are_the_thesis_values():
-    assert load_dpf_gains("ship_crane") == DPFGains(0.1, 0.1, 2.5, 2.5)
+    assert load_dpf_gains("ship_crane") == DPFGains(0.1, 0.1, 2.5, 2.5, filter_half_width_s=1.5)
     assert load_dpf_gains("ship_scale_model") == DPFGains(0.1, 0.1, 0.5, 0.5)
-    assert load_dpf_gains("tower_crane") == DPFGains(0.4, 0.4, 0.56, 0.56)
+    assert load_dpf_gains("tower_crane") == DPFGains(0.4, 0.4, 0.56, 0.56, filter_half_width_s=0.5)
     gains, tracking = load_dpf_settings("tower_crane")
     assert isinstance(tracking, TrackingGains)
     with pytest.raises(ValueError, match="unknown DPF gain set"):
@@ -323,9 +324,11 @@ def test_tower_decay_matches_the_delay_equation(which):
     The trolley starts at the DPF target (operator radius + k L sin(mu0)), so the suspension point
     is continuous at t = 0 and the run is eq. 3.10 with a resting history: the trace must follow the
     delay equation's over 8 s, and its envelope slope the rightmost root's decay rate and the slope
-    fitted the same way to the delay equation's own trace (tolerances in the asserts)."""
+    fitted the same way to the delay equation's own trace (tolerances in the asserts). The thesis's
+    unfiltered law (the filtered one: tests/test_dpf_filter.py)."""
     cfg = TowerCraneConfig()
     gains, tracking = load_dpf_settings("tower_crane")
+    gains = dataclasses.replace(gains, filter_half_width_s=0.0)
     law = TowerCraneDPF(gains, cfg, tracking)
     mu0, r0 = 2 * DEG, 0.8
     k = gains.k_in if which == "in" else gains.k_out

@@ -5,18 +5,41 @@ whole numbers of control periods (the thesis's delay line is fractional), so the
 and rates are interpolated from a window of past samples: :func:`delayed_value`,
 :func:`delayed_rate` (pure functions of the window) and :class:`DelayLine` (a ring buffer that
 holds the window during a simulation).
+
+Measurement filter: :func:`filtered_value_rate` reads the same delayed point through a centred
+Savitzky-Golay fit. The encoders' sensor noise makes the central-difference rate of
+:func:`delayed_rate` a noise amplifier (std sqrt(2) sigma / dt), and DPF feeds that rate forward
+into the drive commands. Because DPF reads the window ``tau - lead`` seconds back, samples on
+*both* sides of the delayed point exist, so a fit centred on it smooths without the phase lag a
+causal filter would add to the loop of eq. 3.10.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
+from scipy.signal import savgol_coeffs
 
-__all__ = ["INDEX_EPS", "delayed_value", "delayed_rate", "DelayLine"]
+__all__ = [
+    "INDEX_EPS",
+    "SAVGOL_ORDER",
+    "delayed_value",
+    "delayed_rate",
+    "savgol_taps",
+    "filtered_value_rate",
+    "DelayLine",
+]
 
 #: Relative tolerance under which a fractional sample index counts as a whole one.
 INDEX_EPS = 1e-9
+
+#: Polynomial order of the measurement filter. Cubic rather than quadratic: the cubic fit's
+#: derivative keeps unit gain at the pendulation frequency over a window 2.5 times longer than the
+#: quadratic's (tower crane, 20 Hz, half-width 0.5 s: rate gain 0.987 vs 0.756 at Omega = 3.13
+#: rad/s), so the loop keeps the designed k and tau of eq. 3.10 while the window does the smoothing.
+SAVGOL_ORDER = 3
 
 
 def _check_delay(n: int, dt: float, delay: float) -> None:
@@ -44,12 +67,7 @@ def delayed_value(history: np.ndarray, dt: float, delay: float) -> np.ndarray | 
     """
     h = np.asarray(history, dtype=float)
     n = h.shape[0] if h.ndim else 0
-    _check_delay(n, float(dt), float(delay))
-    x = (n - 1) - float(delay) / float(dt)
-    r = round(x)
-    if abs(x - r) < INDEX_EPS * max(1.0, n):
-        x = float(r)
-    x = min(max(x, 0.0), n - 1.0)
+    x = _fractional_index(n, dt, delay)
     i = int(math.floor(x))
     if i >= n - 1:
         return h[n - 1].copy() if h.ndim > 1 else float(h[n - 1])
@@ -79,6 +97,71 @@ def delayed_rate(history: np.ndarray, dt: float, delay: float) -> np.ndarray | f
         lo, hi = max(span - dt, 0.0), span
     # older sample is at the larger delay
     return (delayed_value(h, dt, lo) - delayed_value(h, dt, hi)) / (hi - lo)
+
+
+def _fractional_index(n: int, dt: float, delay: float) -> float:
+    """Index (0 = oldest) of the point ``delay`` s before the newest of ``n`` samples."""
+    _check_delay(n, float(dt), float(delay))
+    x = (n - 1) - float(delay) / float(dt)
+    r = round(x)
+    if abs(x - r) < INDEX_EPS * max(1.0, n):
+        x = float(r)
+    return min(max(x, 0.0), n - 1.0)
+
+
+@functools.lru_cache(maxsize=256)
+def savgol_taps(
+    n: int, dt: float, delay: float, half_width: int, order: int = SAVGOL_ORDER
+) -> tuple[int, np.ndarray, np.ndarray]:
+    """FIR taps of the filtered read: ``(start, value_taps, rate_taps)`` over ``h[start : start + len]``.
+
+    A polynomial of degree ``order`` is least-squares fitted to the ``2 m + 1`` samples centred on
+    the sample nearest to the delayed point (``m = half_width``, clipped to the samples that exist
+    on the newer side: a centred fit cannot use the future) and evaluated at the *fractional*
+    offset f (|f| <= 1/2) of the delayed point from that sample, so the fractional delay line stays
+    exact for polynomials up to that degree. With ``savgol_coeffs``' derivatives at the centre,
+    d_k, the fitted polynomial is sum_k d_k f^k / k!; its value and its derivative (divided by dt)
+    at f are linear in the window, hence the taps. ValueError if the window lacks ``m`` older
+    samples or the fit is underdetermined (``2 m + 1 <= order``).
+    """
+    x = _fractional_index(n, dt, delay)
+    centre = int(round(x))
+    m = min(int(half_width), n - 1 - centre)
+    if 2 * m + 1 <= order:
+        raise ValueError(
+            f"Savitzky-Golay half-width {m} samples (of {half_width} asked, delay {delay:.6g} s at dt = "
+            f"{dt:.6g} s) is too short for a degree-{order} fit: need 2 m + 1 > {order}"
+        )
+    if centre - m < 0:
+        raise ValueError(
+            f"the filtered read at {delay:.6g} s needs {m} samples older than it, the window of {n} samples "
+            f"at dt = {dt:.6g} s has {centre}"
+        )
+    f = x - centre
+    d = [savgol_coeffs(2 * m + 1, order, deriv=k, delta=1.0, use="dot") for k in range(order + 1)]
+    value = sum(d[k] * f**k / math.factorial(k) for k in range(order + 1))
+    rate = sum(d[k] * f ** (k - 1) / math.factorial(k - 1) for k in range(1, order + 1)) / dt
+    value.setflags(write=False)
+    rate.setflags(write=False)
+    return centre - m, value, rate
+
+
+def filtered_value_rate(
+    history: np.ndarray, dt: float, delay: float, half_width: int
+) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """Value and rate ``delay`` s before the newest sample, through a centred Savitzky-Golay fit.
+
+    ``half_width`` in samples (see :func:`savgol_taps`); 0 is the unfiltered read,
+    :func:`delayed_value` and :func:`delayed_rate`, bit for bit.
+    """
+    if half_width == 0:
+        return delayed_value(history, dt, delay), delayed_rate(history, dt, delay)
+    h = np.asarray(history, dtype=float)
+    n = h.shape[0] if h.ndim else 0
+    start, value, rate = savgol_taps(n, float(dt), float(delay), int(half_width))
+    window = h[start : start + value.size]
+    v, r = np.tensordot(value, window, axes=1), np.tensordot(rate, window, axes=1)
+    return (v, r) if h.ndim > 1 else (float(v), float(r))
 
 
 class DelayLine:

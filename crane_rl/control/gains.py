@@ -10,6 +10,7 @@ read through importlib.resources, so the installed package and a checkout read t
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from importlib.resources import files
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from crane_rl.control.stability import check_gain_delay
+from crane_rl.control.stability import UnstableGainWarning, check_gain_delay, filtered_decay_rate
 
 __all__ = ["DPFGains", "TrackingGains", "load_dpf_entry", "load_dpf_settings", "load_dpf_gains"]
 
@@ -32,15 +33,20 @@ class DPFGains:
     for |k| >= 1 (ValueError). Whether a pair is *stable* depends on the pendulum; use
     :meth:`check` (the controllers call it) to get the predicted decay rates and an
     ``UnstableGainWarning`` with the growth rate for unstable pairs.
+
+    ``filter_half_width_s``: half-width (s) of the centred Savitzky-Golay fit through which the law
+    reads the delayed sway angles and rates (``crane_rl.control.delay_line.filtered_value_rate``);
+    0 reads them unfiltered (linear interpolation and central differences), the thesis's law.
     """
 
     k_in: float
     k_out: float
     tau_in: float
     tau_out: float
+    filter_half_width_s: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("k_in", "k_out", "tau_in", "tau_out"):
+        for name in ("k_in", "k_out", "tau_in", "tau_out", "filter_half_width_s"):
             v = getattr(self, name)
             if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(float(v)):
                 raise ValueError(f"DPFGains.{name} must be a finite number, got {v!r}")
@@ -51,7 +57,7 @@ class DPFGains:
                     "(eq. 3.10) is a neutral delay equation; for |k| >= 1 its difference operator "
                     "mu'(t) + k mu'(t - tau) is unstable and no delay stabilises the loop"
                 )
-        for name in ("tau_in", "tau_out"):
+        for name in ("tau_in", "tau_out", "filter_half_width_s"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DPFGains.{name} must be >= 0 s, got {getattr(self, name)}")
 
@@ -62,26 +68,37 @@ class DPFGains:
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> DPFGains:
         values = dict(values)
+        half_width = float(values.pop("filter_half_width_s", 0.0))
         if set(values) == {"k", "tau"}:
-            return cls.uniform(float(values["k"]), float(values["tau"]))
-        names = {f.name for f in fields(cls)}
+            return cls(*(float(values["k"]),) * 2, *(float(values["tau"]),) * 2, half_width)
+        names = {f.name for f in fields(cls)} - {"filter_half_width_s"}
         unknown = sorted(set(values) - names)
         missing = sorted(names - set(values))
         if unknown or missing:
             raise ValueError(
-                f"DPF gains: unknown keys {unknown}, missing keys {missing}; give {sorted(names)} or just k and tau"
+                f"DPF gains: unknown keys {unknown}, missing keys {missing}; give {sorted(names)} or just k "
+                "and tau (and optionally filter_half_width_s)"
             )
-        return cls(**{k: float(v) for k, v in values.items()})
+        return cls(**{k: float(v) for k, v in values.items()}, filter_half_width_s=half_width)
 
     @property
     def max_delay(self) -> float:
         return max(self.tau_in, self.tau_out)
 
-    def check(self, omega_n: float, c: float = 0.0, history_s: float | None = None) -> tuple[float, float]:
+    def check(
+        self,
+        omega_n: float,
+        c: float = 0.0,
+        history_s: float | None = None,
+        sampling: tuple[float, float, float] | None = None,
+    ) -> tuple[float, float]:
         """Predicted decay rates (1/s) of the in-plane and out-of-plane loops (eq. 3.10).
 
         Uses :func:`crane_rl.control.stability.check_gain_delay`: ValueError if a delay exceeds
-        ``history_s``, ``UnstableGainWarning`` (with the growth rate) for an unstable pair.
+        ``history_s``, ``UnstableGainWarning`` (with the growth rate) for an unstable pair. With a
+        measurement filter and ``sampling = (dt, lead, kp)`` (the law's sample period, look-ahead
+        and PD gain) the rates are those of the filtered, sampled loop
+        (:func:`crane_rl.control.stability.filtered_decay_rate`): the filter's taps are delays too.
         """
         rates = []
         for k, tau in ((self.k_in, self.tau_in), (self.k_out, self.tau_out)):
@@ -89,6 +106,17 @@ class DPFGains:
                 if history_s is not None and tau > history_s:
                     raise ValueError(f"delay tau={tau} s exceeds the available history of {history_s} s")
                 rates.append(float(c))
+            elif self.filter_half_width_s > 0 and sampling is not None:
+                dt, lead, kp = sampling
+                half_width = int(round(self.filter_half_width_s / dt))
+                rates.append(filtered_decay_rate(k, tau, omega_n, c, dt, lead, half_width, kp))
+                if rates[-1] <= 0:
+                    warnings.warn(
+                        f"DPF gain k={k}, delay tau={tau} s with a {self.filter_half_width_s} s measurement "
+                        f"filter is unstable: predicted growth rate {-rates[-1]:.4g} 1/s",
+                        UnstableGainWarning,
+                        stacklevel=2,
+                    )
             else:
                 rates.append(float(check_gain_delay(k, tau, omega_n, c, history_s)))
         return rates[0], rates[1]

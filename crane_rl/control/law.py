@@ -35,6 +35,16 @@ slightly; ``tests/test_dpf.py::test_zero_gain_holds_the_operator_target_under_sh
 measures the tip error with both). An observation for DPF should therefore carry them (or the
 last three poses, from which ``DPFController.pose_derivatives`` estimates them).
 
+Measurement filter
+------------------
+The encoders' sway angles carry sensor noise; central differences of the window turn it into a
+rate noise of about sqrt(2) sigma / dt, which the reference-rate feedforward passes straight to
+the drives (sign changes several times a second, saturation). With ``gains.filter_half_width_s``
+> 0 the delayed angles and rates are read through a cubic Savitzky-Golay fit centred on the
+delayed point (``crane_rl.control.delay_line.filtered_value_rate``): centred, so no phase lag;
+the filter's taps are extra delays of eq. 3.10, analysed by
+``crane_rl.control.stability.filtered_decay_rate`` (``predicted_decay_rate``).
+
 PD tracking
 -----------
 The drives are velocity sources (rate commands, rate- and acceleration-limited by the scene). A
@@ -71,7 +81,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from crane_rl.control.delay_line import INDEX_EPS, delayed_rate, delayed_value
+from crane_rl.control.delay_line import INDEX_EPS, filtered_value_rate
 from crane_rl.control.gains import DPFGains, TrackingGains
 from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.kinematics import (
@@ -202,8 +212,19 @@ class DPFLaw:
         self.lead = self.history_dt if self.tracking.lead_s is None else float(self.tracking.lead_s)
         # window: the longest delay plus half a sample for the central-difference rate
         self.history_samples = int(math.ceil(gains.max_delay / self.history_dt + 0.5 - INDEX_EPS)) + 1
+        # measurement filter: centred on the read point tau - lead, so it needs m older samples
+        self.filter_samples = int(round(gains.filter_half_width_s / self.history_dt))
+        if self.filter_samples:
+            newest_read = max(gains.max_delay - self.lead, 0.0) / self.history_dt
+            self.history_samples = max(
+                self.history_samples, int(math.ceil(newest_read + 0.5 - INDEX_EPS)) + self.filter_samples + 1
+            )
         self.predicted_decay_rate = (
-            gains.check(self.omega_n, self.damping) if check_stability else (float("nan"), float("nan"))
+            gains.check(
+                self.omega_n, self.damping, sampling=(self.history_dt, self.lead, float(np.mean(self.tracking.kp)))
+            )
+            if check_stability
+            else (float("nan"), float("nan"))
         )
 
     @property
@@ -234,10 +255,8 @@ class DPFLaw:
         # evaluated for t + lead: the delayed part is read exactly from the window at tau - lead
         t_in, t_out = max(g.tau_in - self.lead, 0.0), max(g.tau_out - self.lead, 0.0)
         heading = heading + self.lead * heading_rate
-        mi, mo = delayed_value(h, dt, t_in)
-        mi_r, mo_r = delayed_rate(h, dt, t_in)
-        mo2 = float(delayed_value(h[:, 1], dt, t_out))
-        mo2_r = float(delayed_rate(h[:, 1], dt, t_out))
+        (mi, mo), (mi_r, mo_r) = filtered_value_rate(h, dt, t_in, self.filter_samples)
+        mo2, mo2_r = filtered_value_rate(h[:, 1], dt, t_out, self.filter_samples)
         a_in = math.sin(mi) * math.cos(mo)
         a_in_r = math.cos(mi) * math.cos(mo) * mi_r - math.sin(mi) * math.sin(mo) * mo_r
         a_out = math.sin(mo2)

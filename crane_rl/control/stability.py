@@ -56,6 +56,26 @@ rates agree with Re(rightmost root) (the agreement is measured in results/stabil
 ``tests/test_stability.py::test_chart_against_time_domain``).
 
 Everything works in units of Omega internally (s~ = s/Omega, tau~ = Omega tau, zeta = c/Omega).
+
+Filtered, sampled loop (`filtered_characteristic`, `filtered_rightmost_root`).  The law reads the
+delayed angle and its rate from a window sampled every dt, through linear interpolation and
+central differences or through the centred Savitzky-Golay fit of
+``crane_rl.control.delay_line.filtered_value_rate``; both reads are FIR filters,
+V(s) = sum_j w_j exp(-s d_j) for the value and R(s) = sum_j r_j exp(-s d_j) for the rate, with
+tap delays d_j = lead + (age of sample j) measured from the instant t + lead the reference is for
+(the look-ahead cancels the drive's one-period lag, so d_j is the delay the loop sees).  The
+drive follows the PD law x' = R mu + Kp (V mu - x) for the suspension point x (per k L), so
+X = (R + Kp V)/(s + Kp) mu and eq. 3.10's k exp(-s tau) becomes k H(s), H = (R + Kp V)/(s + Kp):
+
+    f(s) = (s + Kp)(s^2 + 2cs + Omega^2) + k s (s + 2c) sum_j (r_j + Kp w_j) exp(-s d_j) = 0
+
+(for Kp = 0 divided by s, which removes the drift mode s = 0).  In the continuum limit R = s V,
+V = exp(-s tau) this is (s + Kp) times eq. 3.10's f.  It is a multi-delay quasi-polynomial
+P(s) + Q(s) E(s) with deg P = deg Q + 1: retarded, not neutral, so for Re s >= sigma_0 every root
+obeys |P(s)| <= |Q(s)| sum_j |a_j| exp(-sigma_0 d_j), which bounds |s| by a radius rho.  The
+rightmost root is found by Newton iteration (from eq. 3.10's rightmost root and a start grid)
+and certified by the argument principle on the rectangle [sigma_0, rho] x [-rho, rho]
+(sigma_0 a quarter of Omega left of the candidate): the count must equal the roots found there.
 """
 
 from __future__ import annotations
@@ -69,6 +89,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from crane_rl.control.delay_line import filtered_value_rate
 from crane_rl.physics.constants import GRAVITY
 
 __all__ = [
@@ -81,6 +102,10 @@ __all__ = [
     "stability_boundary",
     "stability_chart",
     "check_gain_delay",
+    "filtered_taps",
+    "filtered_characteristic",
+    "filtered_rightmost_root",
+    "filtered_decay_rate",
     "simulate_delay_equation",
     "envelope_growth_rate",
     "time_domain_check",
@@ -539,6 +564,143 @@ def check_gain_delay(k: float, tau: float, omega_n: float, c: float = 0.0, histo
             stacklevel=2,
         )
     return rate
+
+
+# --------------------------------------------------------------------------------------------
+# filtered, sampled loop (module docstring)
+# --------------------------------------------------------------------------------------------
+def filtered_taps(tau: float, dt: float, lead: float, half_width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(d_j, w_j, r_j): the delays (s) and value / rate taps of the law's read of mu(t - tau).
+
+    The read is linear in the window, so its taps are its response to the unit samples (the
+    identity matrix as the window); exactly the law's arithmetic, filtered or not.
+    """
+    read = max(tau - lead, 0.0)
+    n = int(math.ceil(read / dt + 0.5 - 1e-9)) + int(half_width) + 2
+    value, rate = filtered_value_rate(np.eye(n), dt, read, int(half_width))
+    keep = (value != 0) | (rate != 0)
+    delays = lead + (n - 1 - np.arange(n)) * dt
+    return delays[keep], np.asarray(value)[keep], np.asarray(rate)[keep]
+
+
+def _quasi_poly(k: float, omega_n: float, c: float, kp: float, taps) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """Coefficients of P and Q (highest first) and (d_j, a_j) of f = P + Q sum_j a_j exp(-s d_j)."""
+    d, w, r = taps
+    pendulum = np.array([1.0, 2 * c, omega_n**2])
+    if kp > 0:
+        p, q = np.polymul([1.0, kp], pendulum), k * np.array([1.0, 2 * c, 0.0])
+    else:
+        p, q = pendulum, k * np.array([1.0, 2 * c])
+    return p, q, (np.asarray(d, float), np.asarray(r + kp * w, float))
+
+
+def _qp_eval(s: np.ndarray, p, q, da) -> tuple[np.ndarray, np.ndarray]:
+    d, a = da
+    e = np.exp(-s[..., None] * d) * a
+    big_e, de = e.sum(axis=-1), -(e * d).sum(axis=-1)
+    f = np.polyval(p, s) + np.polyval(q, s) * big_e
+    df = np.polyval(np.polyder(p), s) + np.polyval(np.polyder(q), s) * big_e + np.polyval(q, s) * de
+    return f, df
+
+
+def filtered_characteristic(
+    s: complex | np.ndarray, k: float, omega_n: float, c: float, kp: float, taps
+) -> complex | np.ndarray:
+    """f(s) of the filtered, sampled loop (module docstring); ``taps`` from :func:`filtered_taps`."""
+    p, q, da = _quasi_poly(k, omega_n, c, kp, taps)
+    return _qp_eval(np.asarray(s, dtype=complex), p, q, da)[0]
+
+
+def _qp_radius(p, q, da, sigma0: float) -> float:
+    """rho: no root with Re s >= sigma0 has |s| >= rho (|P| >= |Q| sum |a_j| e^{-sigma0 d_j} beyond)."""
+    d, a = da
+    bound = float(np.sum(np.abs(a) * np.exp(-sigma0 * d)))
+    poly = -np.abs(np.asarray(p, float))
+    poly[0] = abs(p[0])
+    poly[1:] -= bound * np.abs(np.asarray(q, float))
+    roots = np.roots(poly)
+    real = roots[np.abs(roots.imag) < 1e-9 * (1 + np.abs(roots))].real
+    return float(max(real.max(initial=0.0), abs(sigma0))) * 1.05 + 1.0
+
+
+def _qp_count(p, q, da, sig_l: float, rho: float) -> int:
+    """Argument principle on [sig_l, rho] x [-rho, rho] (adaptive, every phase step < 0.4 rad)."""
+    corners = [complex(rho, -rho), complex(rho, rho), complex(sig_l, rho), complex(sig_l, -rho)]
+    d_max = float(np.max(da[0]))
+    total = 0.0
+    for a, b in zip(corners, corners[1:] + corners[:1]):
+        u = np.linspace(0.0, 1.0, 256 + int(8 * abs(b - a) * d_max))
+        ph = np.angle(_qp_eval(a + (b - a) * u, p, q, da)[0])
+        for _ in range(80):
+            step = (np.diff(ph) + np.pi) % TWO_PI - np.pi
+            bad = np.nonzero(np.abs(step) > 0.4)[0]
+            if bad.size == 0:
+                break
+            um = 0.5 * (u[bad] + u[bad + 1])
+            u = np.insert(u, bad + 1, um)
+            ph = np.insert(ph, bad + 1, np.angle(_qp_eval(a + (b - a) * um, p, q, da)[0]))
+        total += step.sum()
+    return int(round(total / TWO_PI))
+
+
+def _qp_newton(s0: np.ndarray, p, q, da, scale: float, iters: int = 80) -> np.ndarray:
+    s = np.asarray(s0, dtype=complex).copy()
+    for _ in range(iters):
+        f, df = _qp_eval(s, p, q, da)
+        step = np.where(df != 0, f / np.where(df != 0, df, 1.0), 0.0)
+        cap = scale * (1.0 + 0.1 * np.abs(s) / scale)
+        a = np.abs(step)
+        step = np.where(a > cap, step * cap / np.maximum(a, 1e-300), step)
+        s = s - step
+        if np.all(np.abs(step) <= 1e-13 * (scale + np.abs(s))):
+            break
+    f, _ = _qp_eval(s, p, q, da)
+    size = np.abs(np.polyval(np.abs(p), np.abs(s))) + 1.0
+    return np.where(np.isfinite(s) & (np.abs(f) <= 1e-9 * size), s, np.nan)
+
+
+def filtered_rightmost_root(
+    k: float, tau: float, omega_n: float, c: float, dt: float, lead: float, half_width: int, kp: float
+) -> complex:
+    """Rightmost root (1/s, Im >= 0) of the filtered, sampled loop, certified by the argument principle.
+
+    ``half_width`` in samples of dt (0: the unfiltered sampled law); ``kp``: the PD tracking gain.
+    """
+    _check_k(k)
+    taps = filtered_taps(tau, dt, lead, half_width)
+    p, q, da = _quasi_poly(k, omega_n, c, kp, taps)
+    guess = rightmost_root(k, tau, omega_n, c) if k != 0 and tau > 0 else complex(-c, omega_n)
+    first = _qp_newton(np.array([guess, complex(guess.real, -guess.imag)]), p, q, da, omega_n)
+    top = first[np.isfinite(first)]
+    sigma0 = (top.real.max() if top.size else guess.real) - 0.25 * omega_n
+    rho = _qp_radius(p, q, da, sigma0)
+    expected = _qp_count(p, q, da, sigma0, rho)
+    for density in (12, 48, 144):
+        gx, gy = np.meshgrid(np.linspace(sigma0, rho, density), np.linspace(-rho, rho, 4 * density))
+        starts = np.concatenate([first, (gx + 1j * gy).ravel()])
+        roots = _qp_newton(starts, p, q, da, omega_n)
+        roots = roots[np.isfinite(roots) & (roots.real > sigma0) & (np.abs(roots) < rho)]
+        roots = _dedupe(roots) if roots.size else roots
+        if roots.size == expected:
+            break
+    else:
+        warnings.warn(
+            f"filtered_rightmost_root: found {roots.size} roots right of {sigma0:.4g} 1/s, the argument "
+            f"principle says {expected} (k={k}, tau={tau}, half_width={half_width})",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    if roots.size == 0:
+        raise RuntimeError(f"filtered_rightmost_root: no root found right of {sigma0:.4g} 1/s")
+    best = roots[np.argmax(roots.real)]
+    return complex(best.real, abs(best.imag))
+
+
+def filtered_decay_rate(
+    k: float, tau: float, omega_n: float, c: float, dt: float, lead: float, half_width: int, kp: float
+) -> float:
+    """Decay rate -Re(rightmost root) (1/s) of the filtered, sampled loop; < 0 is growth."""
+    return -filtered_rightmost_root(k, tau, omega_n, c, dt, lead, half_width, kp).real
 
 
 # --------------------------------------------------------------------------------------------

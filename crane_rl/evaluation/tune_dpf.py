@@ -95,6 +95,8 @@ def write_tuned(crane: str, table: pd.DataFrame, out_dir: Path = Path("results/d
     spec = crane_spec(crane)
     nominal, tracking, _ = load_dpf_entry(spec.dpf_gains)
     data = yaml.safe_load(TUNED_FILE.read_text()) if TUNED_FILE.exists() else {}
+    # the measurement filter is chosen by measurement under noise (results/dpf_filter), not tuned here
+    half_width = data.get(spec.tuned_gains, {}).get("filter_half_width_s", nominal.filter_half_width_s)
     data[spec.tuned_gains] = {
         "description": f"DPF tuned on {spec.suites.val} + {GRIDS[crane].train_n} train-sampler scenarios "
         f"(crane-rl tune-dpf --crane {crane}); mean {SCORE_METRIC} {best[SCORE_METRIC]:.4f}",
@@ -102,6 +104,7 @@ def write_tuned(crane: str, table: pd.DataFrame, out_dir: Path = Path("results/d
         "k_out": float(best["k"]),
         "tau_in": float(nominal.tau_in),
         "tau_out": float(nominal.tau_out),
+        "filter_half_width_s": float(half_width),
         "delay_fraction": float(best["delay_fraction"]),
         "tracking": {
             "kp": list(tracking.kp),

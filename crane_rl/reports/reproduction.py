@@ -287,6 +287,7 @@ def _ship_runs(
     controlled_modes=(("uncontrolled", False), ("controlled", True)),
 ) -> dict[str, Run]:
     gains, tracking = load_dpf_settings(gain_set)
+    gains = dataclasses.replace(gains, filter_half_width_s=0.0)  # the thesis's law: these runs have no sensor noise
     omega = math.sqrt(cfg.gravity / cfg.cable_length)
     motion = worst_case_motion(omega, duration_s=duration + 2.0, **motion_kwargs)
     luff0, slew0 = operator(0.0).position
@@ -700,6 +701,7 @@ def exp_ch5_scale_disturbance(quick: bool) -> Experiment:
 
 def _tower_runs(cfg: TowerCraneConfig, duration: float, operator: OperatorProfile, sway=(0.0, 0.0)) -> dict[str, Run]:
     gains, tracking = load_dpf_settings(TOWER_CRANE.dpf_gains)
+    gains = dataclasses.replace(gains, filter_half_width_s=0.0)  # the thesis's law: these runs have no sensor noise
     jib0, r0 = operator(0.0).position
     runs = {}
     for label, mode in (("uncontrolled", False), ("controlled", True)):
