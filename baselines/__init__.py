@@ -2,7 +2,7 @@
 
 Layout (each module imports only those above it in this list):
 
-* ``policies``: the built-in reference policies (``POLICY_NAMES``: zero, dpf, dpf-tuned);
+* ``policies``: the built-in reference policies (``POLICY_NAMES``: zero, dpf, dpf-tuned, dpf-unfiltered);
   ``residual``: residual control on top of a base policy
 * ``hyperparams``: rl-zoo3 YAML hyperparameters;  ``runfiles``: a run folder's files and checkpoints
 * ``training_envs``: training and validation envs;  ``callbacks``: SB3 callbacks (needs SB3)

@@ -1,5 +1,6 @@
 """Environment contract (README "Environment cards"): API checks, determinism, bad input, crane specs, reference policies."""
 
+import dataclasses
 import inspect
 import subprocess
 import sys
@@ -260,7 +261,8 @@ def test_dpf_policy_reads_the_crane_from_the_spec(env_id):
     policy = DPFPolicy(env)
     assert isinstance(policy.law, crane.dpf_law) and policy.law.config is crane.config
     assert policy.law.config.damping == 0.005
-    assert policy.gains == load_dpf_settings(crane.dpf_gains)[0]
+    # v0: the gain set without its measurement filter (the v1-only part, tests/test_dpf_filter.py)
+    assert policy.gains == dataclasses.replace(load_dpf_settings(crane.dpf_gains)[0], filter_half_width_s=0.0)
     assert np.array_equal(policy.rate_max, crane.drive_limits.rate_max)
     obs, _ = env.reset(seed=3)
     for _ in range(5):
