@@ -145,7 +145,7 @@ def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
     if name == "dpf-tuned":
         return DPFPolicy(
             env,
-            gains_name=env.unwrapped.crane.tuned_gains,
+            gains_name=env.unwrapped.crane.tuned_gains_for(env.unwrapped.benchmark_version),
             gains_file=files("crane_rl.configs") / "dpf_tuned.yaml",
             **kwargs,
         )

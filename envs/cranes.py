@@ -42,11 +42,19 @@ class CraneSuites:
     test: str
     ood: str
     quick: str
+    robust: str | None = None  # from benchmark v1 on
 
     @classmethod
-    def for_crane(cls, name: str) -> CraneSuites:
-        """The suites named ``<crane>_<split>``."""
-        return cls(*(f"{name}_{split.name}" for split in dataclasses.fields(cls)))
+    def for_crane(cls, name: str, version: int) -> CraneSuites:
+        """The suites of benchmark ``version``: ``<crane>_<split>`` in v0, ``<crane>_v1_<split>`` in v1."""
+        if version == 0:
+            return cls(*(f"{name}_{split}" for split in ("train", "val", "test", "ood", "quick")))
+        return cls(*(f"{name}_v{version}_{split.name}" for split in dataclasses.fields(cls)))
+
+    @property
+    def evaluation(self) -> tuple[str, ...]:
+        """The suites every published entry is scored on (held out: never trained or tuned on)."""
+        return tuple(s for s in (self.test, self.ood, self.robust) if s is not None)
 
 
 @dataclass(frozen=True)
@@ -59,8 +67,9 @@ class CraneSpec:
     mode (a full action of 1 in one direction). ``on_ship``: the crane stands
     on a moving ship, so its observation carries ``ship_pose``/``ship_rate``/``ship_accel`` and
     DPF inverts the kinematics with the measured ship pose (eqs. 3.20-3.21). ``dpf_gains``: the
-    thesis's gain set in ``configs/dpf_gains.yaml``; ``tuned_gains``: the tuned one in
-    ``configs/dpf_tuned.yaml``. ``trolley_range``: trolley radii (m) of the training
+    thesis's gain set in ``configs/dpf_gains.yaml``; ``tuned_gains_by_version``: the tuned one in
+    ``configs/dpf_tuned.yaml`` per benchmark version (each version tunes under its own score);
+    ``suites_by_version``: the suites of each benchmark version. ``trolley_range``: trolley radii (m) of the training
     distribution (tower only). ``config``: the crane's parameters as built.
     """
 
@@ -73,8 +82,8 @@ class CraneSpec:
     dpf_law: type[DPFLaw]
     on_ship: bool
     dpf_gains: str
-    tuned_gains: str
-    suites: CraneSuites
+    tuned_gains_by_version: tuple[str, ...]
+    suites_by_version: tuple[CraneSuites, ...]
     config: CraneConfig
     max_offset_m: float
     trolley_range: tuple[float, float] | None = None
@@ -91,11 +100,22 @@ class CraneSpec:
 
     def env_id_for(self, version: int) -> str:
         """The randomised training env's id in benchmark ``version``."""
+        return self.env_ids_by_version[self._version(version)][0]
+
+    def _version(self, version: int) -> int:
         if not 0 <= version < len(self.env_ids_by_version):
             raise ValueError(
                 f"unknown benchmark version {version!r}; versions are {list(range(len(self.env_ids_by_version)))}"
             )
-        return self.env_ids_by_version[version][0]
+        return version
+
+    def suites_for(self, version: int) -> CraneSuites:
+        """The suites of benchmark ``version``."""
+        return self.suites_by_version[self._version(version)]
+
+    def tuned_gains_for(self, version: int) -> str:
+        """The tuned DPF gain set of benchmark ``version`` (``configs/dpf_tuned.yaml``)."""
+        return self.tuned_gains_by_version[self._version(version)]
 
     @property
     def drive_limits(self) -> DriveLimits:
@@ -119,8 +139,8 @@ SHIP_CRANE = CraneSpec(
     dpf_law=ShipCraneDPF,
     on_ship=True,
     dpf_gains="ship_crane",
-    tuned_gains="ship_crane",
-    suites=CraneSuites.for_crane("ship"),
+    tuned_gains_by_version=("ship_crane", "ship_crane_v1"),
+    suites_by_version=(CraneSuites.for_crane("ship", 0), CraneSuites.for_crane("ship", 1)),
     config=ShipCraneConfig(),
     max_offset_m=2.0,  # the v1 tracking margin (metrics_v1.TRACKING_MARGIN_M): a full offset still passes
 )
@@ -134,8 +154,8 @@ TOWER_CRANE = CraneSpec(
     dpf_law=TowerCraneDPF,
     on_ship=False,
     dpf_gains="tower_crane",
-    tuned_gains="tower_crane",
-    suites=CraneSuites.for_crane("tower"),
+    tuned_gains_by_version=("tower_crane", "tower_crane_v1"),
+    suites_by_version=(CraneSuites.for_crane("tower", 0), CraneSuites.for_crane("tower", 1)),
     config=TowerCraneConfig(),
     max_offset_m=0.1,  # a tenth of the 1 m cable: DPF's k L sin(mu) at a 10 deg swing is of that order
     trolley_range=TOWER_TROLLEY_RANGE,

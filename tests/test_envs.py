@@ -19,7 +19,7 @@ from crane_rl.envs.cranes import CRANES, CraneSpec, crane_spec, crane_spec_for_e
 from crane_rl.envs.ship_crane import RESONANCE_SCENARIO, ShipCraneEnv
 from crane_rl.envs.tower_crane import INITIAL_SWING_SCENARIO, TOWER_REWARD, TowerCraneEnv
 from crane_rl.physics.scenes.ship_crane import ShipCraneScene
-from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite
+from crane_rl.tasks.suites import SUITE_SPECS, SUITE_SPECS_V1, available_suites, load_suite
 
 SHORT = {"crane_rl/ShipCrane-v0": {"episode_s": 5.0}, "crane_rl/TowerCrane-v0": {"episode_s": 3.0}}
 
@@ -238,14 +238,17 @@ def test_crane_specs_name_existing_suites_gains_and_ids():
     suites = set(available_suites())
     for name, spec in CRANES.items():
         assert spec.name == name and set(spec.env_ids) <= set(crane_rl.ENV_IDS)
-        for split in ("train", "val", "test", "ood", "quick"):
-            suite = getattr(spec.suites, split)
-            assert suite in suites
-            if split != "train":
-                assert SUITE_SPECS[suite][:2] == (name, split)
-            assert load_suite(suite).env_id == spec.env_id
+        for version, specs in ((0, SUITE_SPECS), (1, SUITE_SPECS_V1)):
+            for split in ("train", "val", "test", "ood", "quick", "robust"):
+                suite = getattr(spec.suites_for(version), split)
+                if suite is None:  # v0 has no robust suite
+                    continue
+                assert suite in suites
+                if split != "train":
+                    assert specs[suite][:2] == (name, split)
+                assert load_suite(suite).env_id == spec.env_id_for(version)
         load_dpf_settings(spec.dpf_gains)
-    tower_train = load_suite(CRANES["tower"].suites.train)
+    tower_train = load_suite(CRANES["tower"].suites_for(1).train)
     assert tuple(tower_train.sampler["params"]["trolley_range"]) == CRANES["tower"].trolley_range
     with pytest.raises(ValueError, match="cranes are"):
         crane_spec("gantry")

@@ -16,7 +16,8 @@ from crane_rl.scoring import metrics as M
 from crane_rl.tasks.suites import SUITE_SPECS, available_suites, load_suite, suite_hash, suite_path
 
 QUICK = "tower_quick"
-RESULTS_EVAL = Path(__file__).resolve().parents[1] / "results" / "eval"
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS_EVAL = ROOT / "results" / "v0" / "eval"
 
 
 # ----------------------------------------------------------------------------- suites
@@ -123,12 +124,11 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
     ],
 )
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
-    """Published leaderboard rows (results/eval) are what today's code computes: re-evaluating their
-    first two episodes gives the committed CSV lines bit for bit. A change of the physics, the envs
-    or a policy that moves any number fails here until the rows are re-evaluated
-    (tools/evaluate_all.sh)."""
+    """Archived v0 leaderboard rows (results/v0/eval) are what today's code computes: re-evaluating
+    their first two episodes gives the committed CSV lines bit for bit. A change of the physics,
+    the envs or a policy that moves a v0 number fails here (tools/check_v0_rows.sh checks them all)."""
     committed = (RESULTS_EVAL / suite / f"{row}.csv").read_text().splitlines()
-    monkeypatch.chdir(RESULTS_EVAL.parents[1])  # the rows name their models relative to the repository root
+    monkeypatch.chdir(ROOT)  # the rows name their models relative to the repository root
     again = evaluate(policy, suite, episodes=2, workers=1, out_dir=tmp_path, progress=False)
     assert again.csv_path.read_text().splitlines() == committed[:3]
 

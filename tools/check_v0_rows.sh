@@ -4,11 +4,11 @@
 #
 #   bash tools/check_v0_rows.sh [WORKERS] [PUBLISHED] [SUITE/RUN ...]
 #
-# PUBLISHED is the committed v0 results folder (default results/eval); SUITE/RUN names (e.g.
+# PUBLISHED is the committed v0 results folder (default results/v0/eval); SUITE/RUN names (e.g.
 # tower_test/zero) restrict the check to those rows. About 15-30 min on 2 cores for all of them.
 set -euo pipefail
 workers="${1:-2}"
-published="${2:-results/eval}"
+published="${2:-results/v0/eval}"
 shift $(( $# > 2 ? 2 : $# ))
 if [ $# -gt 0 ]; then rows=("$@"); else rows=(); for csv in "$published"/*/*.csv; do rows+=("$(basename "$(dirname "$csv")")/$(basename "$csv" .csv)"); done; fi
 scratch="$(mktemp -d)"

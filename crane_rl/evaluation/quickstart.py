@@ -2,8 +2,8 @@
 
 Evaluates the reference policies (zero, DPF with the thesis's gains, tuned DPF) and every
 committed agent under ``results/models/<entry>/<crane>/seed<N>/`` (weights-only folders) on each
-crane's quick suite (``ship_quick``, ``tower_quick``), then aggregates and prints the leaderboard. Writes to
-``results/quick/`` by default, so the published ``results/leaderboard.md`` is never touched.
+crane's benchmark-v1 quick suite (``ship_v1_quick``, ``tower_v1_quick``), then aggregates and prints the leaderboard. Writes to
+``results/quick/`` by default, so the published leaderboards under ``results/v0`` and ``results/v1`` are never touched.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from crane_rl.envs.cranes import CRANES
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
 
-#: crane -> its quick suite (from the crane specs)
-QUICK_SUITES = {name: spec.suites.quick for name, spec in CRANES.items()}
+#: crane -> its benchmark-v1 quick suite (from the crane specs)
+QUICK_SUITES = {name: spec.suites_for(1).quick for name, spec in CRANES.items()}
 REFERENCES = POLICY_NAMES  # every built-in reference policy
 
 

@@ -4,7 +4,7 @@ Reads the ``evaluations.npz`` that ``crane-rl train`` writes in each run folder
 (``runs/<entry>/<crane>/seed<N>/``: mean return over the val-suite episodes at each evaluation)
 and draws one panel per crane with one line per run, beside the zero and DPF references on the
 same val episodes (from ``crane-rl evaluate zero|dpf --suite <crane>_val``). Writes
-``results/learning_curves/<crane>.png`` and ``final_val_return.csv`` (last evaluation of each
+``results/v0/learning_curves/<crane>.png`` and ``final_val_return.csv`` (last evaluation of each
 run against the references).
 """
 
@@ -33,8 +33,8 @@ def _reference_returns(eval_root: Path, suite: str, n_episodes: int) -> dict[str
 
 def learning_curves(
     runs_root: Path = Path("runs"),
-    eval_root: Path = Path("results/eval"),
-    out_dir: Path = Path("results/learning_curves"),
+    eval_root: Path = Path("results/v0/eval"),
+    out_dir: Path = Path("results/v0/learning_curves"),
 ) -> pd.DataFrame:
     import matplotlib
 
@@ -44,7 +44,7 @@ def learning_curves(
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
     for crane, spec in CRANES.items():
-        suite = spec.suites.val
+        suite = spec.suites_for(0).val
         runs = sorted(Path(runs_root).glob(f"*/{crane}/seed*/evaluations.npz"))
         if not runs:
             continue
@@ -103,8 +103,8 @@ def learning_curves(
 def add_curves_parser(subparsers) -> None:
     p = subparsers.add_parser("curves", help="plot the training runs' validation curves beside zero and DPF")
     p.add_argument("--runs", default="runs")
-    p.add_argument("--eval", default="results/eval")
-    p.add_argument("--out", default="results/learning_curves")
+    p.add_argument("--eval", default="results/v0/eval")
+    p.add_argument("--out", default="results/v0/learning_curves")
     p.set_defaults(func=_run_cli)
 
 
