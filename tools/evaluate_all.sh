@@ -1,24 +1,28 @@
 #!/usr/bin/env bash
-# Re-evaluate every published leaderboard row on the current commit, then rebuild the leaderboard.
+# Evaluate every published benchmark-v1 leaderboard row on the current commit, then build the
+# leaderboard (results/v1/).
 #
 #   bash tools/evaluate_all.sh [WORKERS]
 #
-# Rows: the reference policies (zero, dpf, dpf-tuned) on the val, test and ood suites of both
-# cranes, and every committed weights-only model (results/models/<entry>/<crane>/seed<N>) on its
-# crane's test and ood suites. Each `crane-rl evaluate` writes its CSV/JSON atomically, so an
-# interrupted run can simply be started again. About 30 min on the 2-core dev machine.
+# Rows: the reference policies (zero, dpf, dpf-tuned, dpf-unfiltered) on the v1 val, test, ood and
+# robust suites of both cranes, and every committed weights-only model
+# (results/models/<entry>/<crane>/seed<N>) on its crane's v1 test, ood and robust suites. Each
+# `crane-rl evaluate` writes its CSV/JSON atomically, so an interrupted run can simply be started
+# again. About 40 min on the 2-core dev machine. (The archived v0 rows: tools/check_v0_rows.sh.)
 set -euo pipefail
 workers="${1:-2}"
-for crane in ship tower; do
-  for policy in zero dpf dpf-tuned; do
-    for split in val test ood; do
-      crane-rl evaluate "$policy" --suite "${crane}_${split}" --workers "$workers" --no-progress
+out=results/v1/eval
+for crane in tower ship; do
+  for policy in zero dpf dpf-tuned dpf-unfiltered; do
+    for split in val test ood robust; do
+      crane-rl evaluate "$policy" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress
     done
   done
   for model in results/models/*/"$crane"/seed*; do
-    for split in test ood; do
-      crane-rl evaluate "$model" --suite "${crane}_${split}" --workers "$workers" --no-progress
+    for split in test ood robust; do
+      crane-rl evaluate "$model" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress
     done
   done
 done
-crane-rl leaderboard
+crane-rl leaderboard --results "$out" --out results/v1
+python tools/leaderboard_table.py results/v1/leaderboard.csv

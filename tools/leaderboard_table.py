@@ -1,6 +1,6 @@
-"""Print the README's headline table (test and ood rows of results/leaderboard.csv) as markdown.
+"""Print the README's headline table (test, ood and robust rows of a v1 leaderboard.csv) as markdown.
 
-python tools/leaderboard_table.py [results/leaderboard.csv]
+python tools/leaderboard_table.py [results/v1/leaderboard.csv]
 """
 
 import sys
@@ -8,15 +8,25 @@ import sys
 import pandas as pd
 
 
-def main(path: str = "results/leaderboard.csv") -> None:
+def _cell(x: float, fmt: str) -> str:
+    return "-" if pd.isna(x) else format(x, fmt)
+
+
+def main(path: str = "results/v1/leaderboard.csv") -> None:
     table = pd.read_csv(path)
-    table = table[table["suite"].str.endswith(("_test", "_ood"))]
-    print("| suite | entry | seeds | IQM score [95% CI] | P(>DPF) | median RMS sway (deg) | workability |")
-    print("|---|---|---|---|---|---|---|")
+    table = table[table["suite"].str.endswith(("_test", "_ood", "_robust"))]
+    print(
+        "| suite | entry | seeds | IQM score [95% CI] | P(>DPF) | P(>tuned DPF) | failed | median RMS sway (deg) "
+        "| median tracking (m) | sign changes / s |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in table.itertuples():
+        seeds = f"{r.n_seeds}" + ("" if r.ranked else " (not ranked)")
         print(
-            f"| {r.suite} | {r.entry} | {r.n_seeds} | {r.iqm_score:.2f} [{r.ci_low:.2f}, {r.ci_high:.2f}] | "
-            f"{r.poi_vs_dpf:.2f} | {r.median_rms_sway_deg:.2f} | {r.mean_workability:.2f} |"
+            f"| {r.suite} | {r.entry} | {seeds} | {r.iqm_score:.2f} [{r.ci_low:.2f}, {r.ci_high:.2f}] | "
+            f"{r.poi_vs_dpf:.2f} | {_cell(r.poi_vs_dpf_tuned, '.2f')} | {r.n_failed}/{r.n_episodes} | "
+            f"{r.median_rms_sway_deg:.2f} | {_cell(r.median_tracking_rms_m, '.3f')} | "
+            f"{_cell(r.median_sign_changes_per_s, '.2f')} |"
         )
 
 
