@@ -12,8 +12,8 @@ controller room to move the suspension point by the order of ``k L sin(mu)`` (th
 moves it by that much), and fail a policy that abandons the target:
 
 - ship crane, 2.0 m: a third of the 20 ft container's width, the load still over its landing spot;
-- tower crane (1:24 scale model, 1 m cable), 0.25 m: a quarter of the cable length, under half
-  the trolley's travel.
+- tower crane (1:24 scale model, 1 m cable), 0.15 m: 60% of the scaled container's length, a
+  quarter of the trolley's travel in the tasks: a crane that ignores a trolley move exceeds it.
 
 **Smoothness.** Sensor noise made v0's DPF chatter. Two numbers per episode, from the controller's
 correction ``c = rate command - operator rate`` (per drive, normalised by the drive's rate limit):
@@ -64,7 +64,7 @@ METRICS_HASH = hashlib.sha256(METRICS_VERSION.encode()).hexdigest()
 
 SCORE_METRIC = v0.SCORE_METRIC
 #: largest excess of an episode's tracking RMS over the operator-only crane's (m), per crane
-TRACKING_MARGIN_M = {"ship": 2.0, "tower": 0.25}
+TRACKING_MARGIN_M = {"ship": 2.0, "tower": 0.15}
 #: |correction| / rate limit under which a sample has no sign (for ``sign_changes_per_s``)
 SIGN_DEADBAND = 0.01
 
