@@ -5,7 +5,7 @@ angles (central differences of the sway window feed the reference-rate feedforwa
 corrections change sign many times a second and saturate a ship drive in most steps, with the RMS
 sway almost unchanged. :func:`measure` runs ``dpf`` with and without the filter of
 ``configs/dpf_gains.yaml`` (``filter_half_width_s``), each with the suite's noise and with the
-noise forced to 0, on the first scenarios of a suite, and reports per episode:
+noise forced to 0, on the scenarios of the v1 test suites, and reports per episode:
 
 * ``saturation``: fraction of control steps in which any drive saturated (``info["drive_saturated"]``);
 * ``sign_changes_per_s``: sign changes of the correction per simulated second, averaged over the
@@ -36,8 +36,8 @@ from crane_rl.tasks.suites import load_suite
 
 __all__ = ["episode", "measure", "summarise", "write_results"]
 
-#: the runs of the report: (suite, number of its first scenarios)
-SUITES = (("ship_test", 16), ("tower_test", 32))
+#: the runs of the report: (suite, number of its first scenarios; None: all), benchmark v1's test suites
+SUITES = (("ship_v1_test", None), ("tower_v1_test", None))
 
 
 def episode(env, policy, scenario: dict, seed: int) -> dict[str, float]:
@@ -73,7 +73,7 @@ def _policy(env, half_width_s: float | None) -> DPFPolicy:
     return DPFPolicy(env, gains=gains, filtered=True)
 
 
-def _suite_rows(args: tuple[str, int, float | None]) -> list[dict]:
+def _suite_rows(args: tuple[str, int | None, float | None]) -> list[dict]:
     suite_name, n, half_width_s = args
     suite = load_suite(suite_name)
     env = gym.make(suite.env_id)
