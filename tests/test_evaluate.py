@@ -121,13 +121,18 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
     [
         ("dpf", "tower_test", "dpf"),
         ("results/models/sac-residual/ship/seed0", "ship_test", "sac-residual-seed0"),
+        ("dpf", "tower_v1_test", "dpf"),
+        ("dpf-tuned", "tower_v1_robust", "dpf-tuned"),
+        ("results/models/sac-residual/tower/seed1", "tower_v1_test", "sac-residual-seed1"),
     ],
 )
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
-    """Archived v0 leaderboard rows (results/v0/eval) are what today's code computes: re-evaluating
-    their first two episodes gives the committed CSV lines bit for bit. A change of the physics,
-    the envs or a policy that moves a v0 number fails here (tools/check_v0_rows.sh checks them all)."""
-    committed = (RESULTS_EVAL / suite / f"{row}.csv").read_text().splitlines()
+    """Published rows (v1: results/v1/eval; archived v0: results/v0/eval) are what today's code
+    computes: re-evaluating their first two episodes gives the committed CSV lines bit for bit. A
+    change of the physics, the envs or a policy that moves a published number fails here
+    (tools/check_v0_rows.sh checks every v0 row)."""
+    folder = ROOT / "results" / ("v1" if "_v1_" in suite else "v0") / "eval"
+    committed = (folder / suite / f"{row}.csv").read_text().splitlines()
     monkeypatch.chdir(ROOT)  # the rows name their models relative to the repository root
     again = evaluate(policy, suite, episodes=2, workers=1, out_dir=tmp_path, progress=False)
     assert again.csv_path.read_text().splitlines() == committed[:3]

@@ -205,7 +205,8 @@ def _markdown(rows: list[dict], breakdown: list[dict], notes: list[str], n_boot:
     return "\n".join(lines)
 
 
-def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], out: Path, seed: int) -> dict[str, bytes]:
+def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], seed: int) -> dict[str, bytes]:
+    """The two PNG figures (file name -> bytes): IQM and intervals per suite, performance profiles."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -304,7 +305,7 @@ def build_leaderboard(
             "leaderboard_breakdown.csv": _csv_text(breakdown, BREAKDOWN_COLUMNS),
         }
         if plots:
-            files.update(_plots(mats, rows, out, seed))
+            files.update(_plots(mats, rows, seed))
         write_files([(out / name, data) for name, data in files.items()])
         paths = [out / name for name in files]
     return {"rows": rows, "breakdown": breakdown, "scores": mats, "notes": notes, "paths": paths}
