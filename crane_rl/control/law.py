@@ -86,7 +86,7 @@ import numpy as np
 
 from crane_rl.control.delay_line import INDEX_EPS, filtered_value_rate
 from crane_rl.control.gains import DPFGains, TrackingGains
-from crane_rl.physics.crane_config import ShipCraneConfig, TowerCraneConfig
+from crane_rl.physics.crane_config import CraneConfig, ShipCraneConfig, TowerCraneConfig
 from crane_rl.physics.kinematics import (
     boom_tip_inertial,
     boom_tip_target_stationary,
@@ -190,28 +190,36 @@ def braked_p(err: np.ndarray, tracking: TrackingGains, accel_max: np.ndarray) ->
 
 
 class DPFLaw:
-    """Shared parts: history handling, delayed offset, PD tracking."""
+    """Shared parts: history handling, delayed offset, PD tracking.
+
+    A subclass names its crane's config class and default tracking gains; the law reads the
+    control period, the drives' acceleration limits, the pendulum's frequency and the damping off the
+    config. ``history_dt`` defaults to the control period (the env's history samples).
+    """
+
+    config_cls: type[CraneConfig]
+    default_tracking: TrackingGains
 
     def __init__(
         self,
         gains: DPFGains,
-        tracking: TrackingGains | None,
-        history_dt: float,
-        accel_max: np.ndarray,
-        omega_n: float,
-        damping: float,
-        check_stability: bool,
+        config: CraneConfig | None = None,
+        tracking: TrackingGains | None = None,
+        history_dt: float | None = None,
+        check_stability: bool = True,
     ):
         if not isinstance(gains, DPFGains):
             raise TypeError(f"gains must be a DPFGains, got {type(gains).__name__}")
+        self.config = cfg = config or self.config_cls()
+        history_dt = 1.0 / cfg.control_hz if history_dt is None else history_dt
         if not (math.isfinite(history_dt) and history_dt > 0):
             raise ValueError(f"history_dt must be a positive number of seconds, got {history_dt}")
         self.gains = gains
-        self.tracking = tracking or TrackingGains()
+        self.tracking = tracking or self.default_tracking
         self.history_dt = float(history_dt)
-        self.accel_max = np.asarray(accel_max, dtype=float)
-        self.omega_n = float(omega_n)
-        self.damping = float(damping)
+        self.accel_max = np.asarray(cfg.drive_limits().accel_max, dtype=float)
+        self.omega_n = math.sqrt(cfg.gravity / cfg.cable_length)
+        self.damping = float(cfg.damping)
         self.lead = self.history_dt if self.tracking.lead_s is None else float(self.tracking.lead_s)
         # window: the longest delay plus half a sample for the central-difference rate
         self.history_samples = int(math.ceil(gains.max_delay / self.history_dt + 0.5 - INDEX_EPS)) + 1
@@ -309,6 +317,9 @@ class DPFLaw:
 class ShipCraneDPF(DPFLaw):
     """DPF for the ship-mounted boom crane (seed 3.3, Fig. 3.5). Drives: (luff, slew), rad."""
 
+    config_cls = ShipCraneConfig
+    default_tracking = TrackingGains()
+
     def __init__(
         self,
         gains: DPFGains,
@@ -322,19 +333,9 @@ class ShipCraneDPF(DPFLaw):
         one (bounded least squares, ``DPFOutput.clipped``) instead of raising -- what a policy in a
         benchmark must do in heavy seas."""
         self.strict_reach = strict_reach
-        self.config = config or ShipCraneConfig()
-        cfg = self.config
-        self.boom_base = np.asarray(cfg.boom_base, dtype=float)
-        self.boom_length = float(cfg.boom_length)
-        super().__init__(
-            gains,
-            tracking,
-            1.0 / cfg.control_hz if history_dt is None else history_dt,
-            cfg.drive_limits().accel_max,
-            math.sqrt(cfg.gravity / cfg.cable_length),
-            cfg.damping,
-            check_stability,
-        )
+        super().__init__(gains, config, tracking, history_dt, check_stability)
+        self.boom_base = np.asarray(self.config.boom_base, dtype=float)
+        self.boom_length = float(self.config.boom_length)
 
     def _tip_xy(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
         return boom_tip_inertial(q[0], q[1], pose, self.boom_base, self.boom_length)[:2]
@@ -436,25 +437,8 @@ class ShipCraneDPF(DPFLaw):
 class TowerCraneDPF(DPFLaw):
     """DPF for the tower crane (seed 3.4). Drives: (jib angle rad, trolley radius m)."""
 
-    def __init__(
-        self,
-        gains: DPFGains,
-        config: TowerCraneConfig | None = None,
-        tracking: TrackingGains | None = None,
-        history_dt: float | None = None,
-        check_stability: bool = True,
-    ):
-        self.config = config or TowerCraneConfig()
-        cfg = self.config
-        super().__init__(
-            gains,
-            tracking or TrackingGains(kp=(10.0, 10.0)),
-            1.0 / cfg.control_hz if history_dt is None else history_dt,
-            cfg.drive_limits().accel_max,
-            math.sqrt(cfg.gravity / cfg.cable_length),
-            cfg.damping,
-            check_stability,
-        )
+    config_cls = TowerCraneConfig
+    default_tracking = TrackingGains(kp=(10.0, 10.0))
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
         m = measurement
