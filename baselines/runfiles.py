@@ -2,7 +2,8 @@
 
 Every file is written to a temporary name and renamed into place, so a killed run never leaves a
 half-written file; the newest ``checkpoints/model_{T}_steps.zip`` always has complete companions
-(``vecnormalize_{T}_steps.pkl``, and for SAC ``replay_buffer_{T}_steps.pkl``, only the latest kept).
+(``vecnormalize_{T}_steps.pkl``, and for SAC ``replay_buffer_{T}_steps.pkl``; the two latest
+buffers are kept, so a resume can fall back to the previous checkpoint when the latest is corrupt).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import json
 import os
 import platform
 import re
+import shutil
 import sys
 from importlib import metadata
 from pathlib import Path
@@ -25,6 +27,8 @@ from crane_rl.util.provenance import git_state
 
 __all__ = [
     "CHECKPOINT_RE",
+    "checkpoints",
+    "clear_run_folder",
     "default_run_dir",
     "latest_checkpoint",
     "provenance",
@@ -35,6 +39,7 @@ __all__ = [
 ]
 
 CHECKPOINT_RE = re.compile(r"^model_(\d+)_steps\.zip$")
+_BUFFER_RE = re.compile(r"^replay_buffer_(\d+)_steps\.pkl$")
 
 
 def default_run_dir(algo: str, env_id: str, seed: int, residual: bool) -> Path:
@@ -106,7 +111,8 @@ def provenance(seed: int) -> dict:
 
 
 def save_checkpoint(model, path: Path) -> Path:
-    """Write ``model_{T}_steps.zip`` (+ VecNormalize, + replay buffer with older buffers removed)."""
+    """Write ``model_{T}_steps.zip`` (+ VecNormalize, + replay buffer; buffers older than the
+    previous checkpoint's are removed)."""
     path = Path(path)
     path.mkdir(parents=True, exist_ok=True)
     steps = model.num_timesteps
@@ -119,17 +125,38 @@ def save_checkpoint(model, path: Path) -> Path:
     zip_path = path / f"model_{steps}_steps.zip"
     save_atomic(model.save, zip_path)
     if getattr(model, "replay_buffer", None) is not None:
-        for old in path.glob("replay_buffer_*_steps.pkl"):
-            if old != buffer:
-                old.unlink(missing_ok=True)
+        buffers = sorted(
+            ((int(m.group(1)), p) for p in path.glob("replay_buffer_*_steps.pkl") if (m := _BUFFER_RE.match(p.name))),
+            reverse=True,
+        )
+        for _, old in buffers[2:]:
+            old.unlink(missing_ok=True)
     return zip_path
 
 
-def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
-    """(timesteps, model zip) of the newest checkpoint in ``run_dir/checkpoints``, or None."""
+def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
+    """(timesteps, model zip) of every checkpoint in ``run_dir/checkpoints``, newest first."""
     found = [
         (int(m.group(1)), p)
         for p in (Path(run_dir) / "checkpoints").glob("model_*_steps.zip")
         if (m := CHECKPOINT_RE.match(p.name))
     ]
-    return max(found) if found else None
+    return sorted(found, reverse=True)
+
+
+def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
+    """(timesteps, model zip) of the newest checkpoint in ``run_dir/checkpoints``, or None."""
+    found = checkpoints(run_dir)
+    return found[0] if found else None
+
+
+def clear_run_folder(run_dir: Path, keep: tuple[str, ...] = ()) -> None:
+    """Empty a run folder that began but never checkpointed (it cannot resume), keeping ``keep``:
+    starting it again is then the same as starting it fresh, instead of a dead end."""
+    for p in Path(run_dir).iterdir():
+        if p.name in keep:
+            continue
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()

@@ -10,8 +10,15 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
                         (SAC; only the latest buffer is kept); ``resume`` continues from the latest
     evaluations.npz     EvalCallback's log;  tb/  TensorBoard logs
 
-A resumed run keeps the run's stored hyperparameters and n_envs; its algo, env, seed, residual
-settings and env kwargs must match the stored ones.
+A resumed run keeps the run's stored hyperparameters and n_envs (a different ``n_envs`` is
+refused); its algo, env, seed, residual settings and env kwargs must match the stored ones. A
+corrupt latest checkpoint (or one with a missing companion) is skipped with a warning and the
+previous one used. A run that began but never checkpointed (it failed at its first reset, say)
+is started again from scratch by a plain re-run, without ``resume``.
+
+One trainer per run folder: the training process holds ``<run_dir>/.crane-rl.lock``
+(:mod:`crane_rl.util.locks`) for the whole run, so a second trainer (a re-run of a sweep whose
+killed driver left a worker behind, a second terminal) is refused with a message naming the holder.
 """
 
 from __future__ import annotations
@@ -30,6 +37,8 @@ import yaml
 from crane_rl.baselines.hyperparams import algo_class, load_hyperparams, resolve_hyperparams, validate_hyperparams
 from crane_rl.baselines.residual import zero_init_residual
 from crane_rl.baselines.runfiles import (
+    checkpoints,
+    clear_run_folder,
     latest_checkpoint,
     provenance,
     save_atomic,
@@ -40,6 +49,7 @@ from crane_rl.baselines.runfiles import (
 from crane_rl.baselines.safe_model import export_model
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env
+from crane_rl.util.locks import LOCK_NAME, WriterLock
 
 __all__ = ["TrainResult", "run_training", "train"]
 
@@ -58,11 +68,12 @@ def train(config: TrainConfig) -> Path:
     return run_training(config).run_dir
 
 
-def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, tuple[int, Path]]:
-    """A resume: the run's hyperparameters and latest checkpoint, after checking the run is this config's."""
+def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, list[tuple[int, Path]]]:
+    """A resume: the run's hyperparameters and its checkpoints (newest first), after checking the
+    run is this config's."""
     config_path = run_dir / "config.yaml"
-    found = latest_checkpoint(run_dir)
-    if found is None or not config_path.exists():
+    found = checkpoints(run_dir)
+    if not found or not config_path.exists():
         raise FileNotFoundError(
             f"--resume: no checkpoint in {run_dir / 'checkpoints'} (or no config.yaml); start the run without --resume"
         )
@@ -76,6 +87,12 @@ def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, tuple
     ):
         if stored.get(key) != mine:
             raise ValueError(f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} in {config_path}")
+    stored_envs = (stored.get("resolved") or {}).get("n_envs")
+    if config.n_envs is not None and config.n_envs != stored_envs:
+        raise ValueError(
+            f"--resume: --n-envs {config.n_envs} differs from the run's n_envs {stored_envs} ({config_path}); "
+            f"a resumed run keeps its n_envs: drop --n-envs or pass --n-envs {stored_envs}"
+        )
     hp = dict(stored["hyperparams"])
     if config.hyperparams or config.params:
         given = load_hyperparams(config.algo, config.env_id, config.hyperparams, config.params)
@@ -89,8 +106,55 @@ def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, tuple
     return hp, found
 
 
+def _load_checkpoint(cls, candidates: list[tuple[int, Path]], venv, normalize: bool, tb_dir: str, verbose: int):
+    """The newest checkpoint that loads whole (model, VecNormalize, replay buffer): (model, venv, steps).
+
+    A corrupt or incomplete one is skipped with a warning naming it, so one bad file written as a
+    machine died does not end the run."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    problems = []
+    for steps, zip_path in candidates:
+        try:
+            env = venv
+            if normalize:
+                vn_path = zip_path.with_name(f"vecnormalize_{steps}_steps.pkl")
+                if not vn_path.exists():
+                    raise FileNotFoundError(f"{vn_path.name} is missing")
+                env = VecNormalize.load(str(vn_path), venv)
+                env.training = True
+            model = cls.load(str(zip_path), env=env, device="cpu", tensorboard_log=tb_dir, verbose=verbose)
+            if getattr(model, "replay_buffer", None) is not None:
+                buffer = zip_path.with_name(f"replay_buffer_{steps}_steps.pkl")
+                if not buffer.exists():
+                    raise FileNotFoundError(f"{buffer.name} is missing")
+                model.load_replay_buffer(str(buffer))
+        except Exception as exc:  # noqa: BLE001 - any unreadable checkpoint: try the previous one
+            problems.append(f"{zip_path.name}: {type(exc).__name__}: {exc}")
+            print(f"crane-rl train: --resume: skipping checkpoint {zip_path} ({problems[-1]})", file=sys.stderr)
+            continue
+        return model, env, steps
+    raise ValueError(
+        f"--resume: no checkpoint in {candidates[0][1].parent} loads ({'; '.join(problems)}); "
+        "delete the run folder to start the run again"
+    )
+
+
 def run_training(config: TrainConfig) -> TrainResult:
-    """:func:`train`, returning the in-memory model and its VecNormalize as well (tests, benchmarks)."""
+    """:func:`train`, returning the in-memory model and its VecNormalize as well (tests, benchmarks).
+
+    Holds the run folder's writer lock throughout (module docstring)."""
+    run_dir = config.resolved_run_dir
+    existed = run_dir.exists()
+    try:
+        with WriterLock(run_dir / LOCK_NAME, f"run folder {run_dir}"):
+            return _run_training_locked(config)
+    finally:
+        if not existed and run_dir.is_dir() and not any(run_dir.iterdir()):
+            run_dir.rmdir()  # refused before anything was written: leave no empty folder
+
+
+def _run_training_locked(config: TrainConfig) -> TrainResult:
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -104,10 +168,13 @@ def run_training(config: TrainConfig) -> TrainResult:
     run_dir = config.resolved_run_dir
     config_path = run_dir / "config.yaml"
 
-    found = None
+    candidates: list[tuple[int, Path]] = []
     if config.resume:
-        hp, found = _stored_hyperparams(config, run_dir)
+        hp, candidates = _stored_hyperparams(config, run_dir)
     else:
+        if config_path.exists() and latest_checkpoint(run_dir) is None and not (run_dir / "model.zip").exists():
+            print(f"crane-rl train: {run_dir} never checkpointed; starting the run again", file=sys.stderr)
+            clear_run_folder(run_dir, keep=(LOCK_NAME,))
         if config_path.exists():
             raise ValueError(
                 f"{run_dir} already holds a run (config.yaml); pass --resume to continue it, "
@@ -126,15 +193,8 @@ def run_training(config: TrainConfig) -> TrainResult:
     venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
     eval_env = None
     try:
-        if res.normalize is not None:
-            if config.resume:
-                vn_path = found[1].with_name(f"vecnormalize_{found[0]}_steps.pkl")
-                if not vn_path.exists():
-                    raise FileNotFoundError(f"--resume: {vn_path} is missing")
-                venv = VecNormalize.load(str(vn_path), venv)
-                venv.training = True
-            else:
-                venv = VecNormalize(venv, **res.normalize)
+        if res.normalize is not None and not config.resume:
+            venv = VecNormalize(venv, **res.normalize)
         if scenarios and every_eval > 0:
             eval_env = DummyVecEnv([partial(make_env, config.env_id, env_kwargs, residual, scenarios)])
             if res.normalize is not None:
@@ -144,12 +204,7 @@ def run_training(config: TrainConfig) -> TrainResult:
         tb_dir = str(run_dir / "tb")
         run_dir.mkdir(parents=True, exist_ok=True)
         if config.resume:
-            model = cls.load(str(found[1]), env=venv, device="cpu", tensorboard_log=tb_dir, verbose=config.verbose)
-            if getattr(model, "replay_buffer", None) is not None:
-                buffer = found[1].with_name(f"replay_buffer_{found[0]}_steps.pkl")
-                if not buffer.exists():
-                    raise FileNotFoundError(f"--resume: {buffer} is missing")
-                model.load_replay_buffer(str(buffer))
+            model, venv, _ = _load_checkpoint(cls, candidates, venv, res.normalize is not None, tb_dir, config.verbose)
             model.set_random_seed(config.seed + model.num_timesteps)  # fresh episodes, reproducibly
         else:
             model = cls(

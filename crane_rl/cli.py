@@ -20,6 +20,7 @@ from crane_rl.reports.learning_curves import add_curves_parser
 from crane_rl.reports.reproduction import run_reproduction
 from crane_rl.reports.throughput import write_perf
 from crane_rl.reports.verification import write_verification
+from crane_rl.util.locks import LockHeldError
 
 
 def _verify(args: argparse.Namespace) -> int:
@@ -107,8 +108,9 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(["quickstart"])
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError) as exc:
-        # bad input: one line naming the problem (and what the command left untouched), no traceback
+    except (ValueError, FileNotFoundError, LockHeldError) as exc:
+        # bad input or a folder another writer holds: one line naming the problem (and what the
+        # command left untouched), no traceback
         print(f"crane-rl {args.command}: error: {exc}", file=sys.stderr)
         if getattr(args, "error_note", None):
             print(args.error_note, file=sys.stderr)

@@ -12,12 +12,12 @@ workers="${1:-2}"
 for crane in ship tower; do
   for policy in zero dpf dpf-tuned; do
     for split in val test ood; do
-      crane-rl evaluate "$policy" --suite "${crane}_${split}" --workers "$workers" --no-progress
+      crane-rl evaluate "$policy" --suite "${crane}_${split}" --workers "$workers" --no-progress --force
     done
   done
   for model in results/models/*/"$crane"/seed*; do
     for split in test ood; do
-      crane-rl evaluate "$model" --suite "${crane}_${split}" --workers "$workers" --no-progress
+      crane-rl evaluate "$model" --suite "${crane}_${split}" --workers "$workers" --no-progress --force
     done
   done
 done

@@ -35,6 +35,14 @@ and is marked ``"complete": false``.
 From Python, ``evaluate(policy, suite, workers=W)`` does the same; with ``W > 1`` the calling
 script needs the usual ``if __name__ == "__main__":`` guard of the ``spawn`` start method.
 
+One writer per result: an evaluation holds a lock on its result (``<out>/<suite>/.<run>.lock``,
+:mod:`crane_rl.util.locks`) from the pre-flight to the last write, and a second evaluation of the
+same run is refused with a message naming the holder. An existing complete result is not
+replaced unless ``--force`` is given (partial runs are scratch and are replaced). The reference
+labels (``zero``, ``dpf``, ``dpf-tuned``, ``dpf-unfiltered``) belong to their policies: ``--label dpf``
+on any other policy is refused, since every score is normalised by the references. Worker
+processes die with the evaluating process (:func:`crane_rl.util.lifetime.die_with_parent`).
+
 Both files are written atomically (temporary file + ``os.replace``) and only after every
 episode has succeeded: a failed or interrupted evaluation leaves no partial files. Bad input
 (unknown suite, missing or corrupt model file, a policy whose action has the wrong shape) is
@@ -44,6 +52,7 @@ refused with a clear message before any episode runs, and nothing is written.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import hashlib
 import io
@@ -52,6 +61,7 @@ import os
 import re
 import sys
 import time
+from collections.abc import Iterator
 from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,6 +83,8 @@ from crane_rl.util.atomic import write_files
 from crane_rl.util.checks import int_at_least
 from crane_rl.util.commands import add_command
 from crane_rl.util.json_safe import json_text, to_json_safe
+from crane_rl.util.lifetime import die_with_parent
+from crane_rl.util.locks import LockHeldError, WriterLock
 from crane_rl.util.provenance import provenance
 
 __all__ = [
@@ -198,7 +210,8 @@ def run_episode(
 _WORKER: dict[str, Any] = {}
 
 
-def _worker_init(env_id: str, policy_name: str, allow_pickle: bool = False) -> None:
+def _worker_init(env_id: str, policy_name: str, allow_pickle: bool = False, parent: int | None = None) -> None:
+    die_with_parent(parent)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     env, policy = _build(env_id, policy_name, allow_pickle)
     if "torch" in sys.modules:
@@ -323,10 +336,12 @@ def evaluate(
     progress: bool = True,
     command: str | None = None,
     allow_pickle: bool = False,
+    force: bool = False,
 ) -> EvalResult:
     """Evaluate ``policy`` (a name for :func:`make_policy`) on ``suite``; write the CSV and JSON into
     ``out_dir/<suite>/`` (``out_dir=None``: write nothing) and return rows, summary and paths.
-    ``allow_pickle``: let :func:`make_policy` unpickle a saved SB3 model (trusted files only)."""
+    ``allow_pickle``: let :func:`make_policy` unpickle a saved SB3 model (trusted files only);
+    ``force``: replace an existing complete result (the module docstring's locking rules)."""
     t_start = time.time()
     s = suite if isinstance(suite, Suite) else load_suite(suite)  # ValueError listing suites if unknown
     if s.kind != "frozen":
@@ -349,8 +364,61 @@ def evaluate(
         )
     if seed_label is not None and re.search(r"-seed\d+$", label):
         raise EvaluationError(f"label {label!r} already ends in -seed<N>; pass the seed with --seed-label only")
+    if label in POLICY_NAMES and (policy != label or seed_label is not None):
+        raise EvaluationError(
+            f"label {label!r} is reserved for the reference policy {label!r} (every score is normalised by "
+            f"the references); evaluate {policy!r} under another --label"
+        )
     name = run_name(label, seed_label)
     _check_policy_name(policy)
+    folder = None if out_dir is None else Path(out_dir) / s.name / ("" if n == n_suite else "partial")
+    with _result_lock(folder, name, force=force or n != n_suite):
+        return _evaluate_locked(
+            policy, s, n, workers, folder, label, seed_label, name, progress, command, allow_pickle, t_start
+        )
+
+
+@contextlib.contextmanager
+def _result_lock(folder: Path | None, name: str, force: bool) -> Iterator[None]:
+    """Hold the result's writer lock; refuse an existing result unless ``force``; on the way out
+    remove the folders the lock created if they stayed empty (a refused run leaves nothing)."""
+    if folder is None:
+        yield
+        return
+    created = [p for p in (folder, *folder.parents) if not p.exists()]
+    try:
+        with WriterLock(folder / f".{name}.lock", f"the result {folder / name}.json"):
+            existing = [p for p in (folder / f"{name}.json", folder / f"{name}.csv") if p.exists()]
+            if existing and not force:
+                raise EvaluationError(
+                    f"{existing[0]} exists; pass --force (evaluate(..., force=True)) to replace it, or "
+                    "choose another --out / --label"
+                )
+            yield
+    except LockHeldError as exc:
+        raise EvaluationError(str(exc)) from None
+    finally:
+        for p in created:  # deepest first
+            with contextlib.suppress(OSError):
+                p.rmdir()
+
+
+def _evaluate_locked(
+    policy: str,
+    s: Suite,
+    n: int,
+    workers: int,
+    folder: Path | None,
+    label: str,
+    seed_label: int | None,
+    name: str,
+    progress: bool,
+    command: str | None,
+    allow_pickle: bool,
+    t_start: float,
+) -> EvalResult:
+    """The body of :func:`evaluate`, under the result's lock: pre-flight, episodes, files."""
+    n_suite = len(s)
     metrics = metric_module(s.env_id)
 
     # Pre-flight: build env and policy here and take one action, so that a missing or corrupt model
@@ -392,7 +460,7 @@ def evaluate(
                 max_workers=min(int(workers), n),
                 mp_context=ctx,
                 initializer=_worker_init,
-                initargs=(s.env_id, policy, bool(allow_pickle)),
+                initargs=(s.env_id, policy, bool(allow_pickle), os.getpid()),
             ) as pool:
                 futures = {pool.submit(_worker_episode, *job): job for job in jobs}
                 pending = set(futures)
@@ -472,8 +540,7 @@ def evaluate(
     }
     summary = to_json_safe(summary)
     csv_path = json_path = None
-    if out_dir is not None:
-        folder = Path(out_dir) / s.name / ("" if complete else "partial")
+    if folder is not None:
         csv_path, json_path = folder / f"{name}.csv", folder / f"{name}.json"
         # CSV first, the JSON (what the leaderboard reads) last.
         write_files([(csv_path, csv_text), (json_path, json_text(summary, indent=1))])
@@ -484,7 +551,7 @@ def evaluate(
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    options = {k: getattr(args, k) for k in ("episodes", "workers", "label", "seed_label", "allow_pickle")}
+    options = {k: getattr(args, k) for k in ("episodes", "workers", "label", "seed_label", "allow_pickle", "force")}
     command = " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else None
     result = evaluate(
         args.policy, args.suite, out_dir=args.out, progress=not args.no_progress, command=command, **options
@@ -534,5 +601,6 @@ def add_evaluate_parser(subparsers) -> argparse.ArgumentParser:
         help="allow loading a pickled SB3 model (model.zip / vecnormalize.pkl); unpickling can run "
         "arbitrary code, so only for your own runs. Weights-only folders never need it",
     )
+    p.add_argument("--force", action="store_true", help="replace an existing complete result of this run")
     p.set_defaults(func=_run_cli, error_note="nothing was written")
     return p

@@ -37,6 +37,6 @@ def run_quickstart(
     eval_dir = Path(out) / "eval"
     for crane, suite in QUICK_SUITES.items():
         for policy in list(REFERENCES) + [str(p) for p in committed_models(Path(models_root), crane)]:
-            evaluate(policy, suite, workers=workers, out_dir=eval_dir, progress=progress)
+            evaluate(policy, suite, workers=workers, out_dir=eval_dir, progress=progress, force=True)
     result = build_leaderboard(eval_dir, out, plots=False)
     return (Path(out) / "leaderboard.md").read_text() if result["paths"] else ""

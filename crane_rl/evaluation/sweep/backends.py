@@ -25,6 +25,7 @@ from typing import Any
 
 from crane_rl.evaluation.sweep.config import SweepError
 from crane_rl.evaluation.sweep.jobs import lost_record, run_job
+from crane_rl.util.lifetime import die_with_parent
 
 __all__ = ["BACKENDS", "connect_ray", "run_local", "run_ray"]
 
@@ -33,8 +34,14 @@ BACKENDS = ("local", "ray")
 
 def run_local(specs: list[dict], workers: int, report: Callable[[dict], None]) -> bool:
     """Run ``specs`` in a spawn process pool; ``report`` each finished job's record. False if interrupted
-    (the unfinished jobs are then recorded by the caller)."""
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=mp.get_context("spawn"))
+    (the unfinished jobs are then recorded by the caller). The workers die with this process
+    (:func:`~crane_rl.util.lifetime.die_with_parent`): a killed driver leaves no trainer behind."""
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(specs)),
+        mp_context=mp.get_context("spawn"),
+        initializer=die_with_parent,
+        initargs=(os.getpid(),),
+    )
     futures = {pool.submit(run_job, s): s for s in specs}
     try:
         for fut in as_completed(futures):

@@ -3,7 +3,9 @@
 A job trains (or resumes) through :func:`crane_rl.baselines.training.run_training` with the
 TrainConfig its spec holds (``spec["train"]``, plain data), exports the weights-only model and
 evaluates it on the job's suites. Its folder records each stage (``job.json``, ``train.json``,
-``done.json`` or ``failed.json``), so a second sweep skips, resumes or re-evaluates it.
+``done.json`` or ``failed.json``), so a second sweep skips, resumes or re-evaluates it. The job's
+process holds the folder's writer lock (:mod:`crane_rl.util.locks`; the trainer re-enters it), so
+a re-run of a sweep whose driver was killed refuses a job that an old worker still runs.
 """
 
 from __future__ import annotations
@@ -14,14 +16,13 @@ import datetime as _dt
 import hashlib
 import json
 import os
-import shutil
 import socket
 import time
 import traceback
 from pathlib import Path
 from typing import Any
 
-from crane_rl.baselines.runfiles import latest_checkpoint
+from crane_rl.baselines.runfiles import clear_run_folder, latest_checkpoint
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training import run_training
 from crane_rl.evaluation.evaluate import evaluate
@@ -29,6 +30,7 @@ from crane_rl.evaluation.sweep.config import SweepConfig, merged_train_args, tra
 from crane_rl.scoring import metrics as M
 from crane_rl.tasks.suites import load_suite
 from crane_rl.util.atomic import write_file
+from crane_rl.util.locks import LOCK_NAME, WriterLock
 
 __all__ = [
     "identity",
@@ -43,7 +45,7 @@ __all__ = [
 ]
 
 DONE, FAILED, JOB, TRAINED, LOG = "done.json", "failed.json", "job.json", "train.json", "sweep.log"
-_KEEP_ON_RESTART = (JOB, LOG)
+_KEEP_ON_RESTART = (JOB, LOG, LOCK_NAME)
 
 
 def _fingerprint(data: dict) -> str:
@@ -139,17 +141,6 @@ def identity(spec: dict) -> dict:
     }
 
 
-def _restart_folder(run_dir: Path) -> None:
-    """A run that began but never checkpointed cannot resume: clear it (keeping the sweep's own files)."""
-    for p in run_dir.iterdir():
-        if p.name in _KEEP_ON_RESTART:
-            continue
-        if p.is_dir() and not p.is_symlink():
-            shutil.rmtree(p)
-        else:
-            p.unlink()
-
-
 def train_config(spec: dict) -> TrainConfig:
     """The job's TrainConfig (from the plain data of its spec)."""
     return TrainConfig.from_dict(spec["train"])
@@ -171,7 +162,7 @@ def _train_stage(spec: dict) -> dict:
             config = dataclasses.replace(config, resume=True)
             resumed = True
         else:
-            _restart_folder(run_dir)
+            clear_run_folder(run_dir, keep=_KEEP_ON_RESTART)  # never checkpointed: start it again
     t0 = time.perf_counter()
     result = run_training(config)
     info = {
@@ -201,6 +192,7 @@ def _eval_stage(spec: dict) -> tuple[dict, dict]:
             label=spec["label"],
             seed_label=int(spec["seed"]),
             progress=False,
+            force=True,  # the job owns its rows: a changed evaluation setting replaces them
             command=f"crane-rl sweep {spec['sweep']} ({spec['id']})",
         )
         timings[suite] = round(time.perf_counter() - t0, 2)
@@ -231,6 +223,18 @@ def run_job(spec: dict) -> dict:
         "log": str(run_dir / LOG),
     }
     stage = "setup"
+    lock = WriterLock(run_dir / LOCK_NAME, f"sweep job folder {run_dir}")
+    try:
+        lock.acquire()
+    except Exception as exc:  # noqa: BLE001 - another worker holds the job: recorded, its files untouched
+        return {
+            **record,
+            "status": "failed",
+            "stage": stage,
+            "finished_utc": now(),
+            "error": f"{type(exc).__name__}: {exc}",
+            "timings": {"total_s": round(time.perf_counter() - t0, 2)},
+        }
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
         for stale in (DONE, FAILED):  # a done.json here has other eval settings; this attempt replaces both
@@ -274,6 +278,8 @@ def run_job(spec: dict) -> dict:
         if interrupted or not isinstance(exc, (Exception, SystemExit)):
             raise
         return record
+    finally:
+        lock.release()
 
 
 def lost_record(spec: dict, status: str, error: str) -> dict:
