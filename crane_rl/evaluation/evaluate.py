@@ -95,6 +95,7 @@ __all__ = [
     "add_evaluate_parser",
     "run_name",
     "default_label",
+    "policy_sha256",
     "provenance",
     "SUMMARY_FORMAT",
 ]
@@ -246,13 +247,22 @@ def source_hash() -> str:
     return src.hexdigest()
 
 
-def _sha256_path(path: Path) -> str | None:
+#: the files of a model folder its ``policy_sha256`` covers: the weights (``.pt``) and their metadata
+POLICY_FILE_SUFFIXES = (".zip", ".pkl", ".yaml", ".json", ".pt")
+#: what it covered before the weights were added (results written then carry this hash)
+LEGACY_POLICY_FILE_SUFFIXES = (".zip", ".pkl", ".yaml", ".json")
+
+
+def policy_sha256(path: Path, suffixes: tuple[str, ...] = POLICY_FILE_SUFFIXES) -> str | None:
+    """sha256 of a model file, or of a model folder's files with ``suffixes`` (names and bytes):
+    two seeds with one hash are one model (the leaderboard refuses them). None if nothing is there."""
+    path = Path(path)
     if path.is_file():
         return hashlib.sha256(path.read_bytes()).hexdigest()
     if path.is_dir():
         h = hashlib.sha256()
         for p in sorted(path.rglob("*")):
-            if p.is_file() and p.suffix in (".zip", ".pkl", ".yaml", ".json"):
+            if p.is_file() and p.suffix in suffixes:
                 h.update(str(p.relative_to(path)).encode())
                 h.update(p.read_bytes())
         return h.hexdigest()
@@ -511,7 +521,7 @@ def _evaluate_locked(
         "label": label,
         "seed_label": seed_label,
         "policy": policy,
-        "policy_sha256": _sha256_path(policy_path) if policy_path.exists() else None,
+        "policy_sha256": policy_sha256(policy_path) if policy_path.exists() else None,
         "suite": s.name,
         "suite_hash": s.hash,
         "env_id": s.env_id,

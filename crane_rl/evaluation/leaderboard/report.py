@@ -3,6 +3,7 @@
 Usage::
 
     crane-rl leaderboard [--results results/v1/eval] [--out results/v1] [--n-boot 2000] [--seed 0]
+                         [--verify [--sample N] [--allow-pickle]]
 
 Reads ``<results>/<suite>/*.json`` (written by ``crane-rl evaluate``; ``partial/`` sub-folders are
 not read), checks them (:mod:`~crane_rl.evaluation.leaderboard.runs`), scores them
@@ -11,6 +12,11 @@ not read), checks them (:mod:`~crane_rl.evaluation.leaderboard.runs`), scores th
 ``leaderboard_scores.png`` (IQM, intervals and per-seed IQMs per suite; the axis is set by the
 references' scale and entries beyond it are drawn at the edge, labelled with their value) and
 ``leaderboard_profile.png`` (performance profiles).
+
+``--verify`` first re-runs episodes of every run from its recorded policy (all of them, or
+``--sample N`` per run chosen with ``--seed``) and refuses the results if any metric differs
+(:mod:`~crane_rl.evaluation.leaderboard.verify`): the check that catches a result edited
+consistently. Run it from the folder the results were evaluated in (model paths are relative).
 """
 
 from __future__ import annotations
@@ -23,12 +29,14 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.evaluation.leaderboard.runs import collect
+from crane_rl.evaluation.leaderboard.runs import LeaderboardError, collect
 from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, suite_table
+from crane_rl.evaluation.leaderboard.verify import verify_runs
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
 from crane_rl.tasks.suites import load_suite
 from crane_rl.util.atomic import write_files
+from crane_rl.util.checks import int_at_least
 from crane_rl.util.commands import add_command
 
 CSV_COLUMNS = (
@@ -276,9 +284,22 @@ def build_leaderboard(
     n_boot: int = 2000,
     seed: int = 0,
     plots: bool = True,
+    verify: bool = False,
+    sample: int | None = None,
+    allow_pickle: bool = False,
 ) -> dict[str, Any]:
-    """Aggregate, check and (with ``out_dir``) write the leaderboard; returns rows, scores, notes, paths."""
+    """Aggregate, check and (with ``out_dir``) write the leaderboard; returns rows, scores, notes, paths
+    (and ``verified``: the number of episodes re-run). ``verify``: re-run ``sample`` episodes per run
+    (all: None), chosen with ``seed``, first (module docstring)."""
     by_suite = collect(results_dir)
+    verified = 0
+    if verify:
+        problems, verified = verify_runs(by_suite, sample=sample, seed=seed, allow_pickle=allow_pickle)
+        if problems:
+            raise LeaderboardError(
+                "refusing to build the leaderboard: re-running recorded episodes does not reproduce these "
+                "results:\n  " + "\n  ".join(problems)
+            )
     rank = {"test": 0, "ood": 1, "robust": 2, "val": 3, "quick": 4}
     specs = {s: load_suite(s) for s in by_suite}
     order = sorted(by_suite, key=lambda s: (specs[s].crane, rank.get(specs[s].split, 9), s))
@@ -307,11 +328,29 @@ def build_leaderboard(
             files.update(_plots(mats, rows, out, seed))
         write_files([(out / name, data) for name, data in files.items()])
         paths = [out / name for name in files]
-    return {"rows": rows, "breakdown": breakdown, "scores": mats, "notes": notes, "paths": paths}
+    return {
+        "rows": rows,
+        "breakdown": breakdown,
+        "scores": mats,
+        "notes": notes,
+        "paths": paths,
+        "verified": verified,
+    }
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    result = build_leaderboard(args.results, args.out, n_boot=args.n_boot, seed=args.seed, plots=not args.no_plots)
+    result = build_leaderboard(
+        args.results,
+        args.out,
+        n_boot=args.n_boot,
+        seed=args.seed,
+        plots=not args.no_plots,
+        verify=args.verify,
+        sample=args.sample,
+        allow_pickle=args.allow_pickle,
+    )
+    if args.verify:
+        print(f"verified: {result['verified']} re-run episode(s) reproduce their recorded metrics exactly")
     for r in result["rows"]:
         print(
             f"{r['suite']:16s} {r['entry']:16s} IQM {r['iqm_score']:7.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]  "
@@ -329,8 +368,11 @@ def add_leaderboard_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--results", default="results/v1/eval", help="folder of <suite>/<run>.json summaries")
     p.add_argument("--out", default="results/v1", help="where leaderboard.md/.csv and the plots go")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap replicates")
-    p.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    p.add_argument("--seed", type=int, default=0, help="bootstrap seed (and --verify's choice of episodes)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--verify", action="store_true", help="first re-run recorded episodes; refuse any that differ")
+    p.add_argument("--sample", type=int_at_least(1), help="--verify: episodes re-run per run (default: all)")
+    p.add_argument("--allow-pickle", action="store_true", help="--verify: allow re-running pickled SB3 models")
     p.set_defaults(func=_run_cli, error_note="nothing was written")
     return p
 

@@ -5,7 +5,10 @@ A run is one ``crane-rl evaluate`` summary (``<results>/<suite>/<run>.json``). A
 message listing the offending files, nothing written): a summary computed with another metric
 version than its benchmark version's (v0: the file hash of :mod:`crane_rl.scoring.metrics`; v1:
 the declared version of :mod:`crane_rl.scoring.metrics_v1`), or on a suite file that has changed
-since, mixed hashes in one folder, a partial run, or a run whose scenarios do not match its suite.
+since, mixed hashes in one folder, a partial run, or a run whose scenarios do not match its suite;
+and everything :mod:`~crane_rl.evaluation.leaderboard.integrity` checks (the CSV rows, which are
+what is scored, against the summary and its ``csv_sha256``; impossible values; duplicate runs;
+reference entries that are not their reference policy).
 """
 
 from __future__ import annotations
@@ -15,6 +18,12 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from crane_rl.evaluation.leaderboard.integrity import (
+    csv_episodes,
+    duplicate_problems,
+    episode_problems,
+    reference_problems,
+)
 from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import Suite, available_suites, load_suite
 
@@ -74,13 +83,14 @@ def _check_summary(p: Path, data: object, known: set[str], suites: dict[str, Sui
     name = str(data.get("run", p.stem))
     entry, seed = entry_and_seed(name)
     run = Run(path=p, run=name, entry=entry, seed=seed, suite=suite, summary=data)
-    try:
-        run.episodes = {str(e["scenario_id"]): dict(e) for e in data["episodes"]}
-        score_metric = metric_module(spec.env_id).SCORE_METRIC
-        for e in run.episodes.values():
-            float(e[score_metric])
-    except (KeyError, TypeError, ValueError) as exc:
-        return [*problems, f"{p}: episodes lack the score metric ({exc})"], None
+    if name != p.stem:
+        problems.append(f"{p}: holds the run {name!r} under another file name")
+    problems += reference_problems(str(p), entry, seed, data)
+    found, run.episodes = csv_episodes(p, data, metric_module(spec.env_id).METRIC_NAMES)
+    if found or not run.episodes:
+        return [*problems, *(found or [f"{p}: no episodes"])], None
+    for sid, ep in run.episodes.items():
+        problems += episode_problems(str(p.with_name(data["csv"])), sid, ep)
     if sorted(run.episodes) != sorted(spec.scenario_ids):
         problems.append(f"{p}: scenarios differ from the suite's")
     return problems, run
@@ -108,6 +118,9 @@ def collect(results_dir: str | Path) -> dict[str, list[Run]]:
         problems += found
         if run is not None:
             runs.append(run)
+    problems += duplicate_problems(
+        [(str(r.path), r.suite, r.entry, r.episodes, r.summary.get("policy_sha256")) for r in runs]
+    )
     # Mixed hashes inside one folder are refused even if each matched *a* version.
     for folder in sorted({r.path.parent for r in runs}):
         inside = [r for r in runs if r.path.parent == folder]

@@ -1,0 +1,92 @@
+"""``crane-rl leaderboard --verify``: re-run recorded episodes and refuse results they do not reproduce.
+
+The integrity checks (:mod:`~crane_rl.evaluation.leaderboard.integrity`) catch files that disagree
+with each other; a result edited consistently (CSV, summary and ``csv_sha256`` together) passes
+them. Evaluations are deterministic (a pinned scenario, its seed, a deterministic policy: the
+archived rows reproduce bit for bit), so the proof is to run the episodes again: for every run,
+``sample`` of its scenarios (all with ``sample=None``; chosen with ``seed``) are re-evaluated
+from the policy its summary records (a reference name or a model folder, relative to the
+working directory as written) and every metric must equal the CSV's. A model folder must also
+still hash to the recorded ``policy_sha256`` (today's file set, or the one before weights were
+hashed). Pickled SB3 models are re-run only with ``allow_pickle``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from crane_rl.baselines import POLICY_NAMES, make_policy
+from crane_rl.evaluation.evaluate import LEGACY_POLICY_FILE_SUFFIXES, policy_sha256, run_episode
+from crane_rl.evaluation.leaderboard.runs import Run
+from crane_rl.scoring.versions import metric_module
+from crane_rl.tasks.suites import load_suite
+
+__all__ = ["verify_runs"]
+
+
+def _same(a: float, b: float) -> bool:
+    return (np.isnan(a) and np.isnan(b)) or a == b
+
+
+def _policy_problem(run: Run) -> str | None:
+    """Why ``run``'s recorded model cannot be re-run as it was (None: it can)."""
+    policy = str(run.summary.get("policy"))
+    if policy in POLICY_NAMES:
+        return None
+    path = Path(policy)
+    if not path.exists():
+        return f"{run.path}: its policy {policy!r} is not here (run --verify where it was evaluated)"
+    recorded = run.summary.get("policy_sha256")
+    if recorded not in (policy_sha256(path), policy_sha256(path, LEGACY_POLICY_FILE_SUFFIXES)):
+        return f"{run.path}: the model {policy} no longer hashes to its recorded policy_sha256 {str(recorded)[:12]}"
+    return None
+
+
+def verify_runs(
+    by_suite: dict[str, list[Run]], sample: int | None = None, seed: int = 0, allow_pickle: bool = False
+) -> tuple[list[str], int]:
+    """(problems, episodes re-run) over every run (module docstring); no problems: all reproduced."""
+    if sample is not None and sample < 1:
+        raise ValueError(f"--sample must be >= 1, got {sample}")
+    rng = np.random.default_rng(seed)
+    problems: list[str] = []
+    n_run = 0
+    for suite in sorted(by_suite):
+        spec = load_suite(suite)
+        metrics = metric_module(spec.env_id)
+        index = {sid: i for i, sid in enumerate(spec.scenario_ids)}
+        env = gym.make(spec.env_id)
+        try:
+            for run in sorted(by_suite[suite], key=lambda r: r.run):
+                problem = _policy_problem(run)
+                if problem:
+                    problems.append(problem)
+                    continue
+                ids = sorted(run.episodes)
+                if sample is not None and sample < len(ids):
+                    ids = sorted(rng.choice(ids, size=sample, replace=False).tolist())
+                policy_name = str(run.summary["policy"])
+                try:
+                    policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
+                except Exception as exc:  # noqa: BLE001 - a model that no longer loads is a finding
+                    problems.append(
+                        f"{run.path}: cannot rebuild its policy {policy_name!r}: {type(exc).__name__}: {exc}"
+                    )
+                    continue
+                for sid in ids:
+                    i = index[sid]
+                    again = run_episode(env, policy, spec.scenarios[i], spec.seeds[i], policy_name, metrics)
+                    n_run += 1
+                    differ = [k for k in metrics.METRIC_NAMES if not _same(float(again[k]), run.episodes[sid][k])]
+                    if differ:
+                        k = differ[0]
+                        problems.append(
+                            f"{run.path}: {sid} does not reproduce: {k} is {again[k]!r} re-run, "
+                            f"{run.episodes[sid][k]!r} recorded ({len(differ)} metric(s) differ)"
+                        )
+        finally:
+            env.close()
+    return problems, n_run
