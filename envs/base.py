@@ -29,6 +29,16 @@ terminating step's reward also carries ``info["termination_penalty"]``, the rest
 charged at the sway cost of the limit in both planes, ``-(duration - t) 2 (limit / sway_ref)^2``:
 as the v1 metrics count unsimulated time as sway at the limit, dying early never pays.
 
+Bounds and misuse: ``episode_s`` and a pinned scenario's ``duration_s`` are at most
+:data:`~crane_rl.tasks.scenarios.MAX_DURATION_S` (3600 s) and ``history_s`` at most
+:data:`MAX_HISTORY_S` (60 s); above them a :class:`~crane_rl.util.checks.LimitError` (memory grows
+with both). ``step`` before ``reset`` and ``step``/``reset`` after ``close`` raise
+:class:`EnvStateError`; an action that is not two finite numbers raises ``ValueError``.
+
+Blow-ups: a diverged episode (``info["diverged"]``, e.g. an absurd gust) may leave Bullet's
+multibody in a state that ``resetJointState`` does not clear, so the next ``reset`` rebuilds the
+scene from the config: every episode after a blow-up is the one a fresh env would run.
+
 Randomness: scenarios are sampled with ``np_random``. In v0 the sensor noise draws from it too; from
 v1 on every measurement error (sway-sensor noise, MRU noise and bias) draws from ``noise_rng``,
 seeded at each reset by ``np_random.integers(2**63)`` before the scenario is sampled, so the noise
@@ -60,9 +70,18 @@ from crane_rl.envs.registration import BENCHMARK_VERSIONS
 from crane_rl.physics.drives import SATURATION_KINDS
 from crane_rl.physics.kinematics import heading_radial
 from crane_rl.physics.scenes.base import SceneState
+from crane_rl.tasks.scenarios import MAX_DURATION_S
+from crane_rl.util.checks import require_at_most, require_range
 
 #: The action modes (module docstring).
 ACTION_MODES = ("rate", "target_offset")
+#: Longest sway-history window (s) in the observation: its size is history_s * control_hz per plane.
+MAX_HISTORY_S = 60.0
+
+
+class EnvStateError(RuntimeError):
+    """``step`` before ``reset``, or ``step``/``reset`` after ``close``."""
+
 
 #: Observation bounds per field (SI; generous physical limits: angles in rad, lengths in m).
 OBS_BOUNDS = {
@@ -142,6 +161,11 @@ class CraneEnv(gym.Env):
             raise ValueError(f"benchmark_version must be one of {list(BENCHMARK_VERSIONS)}, got {benchmark_version!r}")
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {list(ACTION_MODES)}, got {action_mode!r}")
+        require_range("history_s", history_s, 0.0, None, low_inclusive=False)
+        require_at_most("history_s", history_s, MAX_HISTORY_S, "envs.base.MAX_HISTORY_S bounds the observation")
+        require_range("episode_s", episode_s, 0.0, None, low_inclusive=False)
+        require_at_most("episode_s", episode_s, MAX_DURATION_S, "scenarios.MAX_DURATION_S bounds memory")
+        require_range("sway_limit_deg", sway_limit_deg, 0.0, 180.0, low_inclusive=False)
         self.benchmark_version = int(benchmark_version)
         self.action_mode = action_mode
         scene_cfg = dict(scene or {})
@@ -183,6 +207,8 @@ class CraneEnv(gym.Env):
         self.noise_rng: np.random.Generator | None = None  # set at every reset (_begin_episode)
         self.t = 0.0
         self.tracker = self._offset_tracker() if action_mode == "target_offset" else None
+        self._ready = False  # reset has run since construction (or since the last blow-up's rebuild)
+        self._blown = False  # the last step diverged: rebuild the scene at the next reset
         self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
 
     def _offset_tracker(self) -> DPFLaw:
@@ -256,12 +282,20 @@ class CraneEnv(gym.Env):
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self.scene is None:
+            raise EnvStateError(f"{type(self).__name__}.reset() after close(); make a new env")
         super().reset(seed=seed)
         options = dict(options or {})
         unknown = sorted(set(options) - {"scenario"})
         if unknown:
             raise ValueError(f"unknown reset option(s) {unknown}; valid options are ['scenario']")
+        if self._blown:  # module docstring: a blow-up may poison Bullet's state; start from a new scene
+            self.scene.close()
+            self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
+            self._blown = False
+        self._ready = False
         state = self._begin_episode(options)
+        self._ready = True
         self.t = 0.0
         measured = self._measure(state)
         self._history[:] = measured[:, None]
@@ -274,7 +308,14 @@ class CraneEnv(gym.Env):
         return obs, info
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64)
+        if self.scene is None:
+            raise EnvStateError(f"{type(self).__name__}.step() after close(); make a new env")
+        if not self._ready:
+            raise EnvStateError(f"{type(self).__name__}.step() before reset(); call reset() first")
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 2 numbers, got {action!r}") from None
         if a.shape != (2,):
             raise ValueError(f"action must have shape (2,), got shape {a.shape}")
         if not (math.isfinite(a[0]) and math.isfinite(a[1])):
@@ -294,6 +335,7 @@ class CraneEnv(gym.Env):
         self.t += self.control_dt
         next_command = self._command = self._operator_command(self.t)
         diverged = bool(state.diverged)
+        self._blown |= diverged
         if diverged:
             measured = self._history[:, -1]
         else:

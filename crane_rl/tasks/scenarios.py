@@ -14,6 +14,11 @@ model mismatch for model-based controllers such as DPF, whose stability margin e
 ``mru_noise`` and ``mru_bias``, levels of the motion reference unit's white noise and per-episode
 bias in multiples of :data:`MRU_SCALE`. The ``robust=True`` samplers add them to the training
 distribution from :data:`ROBUST_RANGES`.
+
+Bounds: ``duration_s`` is at most :data:`MAX_DURATION_S` (a :class:`~crane_rl.util.checks.LimitError`
+above it: a scenario's ship-motion record and an episode's per-step records grow with it; 1e6 s
+once took 23 GiB), the sea is plausible (:data:`HS_RANGE`, :data:`TP_RANGE`), positions, angles,
+gusts and their timing are finite and within :data:`TOWER_BOUNDS`; every refusal names the key.
 """
 
 from __future__ import annotations
@@ -28,9 +33,17 @@ from crane_rl.physics.constants import GRAVITY
 from crane_rl.physics.sea import ShipHull, irregular_ship_motion, sample_sea
 from crane_rl.physics.sea.records import MotionRecord, worst_case_motion
 from crane_rl.tasks.operator_profiles import Hold, OperatorProfile, SinusoidalSweep, Trapezoid
-from crane_rl.util.checks import from_mapping, require_range
+from crane_rl.util.checks import from_mapping, require_at_most, require_range
 
 SEA_KINDS = ("worst_case", "irregular", "still", "csv")
+#: longest scenario (s): an hour of crane work; memory grows linearly with it (module docstring)
+MAX_DURATION_S = 3600.0
+#: significant wave height (m) and peak period (s) a sea may have: beyond WMO sea state 9 / swell
+HS_RANGE = (0.0, 20.0)
+TP_RANGE = (1.0, 30.0)
+#: bounds of the tower scenario's geometry and gusts: trolley radii (m, within the full-scale
+#: crane's jib), angles (deg, ten turns), gust force (N, either sign)
+TOWER_BOUNDS = {"trolley": (0.0, 100.0), "angle_deg": (-3600.0, 3600.0), "gust_force": (-1000.0, 1000.0)}
 SHIP_TASKS = ("hold", "slew", "luff")
 TOWER_TASKS = ("hold", "rotate", "trolley", "rotate_trolley")
 #: Motion records start with this smooth ramp so the platform does not kick the pendulum.
@@ -58,6 +71,11 @@ ROBUST_RANGES = {
     "damping_scale": (0.5, 2.0),
     "cable_length_error": (-0.05, 0.05),
 }
+
+
+def _check_duration(scenario) -> None:
+    require_range("duration_s", scenario.duration_s, 0.0, None, low_inclusive=False)
+    require_at_most("duration_s", scenario.duration_s, MAX_DURATION_S, "scenarios.MAX_DURATION_S bounds memory")
 
 
 def _check_realism(scenario) -> None:
@@ -124,10 +142,16 @@ class ShipScenario:
             raise ValueError(f"scenario task must be one of {SHIP_TASKS}, got {self.task!r}")
         if self.sea == "csv" and not self.motion_csv:
             raise ValueError("scenario sea 'csv' needs motion_csv (a path to a ship-motion CSV)")
-        require_range("duration_s", self.duration_s, 0.0, None, low_inclusive=False)
-        require_range("hs", self.hs, 0.0, None, low_inclusive=False)
-        require_range("tp", self.tp, 0.0, None, low_inclusive=False)
-        require_range("task_period_s", self.task_period_s, 0.0, None, low_inclusive=False)
+        _check_duration(self)
+        require_range("hs", self.hs, *HS_RANGE, low_inclusive=False)
+        require_range("tp", self.tp, *TP_RANGE)
+        require_range("task_period_s", self.task_period_s, 0.0, MAX_DURATION_S, low_inclusive=False)
+        for name in ("heading_deg", "luff0_deg", "slew0_deg", "task_amplitude_deg"):
+            require_range(name, getattr(self, name), -3600.0, 3600.0)
+        require_range("gamma", self.gamma, 1.0, 10.0)
+        for name in ("roll_amp_deg", "pitch_amp_deg"):
+            require_range(name, getattr(self, name), -45.0, 45.0)
+        require_range("heave_amp_m", self.heave_amp_m, -20.0, 20.0)
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
         require_range("mru_noise", self.mru_noise, 0.0, 100.0)
         require_range("mru_bias", self.mru_bias, 0.0, 100.0)
@@ -264,8 +288,14 @@ class TowerScenario:
     def __post_init__(self) -> None:
         if self.task not in TOWER_TASKS:
             raise ValueError(f"scenario task must be one of {TOWER_TASKS}, got {self.task!r}")
-        require_range("duration_s", self.duration_s, 0.0, None, low_inclusive=False)
-        require_range("gust_duration_s", self.gust_duration_s, 0.0, None)
+        _check_duration(self)
+        for name in ("trolley0", "trolley_target"):
+            require_range(name, getattr(self, name), *TOWER_BOUNDS["trolley"])
+        for name in ("jib0_deg", "rotation_deg", "gust_heading_deg"):
+            require_range(name, getattr(self, name), *TOWER_BOUNDS["angle_deg"])
+        require_range("gust_force", self.gust_force, *TOWER_BOUNDS["gust_force"])
+        require_range("gust_start_s", self.gust_start_s, 0.0, MAX_DURATION_S)
+        require_range("gust_duration_s", self.gust_duration_s, 0.0, MAX_DURATION_S)
         require_range("sensor_noise_deg", self.sensor_noise_deg, 0.0, 10.0)
         _check_realism(self)
 

@@ -13,6 +13,18 @@ import numpy as np
 T = TypeVar("T")
 
 
+class LimitError(ValueError):
+    """A value above a documented maximum (an episode length, a history window): the maxima keep an
+    env's memory and time bounded, so an absurd setting fails here instead of at the kernel's OOM killer."""
+
+
+def require_at_most(name: str, value: float, maximum: float, why: str) -> None:
+    """:class:`LimitError` naming ``name``, ``maximum`` and ``why`` if ``value`` is above ``maximum``
+    (call :func:`require_range` first for the value's type and lower bound)."""
+    if float(value) > maximum:
+        raise LimitError(f"{name} must be at most {maximum:g} ({why}), got {value!r}")
+
+
 def require_range(
     name: str,
     value: float,
