@@ -19,6 +19,8 @@ from typing import Any
 
 import yaml
 
+from crane_rl.util.checks import parse_yaml
+
 __all__ = [
     "ALGOS",
     "LinearSchedule",
@@ -70,7 +72,7 @@ def load_hyperparams(
         text = source.read_text()
     except FileNotFoundError:
         raise FileNotFoundError(f"hyperparameter file not found: {source}") from None
-    table = yaml.safe_load(text) or {}
+    table = parse_yaml(text, str(source)) or {}
     if not isinstance(table, dict):
         raise ValueError(f"{source}: expected a mapping of env id -> hyperparameters")
     if env_id not in table:
@@ -94,6 +96,73 @@ def validate_hyperparams(algo: str, hp: dict, where: str = "hyperparameters") ->
             f"{where}: rl-zoo3 key(s) {refused} are not supported by crane-rl train (the evaluator "
             "feeds policies raw env observations); remove them"
         )
+    for key, value in hp.items():
+        check = _VALUE_CHECKS.get(key)
+        if check is not None and not check[0](value):
+            raise ValueError(f"{where}: hyperparameter {key} must be {check[1]}, got {value!r}")
+
+
+def _is_int(v: Any, low: int) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= low
+
+
+def _is_number(v: Any, low: float, high: float, low_open: bool = False) -> bool:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:
+        return False
+    return (v > low if low_open else v >= low) and v <= high
+
+
+def _number_text(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return float("nan")
+
+
+def _is_rate(v: Any) -> bool:
+    """A positive number, or rl-zoo3's linear schedule ``lin_<positive number>``."""
+    if isinstance(v, str) and v.startswith("lin_"):
+        v = _number_text(v[4:])
+    return _is_number(v, 0.0, 1e3, low_open=True)
+
+
+def _is_train_freq(v: Any) -> bool:
+    if isinstance(v, (list, tuple)):
+        return len(v) == 2 and _is_int(v[0], 1) and v[1] in ("step", "episode")
+    return _is_int(v, 1)
+
+
+def _is_ent_coef(v: Any) -> bool:
+    """A number >= 0, or SAC's ``auto`` / ``auto_<initial value>``."""
+    if isinstance(v, str):
+        return v == "auto" or (v.startswith("auto_") and _is_number(_number_text(v[5:]), 0.0, 1e3, low_open=True))
+    return _is_number(v, 0.0, 1e3)
+
+
+#: type and range of the hyperparameters SB3 would otherwise refuse deep inside (or accept silently):
+#: key -> (predicate, what it must be), checked before SB3 sees them
+_VALUE_CHECKS = {
+    "n_timesteps": (lambda v: _is_number(v, 1, 1e12), "a number of env steps >= 1"),
+    "n_envs": (lambda v: _is_int(v, 1) and v <= 1024, "an integer in [1, 1024]"),
+    "learning_rate": (_is_rate, "a positive number or lin_<positive number>"),
+    "clip_range": (_is_rate, "a positive number or lin_<positive number>"),
+    "n_steps": (lambda v: _is_int(v, 1), "an integer >= 1"),
+    "batch_size": (lambda v: _is_int(v, 1), "an integer >= 1"),
+    "n_epochs": (lambda v: _is_int(v, 1), "an integer >= 1"),
+    "gamma": (lambda v: _is_number(v, 0.0, 1.0, low_open=True), "a number in (0, 1]"),
+    "gae_lambda": (lambda v: _is_number(v, 0.0, 1.0), "a number in [0, 1]"),
+    "tau": (lambda v: _is_number(v, 0.0, 1.0, low_open=True), "a number in (0, 1]"),
+    "vf_coef": (lambda v: _is_number(v, 0.0, 1e3), "a number in [0, 1000]"),
+    "ent_coef": (_is_ent_coef, "a number >= 0, 'auto' or 'auto_<positive number>'"),
+    "max_grad_norm": (lambda v: _is_number(v, 0.0, 1e6, low_open=True), "a positive number"),
+    "buffer_size": (lambda v: _is_int(v, 1) and v <= 10**8, "an integer in [1, 1e8]"),
+    "learning_starts": (lambda v: _is_int(v, 0), "an integer >= 0"),
+    "gradient_steps": (lambda v: _is_int(v, 1) or v == -1, "an integer >= 1, or -1"),
+    "train_freq": (_is_train_freq, "an integer >= 1 or [N, 'step' | 'episode']"),
+    "normalize": (lambda v: isinstance(v, (bool, str, dict)), "true, false, a mapping or rl-zoo3's dict(...) text"),
+    "policy": (lambda v: isinstance(v, str), "a policy name such as MlpPolicy"),
+    "policy_kwargs": (lambda v: isinstance(v, (dict, str)), "a mapping or rl-zoo3's dict(...) text"),
+}
 
 
 def parse_params(items: list[str] | None) -> dict:

@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from crane_rl.control.stability import UnstableGainWarning, check_gain_delay, filtered_decay_rate
+from crane_rl.util.checks import parse_yaml
 
 __all__ = ["DPFGains", "TrackingGains", "load_dpf_entry", "load_dpf_settings", "load_dpf_gains"]
 
@@ -170,7 +170,8 @@ def _gains_file(path: str | Path | None) -> Path | Any:
 
 
 def _load_yaml(path: str | Path | None) -> dict:
-    data = yaml.safe_load(_gains_file(path).read_text())
+    file = _gains_file(path)
+    data = parse_yaml(file.read_text(), str(file))
     if not isinstance(data, dict):
         raise ValueError("DPF gains file must map crane names to gain settings")
     return data

@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from typing import Any, TypeVar
 
 import numpy as np
+import yaml
 
 T = TypeVar("T")
 
@@ -104,3 +105,16 @@ def require_generator(rng: object) -> None:
             f"rng must be a numpy.random.Generator (e.g. env.np_random or "
             f"np.random.default_rng(seed)), got {type(rng).__name__}"
         )
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """``yaml.safe_load(text)``; a syntax error becomes a ValueError naming ``source``, line and column
+    (what a user editing a config needs, instead of PyYAML's traceback)."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark is not None else source
+        raise ValueError(f"{where}: YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source}: not valid YAML: {exc}") from None

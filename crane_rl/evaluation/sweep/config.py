@@ -17,13 +17,13 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import yaml
 
 import crane_rl
 from crane_rl.baselines.hyperparams import ALGOS, load_hyperparams, parse_params
 from crane_rl.baselines.train_cli import parse_env_kwargs
 from crane_rl.baselines.train_config import TrainConfig, train_config_fields
 from crane_rl.tasks.suites import available_suites, load_suite
+from crane_rl.util.checks import parse_yaml
 
 __all__ = [
     "EVAL_KEYS",
@@ -93,9 +93,9 @@ def _read_config(config: str | os.PathLike) -> tuple[dict, str]:
             )
         text, source = packaged.read_text(), f"crane_rl.configs/sweeps/{name}.yaml"
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise SweepError(f"{source}: not valid YAML: {exc}") from None
+        data = parse_yaml(text, source)
+    except ValueError as exc:
+        raise SweepError(str(exc)) from None
     if data is None:
         data = {}
     if not isinstance(data, dict):

@@ -1,13 +1,21 @@
-"""``run_sweep``: validate, skip what is done, run the rest on a backend, print and write the summary."""
+"""``run_sweep``: validate, skip what is done, run the rest on a backend, print and write the summary.
+
+Pre-flight: before any job starts, each distinct (env id, env kwargs) of the jobs to run is built
+and reset once here, so bad env kwargs (``{"episode_s": -1}``) fail the sweep with the jobs named
+instead of failing every job after its run folder was made.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+import gymnasium as gym
 
 from crane_rl.evaluation.sweep import backends
 from crane_rl.evaluation.sweep.config import SweepConfig, SweepError, load_sweep_config
@@ -25,7 +33,7 @@ from crane_rl.evaluation.sweep.jobs import (
 )
 from crane_rl.scoring import metrics as M
 
-__all__ = ["SweepResult", "run_sweep", "summary_table"]
+__all__ = ["SweepResult", "preflight_envs", "run_sweep", "summary_table"]
 
 
 def _interrupted_record(spec: dict, since: str) -> dict:
@@ -63,6 +71,28 @@ class SweepResult:
     @property
     def exit_code(self) -> int:
         return 130 if self.interrupted else (0 if self.ok else 1)
+
+
+def preflight_envs(specs: list[dict]) -> None:
+    """Build and reset every distinct env of ``specs`` (module docstring); SweepError naming the jobs."""
+    groups: dict[str, list[dict]] = {}
+    for spec in specs:
+        key = json.dumps([spec["env"], spec["train"].get("env_kwargs") or {}], sort_keys=True, default=str)
+        groups.setdefault(key, []).append(spec)
+    for key, members in groups.items():
+        env_id, kwargs = json.loads(key)
+        env = None
+        try:
+            env = gym.make(env_id, **kwargs)
+            env.reset(seed=0)
+        except Exception as exc:  # noqa: BLE001 - any failure here is the config's
+            raise SweepError(
+                f"pre-flight: {env_id} with env_kwargs {kwargs} fails to build or reset "
+                f"({type(exc).__name__}: {exc}); jobs {[m['id'] for m in members][:5]}; no job was started"
+            ) from None
+        finally:
+            if env is not None:
+                env.close()
 
 
 def _fmt_s(v) -> str:
@@ -131,6 +161,7 @@ def run_sweep(
             f"{[s['run_dir'] for s in conflicts][:5]}; choose a new 'out' or delete those folders"
         )
     todo = [s for s in specs if states[s["id"]] != "done"]
+    preflight_envs(todo)
     n = {k: sum(v == k for v in states.values()) for k in ("done", "new", "resume", "eval")}
     grid = (
         f"{len(cfg.algos)} algo(s) x {len(cfg.envs)} env(s) x {len(cfg.residual)} residual setting(s) x "
