@@ -71,7 +71,7 @@ from crane_rl.physics.drives import SATURATION_KINDS
 from crane_rl.physics.kinematics import heading_radial
 from crane_rl.physics.scenes.base import SceneState
 from crane_rl.tasks.scenarios import MAX_DURATION_S
-from crane_rl.util.checks import require_at_most, require_range
+from crane_rl.util.checks import from_mapping, require_at_most, require_range
 
 #: The action modes (module docstring).
 ACTION_MODES = ("rate", "target_offset")
@@ -181,7 +181,7 @@ class CraneEnv(gym.Env):
         self.control_dt = 1.0 / control_hz
         self.history_len = int(np.ceil(history_s / self.control_dt - 1e-9))
         reward = reward or {}
-        self.reward_weights = RewardWeights(**reward) if isinstance(reward, Mapping) else reward
+        self.reward_weights = from_mapping(RewardWeights, reward, "reward") if isinstance(reward, Mapping) else reward
         self.sway_limit = np.radians(sway_limit_deg)
         self.randomize = bool(randomize)
         self.episode_s = float(episode_s)
