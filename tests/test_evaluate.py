@@ -203,13 +203,24 @@ def test_leaderboard_groups_seeds(quick_results, tmp_path):
     out, res = quick_results
     folder = tmp_path / "eval" / QUICK
     shutil.copytree(out / QUICK, folder, ignore=shutil.ignore_patterns("partial"))
-    for seed in (0, 1):  # a fake learned entry with two seeds: DPF's episodes under another name
+    lines = (folder / "dpf.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    for seed, factor in ((0, 0.9), (1, 0.8)):  # a fake learned entry: DPF's episodes, less sway, consistently
         data = json.loads((folder / "dpf.json").read_text())
-        data["run"], data["label"], data["seed_label"] = f"fake-seed{seed}", "fake", seed
+        rows = [dict(zip(header, line.split(","))) for line in lines[1:]]
+        for row, ep in zip(rows, data["episodes"]):
+            ep["rms_sway_deg"] *= factor
+            row.update(
+                rms_sway_deg=repr(ep["rms_sway_deg"]), run=f"fake-seed{seed}", label="fake", seed_label=str(seed)
+            )
+        text = "\n".join([lines[0]] + [",".join(r[h] for h in header) for r in rows]) + "\n"
+        data.update(run=f"fake-seed{seed}", label="fake", seed_label=seed, csv=f"fake-seed{seed}.csv")
+        data["csv_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+        (folder / f"fake-seed{seed}.csv").write_text(text)
         (folder / f"fake-seed{seed}.json").write_text(json.dumps(data))
     rows = {r["entry"]: r for r in build_leaderboard(tmp_path / "eval", None, n_boot=100)["rows"]}
     assert rows["fake"]["n_seeds"] == 2 and rows["fake"]["seeds"] == "0 1"
-    assert rows["fake"]["mean_score"] == pytest.approx(rows["dpf"]["mean_score"])
+    assert rows["fake"]["mean_score"] > rows["dpf"]["mean_score"]
     assert entry_and_seed("ppo-seed12") == ("ppo", 12) and entry_and_seed("dpf") == ("dpf", None)
 
 

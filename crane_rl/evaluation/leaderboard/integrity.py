@@ -30,7 +30,15 @@ from pathlib import Path
 
 from crane_rl.baselines import POLICY_NAMES
 
-__all__ = ["FRACTIONS", "FLAGS", "csv_episodes", "duplicate_problems", "episode_problems", "reference_problems"]
+__all__ = [
+    "FRACTIONS",
+    "FLAGS",
+    "csv_episodes",
+    "duplicate_problems",
+    "episode_problems",
+    "reference_problems",
+    "same_number",
+]
 
 #: metrics that are fractions of the episode or of a limit
 FRACTIONS = (
@@ -62,7 +70,7 @@ def _number(text: str) -> float:
         return float("nan")
 
 
-def _same(a: object, b: object) -> bool:
+def same_number(a: object, b: object) -> bool:
     """Equal numbers (NaN equal to NaN and to JSON's null)."""
     x = float("nan") if a is None else float(a)
     y = float("nan") if b is None else float(b)
@@ -98,7 +106,7 @@ def csv_episodes(json_path: Path, summary: dict, metric_names: tuple[str, ...]) 
                 problems.append(
                     f"{path}: {sid}: {col} {row.get(col)!r} differs from the summary's {summary.get(col)!r}"
                 )
-        if not _same(row.get("episode_seed"), ep.get("episode_seed")):
+        if not same_number(row.get("episode_seed"), ep.get("episode_seed")):
             problems.append(f"{path}: {sid}: episode_seed differs from the summary's")
         values = {}
         for key in metric_names:
@@ -106,7 +114,7 @@ def csv_episodes(json_path: Path, summary: dict, metric_names: tuple[str, ...]) 
                 problems.append(f"{path}: lacks the metric column {key}")
                 return problems, {}
             values[key] = _number(row[key])
-            if not _same(values[key], ep.get(key)):
+            if not same_number(values[key], ep.get(key)):
                 problems.append(f"{path}: {sid}: {key} {row[key]} in the CSV, {ep.get(key)!r} in the summary JSON")
         episodes[sid] = values
     return problems, episodes
@@ -138,7 +146,7 @@ def episode_problems(where: str, scenario_id: str, ep: dict[str, float]) -> list
         if ep["rms_sway_deg"] > bound * (1 + _ROUNDING) + _ROUNDING:
             out.append(f"{where}: {scenario_id}: rms_sway_deg {ep['rms_sway_deg']} above its planes' peaks ({bound})")
     if {"peak_sway_deg", "peak_sway_in_deg", "peak_sway_out_deg"} <= set(ep):
-        if not _same(ep["peak_sway_deg"], max(get("peak_sway_in_deg"), get("peak_sway_out_deg"))):
+        if not same_number(ep["peak_sway_deg"], max(get("peak_sway_in_deg"), get("peak_sway_out_deg"))):
             out.append(f"{where}: {scenario_id}: peak_sway_deg {ep['peak_sway_deg']} is not its planes' larger peak")
     return out
 

@@ -292,9 +292,9 @@ def build_leaderboard(
     (and ``verified``: the number of episodes re-run). ``verify``: re-run ``sample`` episodes per run
     (all: None), chosen with ``seed``, first (module docstring)."""
     by_suite = collect(results_dir)
-    verified = 0
+    verified, verify_notes = 0, []
     if verify:
-        problems, verified = verify_runs(by_suite, sample=sample, seed=seed, allow_pickle=allow_pickle)
+        problems, verified, verify_notes = verify_runs(by_suite, sample=sample, seed=seed, allow_pickle=allow_pickle)
         if problems:
             raise LeaderboardError(
                 "refusing to build the leaderboard: re-running recorded episodes does not reproduce these "
@@ -306,7 +306,7 @@ def build_leaderboard(
     rows: list[dict] = []
     breakdown: list[dict] = []
     mats: dict[str, dict[str, np.ndarray]] = {}
-    notes: list[str] = []
+    notes: list[str] = list(verify_notes)
     for suite in order:
         table = suite_table(suite, by_suite[suite], n_boot, seed)
         rows += table.rows

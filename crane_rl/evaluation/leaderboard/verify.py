@@ -6,9 +6,11 @@ them. Evaluations are deterministic (a pinned scenario, its seed, a deterministi
 archived rows reproduce bit for bit), so the proof is to run the episodes again: for every run,
 ``sample`` of its scenarios (all with ``sample=None``; chosen with ``seed``) are re-evaluated
 from the policy its summary records (a reference name or a model folder, relative to the
-working directory as written) and every metric must equal the CSV's. A model folder must also
-still hash to the recorded ``policy_sha256`` (today's file set, or the one before weights were
-hashed). Pickled SB3 models are re-run only with ``allow_pickle``.
+working directory as written) and every metric must equal the CSV's. A model folder that no
+longer hashes to the recorded ``policy_sha256`` (today's file set, or the one before weights were
+hashed) is a note, not a refusal: its metadata may have changed since (the v0 residual models'
+``model.json`` did) while its actions did not, and the re-run is the proof. Pickled SB3 models are
+re-run only with ``allow_pickle``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 
 from crane_rl.baselines import POLICY_NAMES, make_policy
 from crane_rl.evaluation.evaluate import LEGACY_POLICY_FILE_SUFFIXES, policy_sha256, run_episode
+from crane_rl.evaluation.leaderboard.integrity import same_number
 from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import load_suite
@@ -27,32 +30,25 @@ from crane_rl.tasks.suites import load_suite
 __all__ = ["verify_runs"]
 
 
-def _same(a: float, b: float) -> bool:
-    return (np.isnan(a) and np.isnan(b)) or a == b
-
-
-def _policy_problem(run: Run) -> str | None:
-    """Why ``run``'s recorded model cannot be re-run as it was (None: it can)."""
+def _hash_note(run: Run) -> str | None:
+    """A note if ``run``'s model folder no longer hashes to its recorded ``policy_sha256``."""
     policy = str(run.summary.get("policy"))
-    if policy in POLICY_NAMES:
-        return None
     path = Path(policy)
-    if not path.exists():
-        return f"{run.path}: its policy {policy!r} is not here (run --verify where it was evaluated)"
     recorded = run.summary.get("policy_sha256")
-    if recorded not in (policy_sha256(path), policy_sha256(path, LEGACY_POLICY_FILE_SUFFIXES)):
-        return f"{run.path}: the model {policy} no longer hashes to its recorded policy_sha256 {str(recorded)[:12]}"
-    return None
+    if policy in POLICY_NAMES or recorded in (policy_sha256(path), policy_sha256(path, LEGACY_POLICY_FILE_SUFFIXES)):
+        return None
+    return f"{run.path}: the model {policy} no longer hashes to its recorded policy_sha256 {str(recorded)[:12]}"
 
 
 def verify_runs(
     by_suite: dict[str, list[Run]], sample: int | None = None, seed: int = 0, allow_pickle: bool = False
-) -> tuple[list[str], int]:
-    """(problems, episodes re-run) over every run (module docstring); no problems: all reproduced."""
+) -> tuple[list[str], int, list[str]]:
+    """(problems, episodes re-run, notes) over every run (module docstring); no problems: all reproduced."""
     if sample is not None and sample < 1:
         raise ValueError(f"--sample must be >= 1, got {sample}")
     rng = np.random.default_rng(seed)
     problems: list[str] = []
+    notes: list[str] = []
     n_run = 0
     for suite in sorted(by_suite):
         spec = load_suite(suite)
@@ -61,14 +57,18 @@ def verify_runs(
         env = gym.make(spec.env_id)
         try:
             for run in sorted(by_suite[suite], key=lambda r: r.run):
-                problem = _policy_problem(run)
-                if problem:
-                    problems.append(problem)
+                policy_name = str(run.summary["policy"])
+                if policy_name not in POLICY_NAMES and not Path(policy_name).exists():
+                    problems.append(
+                        f"{run.path}: its policy {policy_name!r} is not here (verify where it was evaluated)"
+                    )
                     continue
+                note = _hash_note(run)
+                if note:
+                    notes.append(note)
                 ids = sorted(run.episodes)
                 if sample is not None and sample < len(ids):
                     ids = sorted(rng.choice(ids, size=sample, replace=False).tolist())
-                policy_name = str(run.summary["policy"])
                 try:
                     policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
                 except Exception as exc:  # noqa: BLE001 - a model that no longer loads is a finding
@@ -80,7 +80,7 @@ def verify_runs(
                     i = index[sid]
                     again = run_episode(env, policy, spec.scenarios[i], spec.seeds[i], policy_name, metrics)
                     n_run += 1
-                    differ = [k for k in metrics.METRIC_NAMES if not _same(float(again[k]), run.episodes[sid][k])]
+                    differ = [k for k in metrics.METRIC_NAMES if not same_number(again[k], run.episodes[sid][k])]
                     if differ:
                         k = differ[0]
                         problems.append(
@@ -89,4 +89,4 @@ def verify_runs(
                         )
         finally:
             env.close()
-    return problems, n_run
+    return problems, n_run, notes
