@@ -119,11 +119,11 @@ def _number_text(text: str) -> float:
         return float("nan")
 
 
-def _is_rate(v: Any) -> bool:
-    """A positive number, or rl-zoo3's linear schedule ``lin_<positive number>``."""
+def _is_rate(v: Any, zero: bool = False) -> bool:
+    """A positive number (or 0 with ``zero``: a frozen policy), or rl-zoo3's schedule ``lin_<number>``."""
     if isinstance(v, str) and v.startswith("lin_"):
         v = _number_text(v[4:])
-    return _is_number(v, 0.0, 1e3, low_open=True)
+    return _is_number(v, 0.0, 1e3, low_open=not zero)
 
 
 def _is_train_freq(v: Any) -> bool:
@@ -144,7 +144,7 @@ def _is_ent_coef(v: Any) -> bool:
 _VALUE_CHECKS = {
     "n_timesteps": (lambda v: _is_number(v, 1, 1e12), "a number of env steps >= 1"),
     "n_envs": (lambda v: _is_int(v, 1) and v <= 1024, "an integer in [1, 1024]"),
-    "learning_rate": (_is_rate, "a positive number or lin_<positive number>"),
+    "learning_rate": (lambda v: _is_rate(v, zero=True), "a number >= 0 or lin_<number >= 0>"),
     "clip_range": (_is_rate, "a positive number or lin_<positive number>"),
     "n_steps": (lambda v: _is_int(v, 1), "an integer >= 1"),
     "batch_size": (lambda v: _is_int(v, 1), "an integer >= 1"),

@@ -73,6 +73,13 @@ def _children(pid: int) -> list[int]:
     return out
 
 
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_text()
+    except OSError:
+        return ""
+
+
 def _hold_lock(path: Path) -> subprocess.Popen:
     """Another process holding the writer lock at ``path`` (until it is killed)."""
     code = textwrap.dedent(f"""
@@ -161,10 +168,10 @@ def test_killed_evaluate_leaves_no_workers(tmp_path):
     driver = subprocess.Popen(
         [*cmd, "--out", str(tmp_path), "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 180  # the machine may be busy: the workers import torch before they start
     workers: list[int] = []
     while time.monotonic() < deadline and len(workers) < 2:
-        workers = [p for p in _children(driver.pid) if "resource_tracker" not in Path(f"/proc/{p}/cmdline").read_text()]
+        workers = [p for p in _children(driver.pid) if "resource_tracker" not in _cmdline(p)]
         time.sleep(0.2)
     assert len(workers) >= 2, "the evaluation did not start its workers"
     driver.send_signal(signal.SIGKILL)

@@ -133,8 +133,9 @@ def test_sac_end_to_end_reload_and_resume(tmp_path):
     _check_run_files(run_dir)
     assert result.num_timesteps == 192
     _same_actions(result, run_dir)
-    buffers = list((run_dir / "checkpoints").glob("replay_buffer_*_steps.pkl"))
-    assert [b.name for b in buffers] == ["replay_buffer_192_steps.pkl"]  # only the latest kept
+    buffers = sorted((run_dir / "checkpoints").glob("replay_buffer_*_steps.pkl"))
+    # the two latest kept (a resume falls back to the previous checkpoint if the latest is corrupt)
+    assert [b.name for b in buffers] == ["replay_buffer_128_steps.pkl", "replay_buffer_192_steps.pkl"]
 
     resumed = run_training(_args("sac", run_dir, 256, SAC_CI, "--resume"))
     assert resumed.num_timesteps == 256
