@@ -15,12 +15,12 @@ out=results/v1/eval
 for crane in tower ship; do
   for policy in zero dpf dpf-tuned dpf-unfiltered; do
     for split in val test ood robust; do
-      crane-rl evaluate "$policy" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress
+      crane-rl evaluate "$policy" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress --force
     done
   done
   for model in results/models/*/"$crane"/seed*; do
     for split in test ood robust; do
-      crane-rl evaluate "$model" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress
+      crane-rl evaluate "$model" --suite "${crane}_v1_${split}" --workers "$workers" --out "$out" --no-progress --force
     done
   done
 done

@@ -9,8 +9,21 @@ from collections.abc import Mapping
 from typing import Any, TypeVar
 
 import numpy as np
+import yaml
 
 T = TypeVar("T")
+
+
+class LimitError(ValueError):
+    """A value above a documented maximum (an episode length, a history window): the maxima keep an
+    env's memory and time bounded, so an absurd setting fails here instead of at the kernel's OOM killer."""
+
+
+def require_at_most(name: str, value: float, maximum: float, why: str) -> None:
+    """:class:`LimitError` naming ``name``, ``maximum`` and ``why`` if ``value`` is above ``maximum``
+    (call :func:`require_range` first for the value's type and lower bound)."""
+    if float(value) > maximum:
+        raise LimitError(f"{name} must be at most {maximum:g} ({why}), got {value!r}")
 
 
 def require_range(
@@ -92,3 +105,16 @@ def require_generator(rng: object) -> None:
             f"rng must be a numpy.random.Generator (e.g. env.np_random or "
             f"np.random.default_rng(seed)), got {type(rng).__name__}"
         )
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """``yaml.safe_load(text)``; a syntax error becomes a ValueError naming ``source``, line and column
+    (what a user editing a config needs, instead of PyYAML's traceback)."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark is not None else source
+        raise ValueError(f"{where}: YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source}: not valid YAML: {exc}") from None
