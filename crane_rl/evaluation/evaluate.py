@@ -112,6 +112,7 @@ _NOT_EPISODE_CODE = (
     "evaluation/sweep/",
     "evaluation/quickstart.py",
     "evaluation/tune_dpf.py",
+    "evaluation/in_process.py",
 )
 _SUBPACKAGES = ("envs/", "baselines/", "configs/")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
