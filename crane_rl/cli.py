@@ -17,6 +17,7 @@ from crane_rl.evaluation.quickstart import run_quickstart
 from crane_rl.evaluation.sweep import add_sweep_parser
 from crane_rl.evaluation.tune_dpf import add_tune_parser
 from crane_rl.reports.learning_curves import add_curves_parser
+from crane_rl.reports.render import add_render_parser
 from crane_rl.reports.reproduction import run_reproduction
 from crane_rl.reports.throughput import write_perf
 from crane_rl.reports.verification import write_verification
@@ -97,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_parser(sub)
     add_curves_parser(sub)
     add_sweep_parser(sub)
+    add_render_parser(sub)
     return parser
 
 
