@@ -10,7 +10,8 @@ not read), checks them (:mod:`~crane_rl.evaluation.leaderboard.runs`), scores th
 ``leaderboard.csv``, ``leaderboard_breakdown.csv`` (IQM score by sea state / task),
 ``leaderboard_scores.png`` (IQM, intervals and per-seed IQMs per suite; the axis is set by the
 references' scale and entries beyond it are drawn at the edge, labelled with their value) and
-``leaderboard_profile.png`` (performance profiles).
+``leaderboard_profile.png`` (performance profiles) and ``leaderboard.html`` (all of it on one
+self-contained, sortable page: :mod:`~crane_rl.evaluation.leaderboard.html`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from crane_rl.evaluation.leaderboard.html import leaderboard_html
 from crane_rl.evaluation.leaderboard.runs import collect
 from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, suite_table
 from crane_rl.scoring import metrics as metrics_v0
@@ -305,6 +307,8 @@ def build_leaderboard(
         }
         if plots:
             files.update(_plots(mats, rows, out, seed))
+        images = {name: data for name, data in files.items() if name.endswith(".png")}
+        files["leaderboard.html"] = leaderboard_html(rows, by_suite, images, notes, out, SCORE_AXIS)
         write_files([(out / name, data) for name, data in files.items()])
         paths = [out / name for name in files]
     return {"rows": rows, "breakdown": breakdown, "scores": mats, "notes": notes, "paths": paths}
