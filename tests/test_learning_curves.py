@@ -1,0 +1,38 @@
+"""crane-rl curves reads the run folders crane-rl train writes, and refuses when there are none."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from crane_rl.cli import main
+from crane_rl.reports.learning_curves import REFERENCE_STYLES, find_runs
+
+pytest.importorskip("stable_baselines3")
+
+TOWER = "crane_rl/TowerCrane-v1"
+
+
+def test_curves_of_a_tiny_train_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # crane-rl train's default run folder: runs/ppo/TowerCrane-v1/seed0
+    train = ["train", "--algo", "ppo", "--env", TOWER, "--seed", "0", "--timesteps", "128", "--n-envs", "1",
+             "--vec-env", "dummy", "--eval-episodes", "2", "--eval-freq", "64", "--checkpoint-freq", "128",
+             "--verbose", "0", "--no-progress",
+             "--params", "n_steps=64", "batch_size=64", "n_epochs=1", "policy_kwargs=dict(net_arch=[16])"]  # fmt: skip
+    assert main(train) == 0
+    assert list(find_runs(tmp_path / "runs")) == [TOWER]
+    assert main(["curves", "--runs", "runs", "--out", "curves"]) == 0
+    assert (tmp_path / "curves" / "TowerCrane-v1.png").stat().st_size > 10_000
+    table = pd.read_csv(tmp_path / "curves" / "final_val_return.csv")
+    assert set(table["entry"]) == {"ppo", *REFERENCE_STYLES}
+    run = table[table["entry"] == "ppo"].iloc[0]
+    assert run["seed"] == "seed0" and run["timesteps"] == 128
+    dpf, zero = (table.loc[table["entry"] == e, "final_val_return"].item() for e in ("dpf", "zero"))
+    assert dpf > zero  # DPF damps the sway the shaped reward charges
+
+
+def test_curves_refuse_without_runs(tmp_path, capsys):
+    (tmp_path / "runs" / "ppo" / "TowerCrane-v1" / "seed0").mkdir(parents=True)  # no evaluations.npz
+    assert main(["curves", "--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "curves")]) == 2
+    assert "no training runs" in capsys.readouterr().err
+    assert not (tmp_path / "curves").exists()
