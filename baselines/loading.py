@@ -20,7 +20,7 @@ from crane_rl.baselines.policies import make_reference
 from crane_rl.baselines.residual import ResidualPolicy
 from crane_rl.baselines.runfiles import CHECKPOINT_RE
 
-__all__ = ["TrainedPolicy", "load_run_files", "load_trained"]
+__all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained"]
 
 
 class TrainedPolicy:
@@ -64,21 +64,23 @@ def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
     return model_path, (vn if vn.exists() else None), config
 
 
+def load_sb3_model(model_path: str | os.PathLike, algo: str | None = None, device: str = "cpu"):
+    """(SB3 model, its algo) of a model zip: as ``algo``, or as whichever of ALGOS loads it. UNPICKLES."""
+    algos = [algo] if algo in ALGOS else list(ALGOS)
+    errors = []
+    for name in algos:
+        try:
+            return algo_class(name).load(str(model_path), device=device), name
+        except Exception as exc:  # noqa: BLE001 - try the next algorithm
+            errors.append(f"{name}: {exc}")
+    raise ValueError(f"cannot load {model_path} as any of {algos}: {errors}")
+
+
 def load_run_files(path: str | os.PathLike, device: str = "cpu"):
     """(SB3 model, VecNormalize or None, config dict, model path) of a run or model zip. UNPICKLES: trusted only."""
     model_path, vn_path, config_path = _find_run_files(Path(path))
     config = yaml.safe_load(config_path.read_text()) if config_path else {}
-    algos = [config["algo"]] if config.get("algo") in ALGOS else list(ALGOS)
-    errors = []
-    model = None
-    for algo in algos:
-        try:
-            model = algo_class(algo).load(str(model_path), device=device)
-            break
-        except Exception as exc:  # noqa: BLE001 - try the next algorithm
-            errors.append(f"{algo}: {exc}")
-    if model is None:
-        raise ValueError(f"cannot load {model_path} as any of {algos}: {errors}")
+    model, _ = load_sb3_model(model_path, config.get("algo"), device)
     wants_norm = (config.get("resolved") or {}).get("vec_normalize", True) is not None
     vec_normalize = None
     if vn_path is not None:

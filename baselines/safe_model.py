@@ -26,7 +26,9 @@ observations that gives the same actions as ``load_trained`` (residual runs are 
 their built-in base policy through :class:`crane_rl.baselines.residual.ResidualPolicy`). Every
 problem is a :class:`WeightsFormatError` (a ``ValueError``) that names the file and the problem.
 
-CLI: ``crane-rl export-weights RUN_DIR OUT_DIR [--force]`` (:func:`add_export_parser`).
+CLI: ``crane-rl export-weights RUN_DIR OUT_DIR [--force]`` (:func:`add_export_parser`); a plain SB3
+``model.zip`` trained outside ``crane-rl train``: ``crane-rl export-weights model.zip OUT_DIR --env ID
+[--vecnormalize vecnormalize.pkl]`` (:func:`export_sb3_zip`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ import io
 import json
 import math
 import os
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +48,7 @@ import numpy as np
 from gymnasium import spaces
 
 import crane_rl
-from crane_rl.baselines.loading import load_run_files
+from crane_rl.baselines.loading import load_run_files, load_sb3_model
 from crane_rl.baselines.policies import POLICY_NAMES, make_reference
 from crane_rl.baselines.residual import ResidualPolicy
 from crane_rl.util.atomic import write_file
@@ -57,6 +60,7 @@ __all__ = [
     "WeightsPolicy",
     "add_export_parser",
     "export_model",
+    "export_sb3_zip",
     "export_weights",
     "is_weights_folder",
     "load_weights",
@@ -742,11 +746,52 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     return export_model(model, vec_normalize, config, out_dir, source=source, overwrite=overwrite)
 
 
+def export_sb3_zip(
+    model_zip: str | os.PathLike,
+    out_dir: str | os.PathLike,
+    *,
+    env_id: str,
+    vecnormalize: str | os.PathLike | None = None,
+    overwrite: bool = False,
+) -> Path:
+    """Convert a plain SB3 ``model.zip`` (PPO or SAC, trained outside ``crane-rl train``) to a weights-only folder.
+
+    A plain model has no config.yaml, so what the run folder would say is given here: the env id it
+    was trained on (checked against the model's spaces) and its VecNormalize statistics file, if it
+    was trained behind one. Not a residual policy. This UNPICKLES both files: your own models only.
+    """
+    try:
+        env = gym.make(env_id)
+    except gym.error.Error as exc:
+        raise WeightsFormatError(f"--env {env_id!r} is not a registered env id ({exc})") from exc
+    model, algo = load_sb3_model(model_zip)
+    if model.observation_space.shape != env.observation_space.shape:
+        raise WeightsFormatError(
+            f"{model_zip} expects observations of shape {model.observation_space.shape}; {env_id} gives "
+            f"{env.observation_space.shape}"
+        )
+    env.close()
+    vec_normalize = None
+    if vecnormalize is not None:
+        with open(vecnormalize, "rb") as fh:  # what VecNormalize.save wrote (and load_run_files reads)
+            vec_normalize = pickle.load(fh)
+    source = {"model_file": Path(model_zip).name, "num_timesteps": int(getattr(model, "num_timesteps", 0))}
+    config = {"algo": algo, "env_id": env_id, "residual": None}
+    return export_model(model, vec_normalize, config, out_dir, source=source, overwrite=overwrite)
+
+
 # ----------------------------------------------------------------------------------------------
 # CLI
 # ----------------------------------------------------------------------------------------------
 def _run_export(args: argparse.Namespace) -> int:
-    out = export_weights(args.run_dir, args.out_dir, overwrite=args.force)
+    if args.vecnormalize is not None or args.env is not None:
+        if args.env is None:
+            raise ValueError("a plain SB3 model.zip needs --env ID (the env it was trained on)")
+        out = export_sb3_zip(
+            args.run_dir, args.out_dir, env_id=args.env, vecnormalize=args.vecnormalize, overwrite=args.force
+        )
+    else:
+        out = export_weights(args.run_dir, args.out_dir, overwrite=args.force)
     manifest = json.loads((out / MODEL_FILE).read_text())
     print(
         f"wrote {out}/ ({POLICY_FILE}, {NORM_FILE}, {MODEL_FILE}): {manifest['algo']} on {manifest['env_id']}"
@@ -766,8 +811,13 @@ def add_export_parser(subparsers) -> argparse.ArgumentParser:
         "own runs) into a weights-only folder (policy.pt read with torch.load(weights_only=True), "
         "normalization.json, model.json) that crane-rl evaluate loads without unpickling anything.",
     )
-    p.add_argument("run_dir", help="run folder (model.zip), its best/ folder, or a model zip")
+    p.add_argument("run_dir", help="run folder (model.zip), its best/ folder, or a model zip (plain SB3: with --env)")
     p.add_argument("out_dir", help="output folder, e.g. results/models/<entry>/<crane>/seed<N>")
     p.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
+    p.add_argument(
+        "--env",
+        help="a plain SB3 model.zip (no config.yaml): the env id it was trained on, e.g. crane_rl/TowerCrane-v1",
+    )
+    p.add_argument("--vecnormalize", help="a plain SB3 model.zip: its VecNormalize statistics (VecNormalize.save)")
     p.set_defaults(func=_run_export)
     return p
