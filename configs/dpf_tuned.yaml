@@ -50,3 +50,19 @@ tower_crane_v1:
     feedforward: true
     brake_fraction: 0.5
     lead_s: null
+ship_crane_v1:
+  description: DPF tuned for benchmark v1 on ship_v1_val + 8 train-sampler scenarios
+    (crane-rl tune-dpf --crane ship); IQM v1 score 1.2332
+  k_in: 0.3
+  k_out: 0.3
+  tau_in: 2.5
+  tau_out: 2.5
+  filter_half_width_s: 1.5
+  delay_fraction: 0.28
+  tracking:
+    kp:
+    - 0.2
+    - 0.2
+    feedforward: true
+    brake_fraction: 0.5
+    lead_s: null
