@@ -123,7 +123,7 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
         ("results/models/sac-residual/ship/seed0", "ship_test", "sac-residual-seed0"),
         ("dpf", "tower_v1_test", "dpf"),
         ("dpf-tuned", "tower_v1_robust", "dpf-tuned"),
-        ("results/models/sac-residual/tower/seed1", "tower_v1_test", "sac-residual-seed1"),
+        ("results/models/ppo-residual/tower/seed0", "tower_v1_test", "ppo-residual-seed0"),
     ],
 )
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):

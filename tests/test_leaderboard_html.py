@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import json
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -19,15 +17,11 @@ CHROMIUM = Path("/usr/bin/chromium")
 
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
-    """zero, dpf and a copy of dpf as a learned entry with one seed, on tower_v1_quick."""
+    """zero, dpf and a one-seed "learned" entry (the unfiltered law under another label), on tower_v1_quick."""
     root = tmp_path_factory.mktemp("board")
     for policy in ("zero", "dpf"):
         evaluate(policy, SUITE, out_dir=root / "eval", progress=False)
-    folder = root / "eval" / SUITE
-    summary = json.loads((folder / "dpf.json").read_text())
-    summary.update(run="mine-seed0", label="mine", seed_label=0, csv="mine-seed0.csv")
-    (folder / "mine-seed0.json").write_text(json.dumps(summary))
-    shutil.copy(folder / "dpf.csv", folder / "mine-seed0.csv")
+    evaluate("dpf-unfiltered", SUITE, out_dir=root / "eval", label="mine", seed_label=0, progress=False)
     build_leaderboard(root / "eval", root / "board", n_boot=50)
     return root
 
