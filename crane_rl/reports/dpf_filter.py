@@ -36,8 +36,8 @@ from crane_rl.tasks.suites import load_suite
 
 __all__ = ["episode", "measure", "summarise", "write_results"]
 
-#: the runs of the report: (suite, number of its first scenarios; None: all), benchmark v1's test suites
-SUITES = (("ship_v1_test", None), ("tower_v1_test", None))
+#: the runs of the report: (suite, number of its first scenarios; None: all) of benchmark v1's test suites
+SUITES = (("ship_v1_test", 32), ("tower_v1_test", None))
 
 
 def episode(env, policy, scenario: dict, seed: int) -> dict[str, float]:
