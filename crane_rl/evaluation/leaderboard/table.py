@@ -104,8 +104,8 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
     dpf_iqm = stats.iqm(scores["dpf"])
     if failed["dpf"].any():
         notes.append(
-            f"{suite}: DPF fails the operator's job on {int(failed['dpf'].sum())} episode(s), so its IQM is "
-            f"{dpf_iqm:.3f}, not 1"
+            f"{suite}: DPF fails the operator's job on {int(failed['dpf'].sum())} episode(s) (their scores are "
+            f"clipped to <= 0), so its IQM is {dpf_iqm:.4f} rather than exactly 1"
         )
     elif abs(dpf_iqm - 1.0) > 1e-9:
         raise AssertionError(f"{suite}: normalisation broken: IQM dpf = {dpf_iqm!r} (must be 1)")
