@@ -55,3 +55,12 @@ def test_v1_scenarios_and_seeds_are_disjoint_from_each_other_and_from_v0():
     assert len(seeds) == len(set(seeds))
     sea = [s["sea_seed"] for n in names if n.startswith("ship") for s in suites.load_suite(n).scenarios]
     assert len(sea) == len(set(sea))
+
+
+def test_the_v1_generator_reproduces_the_frozen_v1_files(tmp_path):
+    """The committed v1 suite files are exactly what generate_suites(version=1) writes: the
+    generator documents how they were made, and nothing in them was edited by hand."""
+    written = suites.generate_suites(seed=suites.GENERATOR_SEED_V1, version=1, out_dir=tmp_path)
+    assert len(written) == 12
+    for name, path in written.items():
+        assert path.read_bytes() == (files("crane_rl.configs") / "suites" / f"{name}.yaml").read_bytes(), name

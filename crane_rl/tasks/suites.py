@@ -96,18 +96,13 @@ SUITE_SPECS: dict[str, tuple[str, str, int, int, int]] = {
 
 #: The seed of benchmark v1's suite files.
 GENERATOR_SEED_V1 = 20261215
-#: benchmark v1's frozen suites: large enough to rank (IQM intervals), with the robust split
+#: benchmark v1's frozen suites: large enough to rank (IQM intervals), with the robust split; the
+#: tower's spawn keys are 31-35 and episode seeds 3.1e6-3.5e6, the ship's 41-45 and 4.1e6-4.5e6
+_V1_SIZES = {"tower": {"quick": 3}, "ship": {"quick": 2}}
 SUITE_SPECS_V1: dict[str, tuple[str, str, int, int, int]] = {
-    "tower_v1_val": ("tower", "val", 64, 31, 3_100_000),
-    "tower_v1_test": ("tower", "test", 128, 32, 3_200_000),
-    "tower_v1_ood": ("tower", "ood", 64, 33, 3_300_000),
-    "tower_v1_quick": ("tower", "quick", 3, 34, 3_400_000),
-    "tower_v1_robust": ("tower", "robust", 64, 35, 3_500_000),
-    "ship_v1_val": ("ship", "val", 64, 41, 4_100_000),
-    "ship_v1_test": ("ship", "test", 128, 42, 4_200_000),
-    "ship_v1_ood": ("ship", "ood", 64, 43, 4_300_000),
-    "ship_v1_quick": ("ship", "quick", 2, 44, 4_400_000),
-    "ship_v1_robust": ("ship", "robust", 64, 45, 4_500_000),
+    f"{crane}_v1_{split}": (crane, split, _V1_SIZES[crane].get(split, size), 10 * c + k, c * 1_000_000 + k * 100_000)
+    for c, crane in ((3, "tower"), (4, "ship"))
+    for k, (split, size) in enumerate((("val", 64), ("test", 128), ("ood", 64), ("quick", 0), ("robust", 64)), 1)
 }
 
 _SHIP_DURATION_S = 120.0
