@@ -294,7 +294,16 @@ class DPFLaw:
         return self.evaluate(measurement, sway_history).rate_command
 
     def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
-        """The delayed offset from the sway window (eqs. 3.24-3.25), then :meth:`track`."""
+        """The delayed offset from the sway window (eqs. 3.24-3.25), resolved along the crane's
+        :meth:`heading`, then :meth:`track`."""
+        heading, heading_rate = self.heading(measurement)
+        offset, offset_rate, delayed = self._offset(
+            self._history(sway_history), measurement.cable_length, heading, heading_rate
+        )
+        return self.track(measurement, offset, offset_rate, delayed)
+
+    def heading(self, measurement: DPFMeasurement) -> tuple[float, float]:
+        """The slew heading h (rad) the offset is resolved along (e_r = (cos h, sin h)), and its rate."""
         raise NotImplementedError
 
     def track(
@@ -349,13 +358,10 @@ class ShipCraneDPF(DPFLaw):
         rate = lb * np.array([-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate])
         return xy, rate
 
-    def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
-        m = measurement
-        h = self._history(sway_history)
-        heading = m.platform_pose[5] + m.drive_position[1]
+    def heading(self, m: DPFMeasurement) -> tuple[float, float]:
+        """Slew heading in the inertial frame (ship yaw + slew) and its rate."""
         heading_rate = m.drive_rate[1] + (m.platform_rate[5] if m.platform_rate is not None else 0.0)
-        offset, offset_rate, delayed = self._offset(h, m.cable_length, heading, heading_rate)
-        return self.track(m, offset, offset_rate, delayed)
+        return m.platform_pose[5] + m.drive_position[1], heading_rate
 
     def track(
         self,
@@ -440,11 +446,9 @@ class TowerCraneDPF(DPFLaw):
     config_cls = TowerCraneConfig
     default_tracking = TrackingGains(kp=(10.0, 10.0))
 
-    def evaluate(self, measurement: DPFMeasurement, sway_history: np.ndarray) -> DPFOutput:
-        m = measurement
-        h = self._history(sway_history)
-        offset, offset_rate, delayed = self._offset(h, m.cable_length, m.drive_position[0], m.drive_rate[0])
-        return self.track(m, offset, offset_rate, delayed)
+    def heading(self, m: DPFMeasurement) -> tuple[float, float]:
+        """The jib angle and its rate."""
+        return m.drive_position[0], m.drive_rate[0]
 
     def track(
         self,
