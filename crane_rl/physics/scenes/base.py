@@ -104,8 +104,7 @@ class CraneScene:
         self.gui = gui
         self.client = connect(gui)
         self._cid = self.client._client
-        first = self.substeps // 2 if self.substeps > 1 else 1
-        self.pieces = [(n, n * self.physics_dt) for n in (first, self.substeps - first) if n > 0]
+        self.pieces = control_pieces(self.substeps, self.physics_dt)
         # A piece is one stepSimulation call of n fixed substeps (gravity and applied forces stay in
         # force for all of them) where Bullet's time accumulator takes exactly n; otherwise n calls.
         one_call = all(_bullet_steps_exactly(n, tau) for n, tau in self.pieces)
@@ -305,29 +304,8 @@ class CraneScene:
         return target
 
     def _piece_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Constant matrices of the forcing: the two columns of ``A`` in ``accelerations = A @ [kick,
-        moment]`` (one row per piece), ``B`` in the suspension-point velocity at each piece's
-        mid-point ``= u_0 + B @ accelerations``, and the mid-point times (s from the period's start)
-        as a column.
-
-        ``A`` gives each piece the constant acceleration that reproduces the kick and moment of the
-        substep second differences ``a_k = (x_{k+1} - 2 x_k + x_{k-1}) / h^2`` over the period: under
-        semi-implicit Euler (v += h a_k, then x += h v) the n substeps see the kick
-        ``h sum a_k = u_n - u_0`` and the end-position moment ``h^2 sum (n - k) a_k = dx - n h u_0``,
-        with ``u_k = (x_k - x_{k-1}) / h`` the backward-difference velocities at the period's ends.
-        Piece i of n_i substeps contributes ``n_i h a_i`` to the kick and ``w_i h^2 a_i`` to the moment.
-        """
-        h, n = self.physics_dt, self.substeps
-        durations = np.array([tau for _, tau in self.pieces])
-        starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
-        if len(self.pieces) == 1:
-            solve = np.array([[1.0 / (n * h), 0.0]])
-        else:
-            (n1, _), (n2, _) = self.pieces
-            w1, w2 = n1 * n - n1 * (n1 - 1) / 2, n2 * (n2 + 1) / 2
-            solve = np.linalg.inv(np.array([[n1 * h, n2 * h], [w1 * h * h, w2 * h * h]]))
-        mid_velocity = np.tril(np.tile(durations, (len(durations), 1)), -1) + np.diag(0.5 * durations)
-        return solve[:, :1], solve[:, 1:], mid_velocity, (starts + 0.5 * durations)[:, None]
+        """This scene's :func:`piece_matrices`."""
+        return piece_matrices(self.pieces, self.physics_dt)
 
     def _call_start_times(self) -> np.ndarray:
         """Start time (s from the period's start) of each stepSimulation call, as a column."""
@@ -344,17 +322,20 @@ class CraneScene:
         """Integrate one control period and measure the result (see the module docstring)."""
         dt, h, cid, body = self.control_dt, self.physics_dt, self._cid, self.body
         tip_before_end, tip_end, velocity_end = self._suspension_at_step_end()
-        u0 = self._tip_backward_velocity
         u_end = (tip_end - tip_before_end) / h
-        kick_column, moment_column, mid_velocity, mid_times = self._forcing
-        accelerations = kick_column * (u_end - u0) + moment_column * (tip_end - self._tip - (self.substeps * h) * u0)
-        # Damping at each piece's mid-point: the piece's own suspension-point velocity plus the
-        # relative payload velocity extrapolated linearly from the last two control steps.
         relative = self._relative_velocity
         relative_slope = (relative - self._previous_relative_velocity) / dt
-        v_mid = u0 + mid_velocity @ accelerations + relative + mid_times * relative_slope
-        forces = ((-2.0 * self.damping * self.payload_mass) * v_mid + self._external_force).tolist()
-        gravities = (-accelerations - self._gravity_vector).tolist()
+        gravities, forces = piece_forcing(
+            self._forcing,
+            self.substeps * h,
+            (self._tip, self._tip_backward_velocity, tip_end, u_end),
+            (relative, relative_slope),
+            self.damping,
+            self.payload_mass,
+            self._external_force,
+            self._gravity_vector,
+        )
+        gravities, forces = gravities.tolist(), forces.tolist()
         self.cable_length = self._hoist_length_at_step_end()
         self._set_hoist_velocity(self.hoist_rate)
         # Forces act at the payload's centre (no torque): its position at each call, extrapolated.
@@ -460,6 +441,71 @@ class CraneScene:
 
     def __del__(self):
         self.close()
+
+
+def control_pieces(substeps: int, physics_dt: float) -> list[tuple[int, float]]:
+    """The (substeps, duration) of the constant-gravity pieces of one control period: two halves,
+    or one piece when the period is a single substep (module docstring)."""
+    first = substeps // 2 if substeps > 1 else 1
+    return [(n, n * physics_dt) for n in (first, substeps - first) if n > 0]
+
+
+def piece_matrices(pieces: list[tuple[int, float]], h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Constant matrices of the forcing: the two columns of ``A`` in ``accelerations = A @ [kick,
+    moment]`` (one row per piece), ``B`` in the suspension-point velocity at each piece's
+    mid-point ``= u_0 + B @ accelerations``, and the mid-point times (s from the period's start)
+    as a column.
+
+    ``A`` gives each piece the constant acceleration that reproduces the kick and moment of the
+    substep second differences ``a_k = (x_{k+1} - 2 x_k + x_{k-1}) / h^2`` over the period: under
+    semi-implicit Euler (v += h a_k, then x += h v) the n substeps see the kick
+    ``h sum a_k = u_n - u_0`` and the end-position moment ``h^2 sum (n - k) a_k = dx - n h u_0``,
+    with ``u_k = (x_k - x_{k-1}) / h`` the backward-difference velocities at the period's ends.
+    Piece i of n_i substeps contributes ``n_i h a_i`` to the kick and ``w_i h^2 a_i`` to the moment.
+    """
+    n = sum(k for k, _ in pieces)
+    durations = np.array([tau for _, tau in pieces])
+    starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
+    if len(pieces) == 1:
+        solve = np.array([[1.0 / (n * h), 0.0]])
+    else:
+        (n1, _), (n2, _) = pieces
+        w1, w2 = n1 * n - n1 * (n1 - 1) / 2, n2 * (n2 + 1) / 2
+        solve = np.linalg.inv(np.array([[n1 * h, n2 * h], [w1 * h * h, w2 * h * h]]))
+    mid_velocity = np.tril(np.tile(durations, (len(durations), 1)), -1) + np.diag(0.5 * durations)
+    return solve[:, :1], solve[:, 1:], mid_velocity, (starts + 0.5 * durations)[:, None]
+
+
+def piece_forcing(
+    forcing: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    period: float,
+    tip: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    relative: tuple[np.ndarray, np.ndarray],
+    damping: np.ndarray | float,
+    mass: np.ndarray | float,
+    external_force: np.ndarray,
+    gravity_vector: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each piece's gravity ``g - a_tip`` and force on the payload (damping plus external), shape
+    ``(..., pieces, 3)``: the arithmetic of one control period (module docstring), for one scene
+    (vectors of shape (3,), scalars) or a batch (a leading axis on every argument but ``forcing``,
+    ``period`` and ``gravity_vector``; ``crane_rl.envs.batched`` steps them that way).
+
+    ``forcing``: :func:`piece_matrices`; ``period``: substeps times the physics step; ``tip``: the
+    suspension point's position at the period's start, its backward-difference velocity there, its
+    position and backward-difference velocity at the end; ``relative``: the payload's velocity
+    relative to the suspension point and its slope over the last control period. The damping force
+    ``-2 c m v`` (eqs. 2.2-2.3) is evaluated at each piece's mid-point: the piece's own
+    suspension-point velocity plus the relative velocity extrapolated linearly.
+    """
+    kick_column, moment_column, mid_velocity, mid_times = forcing
+    start, u0, end, u_end = (np.asarray(x)[..., None, :] for x in tip)
+    velocity, slope = (np.asarray(x)[..., None, :] for x in relative)
+    accelerations = kick_column * (u_end - u0) + moment_column * (end - start - period * u0)
+    v_mid = u0 + mid_velocity @ accelerations + velocity + mid_times * slope
+    gain = (-2.0 * np.asarray(damping) * np.asarray(mass))[..., None, None]
+    forces = gain * v_mid + np.asarray(external_force)[..., None, :]
+    return -accelerations - gravity_vector, forces
 
 
 def _bullet_steps_exactly(n: int, tau: float) -> bool:
