@@ -96,6 +96,22 @@ def keyword_arguments(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
     return {**values, "unknown": frame_locals.get("unknown", {})}
 
 
+def observation_layout(
+    obs_fields: tuple[tuple[str, int], ...], history_len: int
+) -> tuple[dict[str, slice], spaces.Box]:
+    """The observation's slices by name (``obs_index``) and its Box (bounds :data:`OBS_BOUNDS`): the
+    leading fields, then the in- and out-of-plane sway histories of ``history_len`` samples each."""
+    obs_index: dict[str, slice] = {}
+    bounds = []
+    start = 0
+    for name, size in obs_fields + (("sway_in_history", history_len), ("sway_out_history", history_len)):
+        obs_index[name] = slice(start, start + size)
+        bounds += [OBS_BOUNDS[name.replace("_in_history", "").replace("_out_history", "")]] * size
+        start += size
+    high = np.array(bounds, dtype=np.float32)
+    return obs_index, spaces.Box(-high, high, dtype=np.float32)
+
+
 class CraneEnv(gym.Env):
     """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
     gives its keyword arguments and their defaults in its own ``__init__`` signature, and
@@ -163,16 +179,8 @@ class CraneEnv(gym.Env):
         self.episode_s = float(episode_s)
         self.default_scenario = self._as_scenario(scenario or self.default_scenario)
         self.scenario = self.default_scenario
-        self.obs_index: dict[str, slice] = {}
-        bounds = []
-        start = 0
-        fields = self.obs_fields + (("sway_in_history", self.history_len), ("sway_out_history", self.history_len))
-        for name, size in fields:
-            self.obs_index[name] = slice(start, start + size)
-            bounds += [OBS_BOUNDS[name.replace("_in_history", "").replace("_out_history", "")]] * size
-            start += size
-        high = np.array(bounds, dtype=np.float32)
-        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self.obs_index, self.observation_space = observation_layout(self.obs_fields, self.history_len)
+        high = self.observation_space.high
         self._n_leading = sum(size for _, size in self.obs_fields)
         self._leading_low, self._leading_high = -high[: self._n_leading], high[: self._n_leading]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)

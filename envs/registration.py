@@ -26,6 +26,11 @@ ENV_IDS = SHIP_ENV_IDS + TOWER_ENV_IDS
 def register_envs() -> None:
     """Register every id once (idempotent, so re-imports and subprocess workers are safe)."""
     ship_env, tower_env = "crane_rl.envs.ship_crane:ShipCraneEnv", "crane_rl.envs.tower_crane:TowerCraneEnv"
+    # From v1 on, gym.make_vec(id, num_envs=N) builds the batched NumPy backend (crane_rl.envs.batched).
+    batched = {
+        ship_env: "crane_rl.envs.batched.ship:BatchedShipCraneEnv",
+        tower_env: "crane_rl.envs.batched.tower:BatchedTowerCraneEnv",
+    }
     specs = {}
     for version in BENCHMARK_VERSIONS:
         (ship, resonance), (tower,) = SHIP_ENV_IDS_BY_VERSION[version], TOWER_ENV_IDS_BY_VERSION[version]
@@ -37,4 +42,7 @@ def register_envs() -> None:
             specs[env_id] = (entry_point, {"randomize": randomize, "benchmark_version": version})
     for env_id, (entry_point, kwargs) in specs.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point, kwargs=kwargs, disable_env_checker=False)
+            vector = batched[entry_point] if kwargs["benchmark_version"] >= 1 else None
+            gym.register(
+                id=env_id, entry_point=entry_point, vector_entry_point=vector, kwargs=kwargs, disable_env_checker=False
+            )
