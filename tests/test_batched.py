@@ -1,0 +1,133 @@
+"""The batched NumPy backend (crane_rl.envs.batched) against SyncVectorEnv of the PyBullet envs.
+
+Same seeds or pinned scenarios, same action sequences: the sway (info) per step and every
+observation field agree (measured: about 1e-12 deg; the bound is the issue's 0.001 deg, 0.1 deg for
+the chaotic chapter-4 worst case).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines.policies import DPFPolicy
+
+
+def _pair(env_id: str, n: int, **kwargs):
+    batched = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync", **kwargs)
+    return batched, sync
+
+
+def _compare(env_id: str, n: int, steps: int, actions, tolerance_deg: float, options=None, **kwargs) -> float:
+    batched, sync = _pair(env_id, n, **kwargs)
+    ob, ib = batched.reset(seed=11, options=options)
+    os_, is_ = sync.reset(seed=11, options=options)
+    assert list(ib["scenario_id"]) == list(is_["scenario_id"])
+    np.testing.assert_array_equal(ob, os_)
+    worst = 0.0
+    for k in range(steps):
+        a = actions(k, os_, sync)
+        ob, rb, tb, trb, ib = batched.step(a)
+        os_, rs, ts, trs, is_ = sync.step(a)
+        for key in ("sway_in_deg", "sway_out_deg"):
+            worst = max(worst, float(np.nanmax(np.abs(ib[key] - is_[key]))))
+        np.testing.assert_array_equal(tb, ts)
+        np.testing.assert_array_equal(trb, trs)
+        np.testing.assert_allclose(rb, rs, rtol=1e-6, atol=1e-9)
+        index = batched.obs_index
+        for name, part in index.items():
+            atol = np.radians(tolerance_deg) * (20.0 if "rate" in name else 1.0) + 1e-6
+            np.testing.assert_allclose(ob[:, part], os_[:, part], atol=atol, rtol=1e-5, err_msg=f"{name} at step {k}")
+    assert worst < tolerance_deg
+    batched.close()
+    sync.close()
+    return worst
+
+
+def _random(seed: int):
+    rng = np.random.default_rng(seed)
+    return lambda k, obs, env: rng.uniform(-1.0, 1.0, (obs.shape[0], 2))
+
+
+def _zero(k, obs, env):
+    return np.zeros((obs.shape[0], 2))
+
+
+def test_tower_full_episodes_with_a_gust_match_pybullet():
+    """Full 20 s tower episodes (rotation + trolley with a gust), zero and random actions, through autoreset."""
+    gusty = {
+        "task": "rotate_trolley",
+        "gust_force": 3.0,
+        "gust_start_s": 4.0,
+        "gust_duration_s": 2.0,
+        "sway_in0_deg": 5.0,
+        "sensor_noise_deg": 0.1,
+        "latency_steps": 1,
+        "drive_lag_s": 0.03,
+    }
+    _compare("crane_rl/TowerCrane-v1", 2, 420, _zero, 1e-3, options={"scenario": gusty})
+    _compare("crane_rl/TowerCrane-v1", 3, 420, _random(0), 1e-3)
+
+
+def test_ship_30_s_of_irregular_sea_match_pybullet():
+    """30 s of sampled irregular seas (slewing / luffing tasks among them), random actions and DPF."""
+    _compare("crane_rl/ShipCrane-v1", 3, 600, _random(1), 1e-3)
+    policy = None
+
+    def dpf(k, obs, env):
+        nonlocal policy
+        policy = policy or DPFPolicy(env.envs[0])
+        return policy.predict(obs)[0]
+
+    robust = {
+        "task": "slew",
+        "task_amplitude_deg": 60.0,
+        "mru_noise": 1.0,
+        "mru_bias": 1.0,
+        "sensor_noise_deg": 0.1,
+        "cable_length_error": 0.02,
+        "damping_scale": 1.5,
+        "duration_s": 30.0,
+    }
+    _compare("crane_rl/ShipCrane-v1", 2, 600, dpf, 1e-3, options={"scenario": robust})
+
+
+@pytest.mark.slow
+def test_resonance_60_s_matches_pybullet():
+    """60 s of the chaotic chapter-4 worst case."""
+    _compare("crane_rl/ShipCraneResonance-v1", 1, 1200, _zero, 0.1)
+
+
+def test_one_scenario_per_sub_env_and_bad_input():
+    env = gym.make_vec("crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point")
+    _, info = env.reset(seed=0, options={"scenario": [{"scenario_id": "a"}, {"scenario_id": "b"}]})
+    assert list(info["scenario_id"]) == ["a", "b"]
+    with pytest.raises(ValueError, match="valid"):
+        env.reset(options={"scenario": {"bogus": 1}})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"bogus": 1})
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(2))
+    with pytest.raises(ValueError, match="sub-env 1"):
+        env.step(np.array([[0.0, 0.0], [np.nan, 0.0]]))
+    with pytest.raises(NotImplementedError, match="target_offset"):
+        gym.make_vec(
+            "crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point", action_mode="target_offset"
+        )
+    with pytest.raises(NotImplementedError, match="render"):
+        gym.make_vec(
+            "crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array"
+        )
+
+
+def test_a_blow_up_terminates_that_sub_env_only():
+    env = gym.make_vec("crane_rl/TowerCrane-v1", num_envs=3, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    env.unwrapped.pendulum.qd[1] = np.nan
+    _, _, terminated, truncated, info = env.step(np.zeros((3, 2)))
+    assert terminated.tolist() == [False, True, False] and info["diverged"].tolist() == [False, True, False]
+    assert np.isfinite(info["sway_in_deg"][[0, 2]]).all()
