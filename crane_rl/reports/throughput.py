@@ -24,6 +24,7 @@ import os
 import platform
 import tempfile
 import time
+import tracemalloc
 from pathlib import Path
 from statistics import median
 
@@ -108,6 +109,58 @@ def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
     return n_envs * steps / elapsed
 
 
+def batched_throughput(env_id: str, n_envs: int, steps: int) -> float:
+    """Total environment steps per second of the batched NumPy backend (``crane_rl.envs.batched``),
+    N sub-envs in this one process, autoresets included (the reset before timing is not timed)."""
+    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point")
+    envs.reset(seed=0)
+    action = np.full((n_envs, 2), 0.01, dtype=np.float32)
+    start = time.perf_counter()
+    for _ in range(steps):
+        envs.step(action)
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return n_envs * steps / elapsed
+
+
+def batched_peak_memory(env_id: str, n_envs: int, episode_s: float) -> float:
+    """Peak memory (bytes, Python and NumPy allocations, tracemalloc) of building, resetting and
+    stepping a batched env of ``n_envs`` sub-envs with ``episode_s``-second sampled episodes."""
+    tracemalloc.start()
+    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", episode_s=episode_s)
+    envs.reset(seed=0)
+    envs.step(np.zeros((n_envs, 2), dtype=np.float32))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    envs.close()
+    return float(peak)
+
+
+def batched_comparison(
+    env_ids: tuple[str, ...],
+    sizes: tuple[int, ...],
+    steps: int,
+    memory_envs: int = 1024,
+    memory_episode_s: float = 120.0,
+) -> dict:
+    """Side by side in this one run: the PyBullet env's steps/s and the batched backend's at each N,
+    their ratio, and (ship ids) the batched env's peak memory at ``memory_envs`` sub-envs."""
+    out = {}
+    for env_id in env_ids:
+        env_throughput(env_id, steps // 4)  # warm-up
+        single = env_throughput(env_id, steps)
+        rates = {str(n): batched_throughput(env_id, n, max(steps // n, 20)) for n in sizes}
+        entry = {
+            "pybullet_env_steps_per_s": single,
+            "batched_steps_per_s": rates,
+            "speedup": {n: r / single for n, r in rates.items()},
+        }
+        if memory_envs and "Ship" in env_id:
+            entry["peak_memory_bytes"] = {str(memory_envs): batched_peak_memory(env_id, memory_envs, memory_episode_s)}
+        out[env_id] = entry
+    return out
+
+
 #: Training-throughput runs: (algo, n_envs, vec_env, timesteps, extra hyperparameters). SAC learns
 #: from its first step so the figure is its steady state (gradient updates included).
 TRAINING_RUNS = (
@@ -141,10 +194,23 @@ def training_throughput(
         return run_training(config).steps_per_s
 
 
+#: The batched backend's ids and sizes (``batched_comparison``).
+BATCHED_IDS = ("crane_rl/TowerCrane-v1", "crane_rl/ShipCrane-v1")
+BATCHED_SIZES = (1, 16, 64, 256, 1024)
+
+
 def run_benchmark(
-    duration_s: float = 60.0, repeats: int = 5, vector_sizes: tuple[int, ...] = (1, 2, 4), training: bool = True
+    duration_s: float = 60.0,
+    repeats: int = 5,
+    vector_sizes: tuple[int, ...] = (1, 2, 4),
+    training: bool = True,
+    batched_sizes: tuple[int, ...] = BATCHED_SIZES,
+    memory_envs: int = 1024,
 ) -> dict:
-    """Measure every scene, env and vector size; return a JSON-able dict with the machine."""
+    """Measure every scene, env and vector size; return a JSON-able dict with the machine.
+
+    ``batched_sizes``: the batched backend's N (empty: skip it); ``memory_envs``: the N of its
+    memory figure with 120 s ship episodes (0: skip)."""
     results = {}
     for name, factory in SCENES.items():
         scene, reset, command = factory(duration_s)
@@ -193,9 +259,11 @@ def run_benchmark(
                     ),
                 }
             )
+    batched = batched_comparison(BATCHED_IDS, batched_sizes, int(duration_s * 20), memory_envs) if batched_sizes else {}
     return {
         "scenes": results,
         "envs": envs,
+        "batched": batched,
         "training": trainings,
         "machine": machine_description(),
         "repeats": repeats,
@@ -265,6 +333,22 @@ def write_perf(outdir: Path = Path("results"), **kwargs) -> dict:
                 f"| {r['algo']}{extra} | {r['env_id']} | {r['n_envs']} | {r['vec_env']} | {r['timesteps']} | "
                 f"{r['env_steps_per_s']:.0f} |"
             )
+    if data["batched"]:
+        sizes = list(next(iter(data["batched"].values()))["batched_steps_per_s"])
+        lines += [
+            "",
+            'Batched NumPy backend (`gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`, one',
+            "process, one core) against the PyBullet env in the same run; env steps/s (speed-up over PyBullet):",
+            "",
+            "| env | PyBullet env steps/s | " + " | ".join(f"batched N={n}" for n in sizes) + " | peak memory |",
+            "|---|---|" + "---|" * len(sizes) + "---|",
+        ]
+        for env_id, r in data["batched"].items():
+            cells = " | ".join(f"{r['batched_steps_per_s'][n]:.0f} ({r['speedup'][n]:.1f}x)" for n in sizes)
+            memory = ", ".join(
+                f"{v / 2**30:.2f} GiB at N={n}, 120 s" for n, v in r.get("peak_memory_bytes", {}).items()
+            )
+            lines.append(f"| {env_id} | {r['pybullet_env_steps_per_s']:.0f} | {cells} | {memory or '-'} |")
     write_file(outdir / "perf.json", json.dumps(data, indent=2))
     write_file(outdir / "perf.md", "\n".join(lines) + "\n")
     return data
