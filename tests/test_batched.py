@@ -10,8 +10,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3 import PPO  # noqa: TID253 - the SB3 adapter's test
+from stable_baselines3.common.vec_env import VecNormalize  # noqa: TID253
 
 import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines.batched_vec_env import BatchedVecEnv
 from crane_rl.baselines.policies import DPFPolicy
 
 
@@ -131,3 +134,19 @@ def test_a_blow_up_terminates_that_sub_env_only():
     _, _, terminated, truncated, info = env.step(np.zeros((3, 2)))
     assert terminated.tolist() == [False, True, False] and info["diverged"].tolist() == [False, True, False]
     assert np.isfinite(info["sway_in_deg"][[0, 2]]).all()
+
+
+def test_sb3_adapter_trains_ppo_under_vecnormalize():
+    batched = gym.make_vec("crane_rl/TowerCrane-v1", num_envs=8, vectorization_mode="vector_entry_point", episode_s=2.0)
+    venv = VecNormalize(BatchedVecEnv(batched))
+    venv.seed(0)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    obs = venv.reset()
+    _, _, dones, infos = venv.step(np.zeros((8, 2)))
+    for _ in range(40):
+        _, _, dones, infos = venv.step(np.zeros((8, 2)))
+        if dones.any():
+            break
+    i = int(np.flatnonzero(dones)[0])
+    assert infos[i]["TimeLimit.truncated"] and infos[i]["terminal_observation"].shape == obs.shape[1:]

@@ -267,6 +267,17 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         )
         return obs, _with_masks(info, mask)
 
+    def reset_sub_envs(self, mask: np.ndarray) -> tuple[np.ndarray, dict]:
+        """Reset the sub-envs in ``mask`` now (next scenario from their own generators), so that a
+        same-step autoreset (SB3's ``VecEnv``) can replace their final observation; the rest are
+        left as they are. Returns the whole batch's observation and the reset info."""
+        mask = np.asarray(mask, dtype=bool)
+        for i in np.flatnonzero(mask):
+            self._reset_one(int(i), None)
+        self._autoreset &= ~mask
+        obs, info = self._reset_observation(mask)
+        return np.where(mask[:, None], obs, self._last_obs), info
+
     # -- stepping ------------------------------------------------------------------------------
     def step(self, actions):
         n = self.num_envs

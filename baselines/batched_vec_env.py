@@ -1,0 +1,71 @@
+"""SB3's ``VecEnv`` over the batched NumPy backend (``crane_rl.envs.batched``), for training unchanged.
+
+SB3 resets a finished sub-env within the same step and hands its last observation over as
+``info["terminal_observation"]`` (with ``info["TimeLimit.truncated"]`` for a truncation, which
+bootstrapping reads); Gymnasium's batched env resets on the next step. The adapter resets the done
+sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize``, ``VecMonitor`` and the
+SB3 algorithms see the usual contract. ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
+Only SB3 users import this module (nothing in the package does), so it imports SB3 at the top.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
+
+from crane_rl.envs.batched.vector_env import BatchedCraneEnv
+
+
+class BatchedVecEnv(VecEnv):
+    """``VecEnv`` view of a :class:`BatchedCraneEnv`."""
+
+    def __init__(self, env: BatchedCraneEnv):
+        self.env = env
+        super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
+        self._actions: np.ndarray | None = None
+        self._seed: int | None = None
+
+    def reset(self) -> np.ndarray:
+        obs, _ = self.env.reset(seed=self._seed)
+        self._seed = None
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions).reshape(self.num_envs, 2)
+
+    def step_wait(self):
+        obs, rewards, terminated, truncated, _ = self.env.step(self._actions)
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if dones.any():
+            final = obs.copy()
+            obs, _ = self.env.reset_sub_envs(dones)
+            for i in np.flatnonzero(dones):
+                infos[i] = {"terminal_observation": final[i], "TimeLimit.truncated": bool(truncated[i])}
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def seed(self, seed: int | None = None):
+        self._seed = seed
+        return [None if seed is None else seed + i for i in range(self.num_envs)]
+
+    def close(self) -> None:
+        self.env.close()
+
+    def get_attr(self, attr_name: str, indices=None) -> list:
+        return [getattr(self.env, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self.env, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list:
+        raise NotImplementedError(f"the batched backend has no per-sub-env method calls ({method_name!r})")
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False] * len(self._indices(indices))
+
+    def _indices(self, indices) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        return [indices] if isinstance(indices, int) else list(indices)
