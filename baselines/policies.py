@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from crane_rl.control.batched_law import batched_command
 from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
 from crane_rl.control.law import DPFMeasurement
 
@@ -23,16 +24,20 @@ POLICY_NAMES = ("zero", "dpf", "dpf-tuned", "dpf-unfiltered")
 
 
 class _BatchPolicy:
-    """Applies ``_act`` row by row so single observations and batches both work."""
+    """Single observations go to ``_act``, batches (N, D) to ``_act_batch`` (by default ``_act`` row
+    by row; the reference policies act on the whole batch in one call)."""
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(obs, dtype=np.float64)
         if obs.ndim == 1:
             return self._act(obs).astype(np.float32), state
-        return np.stack([self._act(o) for o in obs]).astype(np.float32), state
+        return self._act_batch(obs).astype(np.float32), state
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+    def _act_batch(self, obs: np.ndarray) -> np.ndarray:
+        return np.stack([self._act(o) for o in obs])
 
 
 class ZeroPolicy(_BatchPolicy):
@@ -40,6 +45,9 @@ class ZeroPolicy(_BatchPolicy):
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         return np.zeros(2)
+
+    def _act_batch(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros((len(obs), 2))
 
 
 class DPFPolicy(_BatchPolicy):
@@ -126,6 +134,25 @@ class DPFPolicy(_BatchPolicy):
         history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
         rate = self._law(measurement.cable_length).command(measurement, history)
         return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
+
+    def _act_batch(self, obs: np.ndarray) -> np.ndarray:
+        """The whole batch in one call of the batched law (``crane_rl.control.batched_law``), one
+        call per distinct law (one, unless the delays follow each row's cable length)."""
+        ix = self.index
+        fields = {
+            name: obs[:, ix[name]] for name in ("operator_position", "operator_rate", "drive_position", "drive_rate")
+        }
+        fields["cable_length"] = obs[:, ix["cable_length"]][:, 0]
+        if self.is_ship:
+            fields.update(platform_pose=obs[:, ix["ship_pose"]], platform_rate=obs[:, ix["ship_rate"]])
+            fields["platform_accel"] = obs[:, ix["ship_accel"]]
+        history = np.stack([obs[:, ix["sway_in_history"]], obs[:, ix["sway_out_history"]]], axis=2)
+        laws = [self._law(length) for length in fields["cable_length"]]
+        rate = np.empty((len(obs), 2))
+        for law in {id(law): law for law in laws}.values():
+            rows = np.array([other is law for other in laws])
+            rate[rows] = batched_command(law, {k: v[rows] for k, v in fields.items()}, history[rows])
+        return np.clip((rate - fields["operator_rate"]) / self.rate_max, -1.0, 1.0)
 
 
 def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:

@@ -14,6 +14,7 @@ from stable_baselines3 import PPO  # noqa: TID253 - the SB3 adapter's test
 from stable_baselines3.common.vec_env import VecNormalize  # noqa: TID253
 
 import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines import make_policy
 from crane_rl.baselines.batched_vec_env import BatchedVecEnv
 from crane_rl.baselines.policies import DPFPolicy
 
@@ -150,3 +151,24 @@ def test_sb3_adapter_trains_ppo_under_vecnormalize():
             break
     i = int(np.flatnonzero(dones)[0])
     assert infos[i]["TimeLimit.truncated"] and infos[i]["terminal_observation"].shape == obs.shape[1:]
+
+
+@pytest.mark.parametrize(
+    ("env_id", "tolerance"),
+    [("crane_rl/TowerCrane-v1", 1e-12), ("crane_rl/ShipCrane-v1", 1e-8), ("crane_rl/TowerCrane-v0", 1e-12)],
+)
+def test_dpf_and_zero_act_on_the_whole_batch_as_row_by_row(env_id, tolerance):
+    """One call of the batched law equals the scalar law per row. The ship law's own rounding floor is
+    ~5e-9 of a full action: its central-difference Jacobians and ship-rate term (eps = 1e-6) divide
+    the boom tip's rounding (~5e-15 m) by 2e-6, and numpy's batched products round differently."""
+    env = gym.make_vec(env_id, num_envs=8, vectorization_mode="sync")
+    obs, _ = env.reset(seed=3)
+    names = ("zero", "dpf", "dpf-unfiltered") + (("dpf-tuned",) if env_id.endswith("v0") else ())
+    policies = [make_policy(name, env.envs[0]) for name in names]
+    for _ in range(60):
+        for policy in policies:
+            rows = np.asarray(obs, dtype=np.float64)
+            np.testing.assert_allclose(
+                policy._act_batch(rows), np.stack([policy._act(o) for o in rows]), atol=tolerance, rtol=0
+            )
+        obs, *_ = env.step(policies[1].predict(obs)[0])

@@ -178,13 +178,14 @@ class DPFOutput:
 
 
 def braked_p(err: np.ndarray, tracking: TrackingGains, accel_max: np.ndarray) -> np.ndarray:
-    """Proportional term Kp e, limited by the braking curve sqrt(2 b a_max |e|) (a_max may be inf)."""
+    """Proportional term Kp e, limited by the braking curve sqrt(2 b a_max |e|) (a_max may be inf);
+    ``err`` is (2,) or a batch of rows (N, 2)."""
     p = np.asarray(tracking.kp) * err
     if tracking.brake_fraction > 0:
         a = np.asarray(accel_max, dtype=float)
         finite = np.isfinite(a)
         limit = np.full_like(p, np.inf)
-        limit[finite] = np.sqrt(2.0 * tracking.brake_fraction * a[finite] * np.abs(err[finite]))
+        limit[..., finite] = np.sqrt(2.0 * tracking.brake_fraction * a[finite] * np.abs(err[..., finite]))
         p = np.sign(p) * np.minimum(np.abs(p), limit)
     return p
 

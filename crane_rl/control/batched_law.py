@@ -1,0 +1,176 @@
+"""The DPF law (``crane_rl.control.law``) on a batch of measurements at once, for batched envs.
+
+``batched_command(law, fields, history)`` gives the rate commands of N cranes from arrays with the
+batch as their first axis: the delayed offset of eqs. 3.24-3.25 read from each window by the same
+delay line (``filtered_value_rate`` takes extra axes after time), the inverse kinematics of eqs.
+3.26-3.27 (tower, closed form) or 3.20-3.21 (ship: Newton's method on every row at once, as
+``solve_luff_slew`` iterates; central-difference Jacobians as ``ShipCraneDPF.track``), and the same
+PD (``DPFLaw._pd``). A ship row whose target the Newton iteration cannot reach (heavy seas, a
+singular Jacobian) is handed to the scalar law, which owns the closest-reachable fallback.
+
+The scalar law keeps its own ``math`` arithmetic: the archived v0 leaderboard rows were recorded
+with it and reproduce bit for bit, which numpy's vectorised transcendental functions need not do.
+The two agree to rounding (``tests/test_batched.py``: 1e-9).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from crane_rl.control.delay_line import filtered_value_rate
+from crane_rl.control.law import DPFLaw, DPFMeasurement, ShipCraneDPF, TowerCraneDPF
+from crane_rl.physics.kinematics import ship_rotation_and_rate
+
+__all__ = ["batched_command"]
+
+#: the measurement fields of ``DPFMeasurement``, each (N, ...)
+FIELDS = ("operator_position", "operator_rate", "drive_position", "drive_rate", "cable_length")
+SHIP_FIELDS = ("platform_pose", "platform_rate", "platform_accel")
+
+
+def batched_command(law: DPFLaw, fields: Mapping[str, np.ndarray], history: np.ndarray) -> np.ndarray:
+    """Rate commands (N, 2) of ``law`` for N measurements (``fields``: ``DPFMeasurement``'s names,
+    arrays with the batch first; ``cable_length`` (N,)) and sway windows ``history`` (N, samples, 2),
+    newest sample last."""
+    h = np.asarray(history, dtype=float)
+    if h.ndim != 3 or h.shape[2] != 2 or h.shape[1] < law.history_samples:
+        raise ValueError(f"history must have shape (N, >= {law.history_samples}, 2), got {h.shape}")
+    f = {name: np.asarray(value, dtype=float) for name, value in fields.items()}
+    bad = ~np.all(np.isfinite(h[:, -law.history_samples :]), axis=(1, 2))
+    for name in FIELDS + (SHIP_FIELDS if isinstance(law, ShipCraneDPF) else ()):
+        bad |= ~np.isfinite(f[name].reshape(len(h), -1)).all(axis=1)
+    if bad.any():
+        raise ValueError(f"DPF measurement of row {int(np.flatnonzero(bad)[0])} contains NaN or inf")
+    if not (f["cable_length"] > 0).all():
+        raise ValueError(f"cable_length must be positive, got row {int(np.argmin(f['cable_length']))}")
+    if isinstance(law, TowerCraneDPF):
+        offset, rate = _offset(law, h, f["cable_length"], f["drive_position"][:, 0], f["drive_rate"][:, 0])
+        return _tower_track(law, f, offset, rate)
+    if isinstance(law, ShipCraneDPF):
+        heading = f["platform_pose"][:, 5] + f["drive_position"][:, 1]
+        heading_rate = f["drive_rate"][:, 1] + f["platform_rate"][:, 5]
+        offset, rate = _offset(law, h, f["cable_length"], heading, heading_rate)
+        return _ship_track(law, f, h, offset, rate)
+    raise TypeError(f"no batched DPF for {type(law).__name__}")
+
+
+def _offset(law: DPFLaw, h: np.ndarray, length, heading, heading_rate) -> tuple[np.ndarray, np.ndarray]:
+    """``DPFLaw._offset`` on the batch: gain x delayed payload offset (eqs. 3.24-3.25) and its rate."""
+    g, dt, lead = law.gains, law.history_dt, law.lead
+    t_in, t_out = max(g.tau_in - lead, 0.0), max(g.tau_out - lead, 0.0)
+    heading = heading + lead * heading_rate
+    window = np.swapaxes(h[:, -law.history_samples :], 0, 1)  # time first, as the delay line reads it
+    (value, value_rate) = filtered_value_rate(window, dt, t_in, law.filter_samples)
+    mi, mo, mi_r, mo_r = value[:, 0], value[:, 1], value_rate[:, 0], value_rate[:, 1]
+    mo2, mo2_r = filtered_value_rate(window[:, :, 1], dt, t_out, law.filter_samples)
+    a_in = np.sin(mi) * np.cos(mo)
+    a_in_r = np.cos(mi) * np.cos(mo) * mi_r - np.sin(mi) * np.sin(mo) * mo_r
+    a_out, a_out_r = np.sin(mo2), np.cos(mo2) * mo2_r
+    e_r = np.stack([np.cos(heading), np.sin(heading)], axis=1)
+    e_t = np.stack([-e_r[:, 1], e_r[:, 0]], axis=1)
+    radial, tangential = (g.k_in * length * a_in)[:, None], (g.k_out * length * a_out)[:, None]
+    offset = radial * e_r + tangential * e_t
+    rate = (
+        (g.k_in * length * a_in_r)[:, None] * e_r
+        + (g.k_out * length * a_out_r)[:, None] * e_t
+        + heading_rate[:, None] * (radial * e_t - tangential * e_r)
+    )
+    return offset, rate
+
+
+def _tower_track(law: TowerCraneDPF, f: Mapping[str, np.ndarray], offset, offset_rate) -> np.ndarray:
+    """``TowerCraneDPF.track`` on the batch (eqs. 3.26-3.27 and their inverse)."""
+    cfg = law.config
+    lead_op = f["operator_position"] + law.lead * f["operator_rate"]
+    theta_i, r_i = lead_op[:, 0], lead_op[:, 1]
+    theta_rate, r_rate = f["operator_rate"][:, 0], f["operator_rate"][:, 1]
+    e_r_i = np.stack([np.cos(theta_i), np.sin(theta_i)], axis=1)
+    x_i = r_i[:, None] * e_r_i
+    x_i_rate = r_rate[:, None] * e_r_i + (r_i * theta_rate)[:, None] * np.stack([-e_r_i[:, 1], e_r_i[:, 0]], axis=1)
+    target, target_rate = x_i + offset, x_i_rate + offset_rate
+    radius = np.hypot(target[:, 0], target[:, 1])
+    if (radius < 1e-6).any():
+        raise ValueError(f"DPF trolley target of row {int(np.argmin(radius))} lies on the slew axis")
+    reference = f["drive_position"][:, 0]
+    angle = reference + (np.arctan2(target[:, 1], target[:, 0]) - reference + np.pi) % (2.0 * np.pi) - np.pi
+    e_r = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    e_t = np.stack([-e_r[:, 1], e_r[:, 0]], axis=1)
+    ref_rate = np.stack([(e_t * target_rate).sum(axis=1) / radius, (e_r * target_rate).sum(axis=1)], axis=1)
+    clipped = (radius < cfg.trolley_min) | (radius > cfg.trolley_max)
+    ref_rate[:, 1] = np.where(clipped, 0.0, ref_rate[:, 1])
+    ref = np.stack([angle, np.minimum(np.maximum(radius, cfg.trolley_min), cfg.trolley_max)], axis=1)
+    return law._pd(ref, ref_rate, f["drive_position"], f["drive_rate"])
+
+
+def _tip_xy(law: ShipCraneDPF, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Inertial boom-tip (x, y) for rows of (luff, slew) and ship pose (eqs. 3.19-3.21)."""
+    rotation = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0]
+    cl = np.cos(q[:, 0])
+    local = law.boom_base + law.boom_length * np.stack([cl * np.cos(q[:, 1]), cl * np.sin(q[:, 1]), np.sin(q[:, 0])], 1)
+    return pose[:, :2] + np.einsum("nij,nj->ni", rotation[:, :2], local)
+
+
+def _solve_luff_slew(law: ShipCraneDPF, target, pose, initial, tol=1e-10, max_iter=20):
+    """``solve_luff_slew`` on every row at once; returns (luff, slew) rows and which rows converged."""
+    rotation2 = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0][:, :2]
+    offset = pose[:, :2] + rotation2 @ law.boom_base
+    lb = law.boom_length
+    q = initial.copy()
+    done = np.zeros(len(q), dtype=bool)
+    failed = np.zeros(len(q), dtype=bool)
+    for _ in range(max_iter):
+        cl, sl, cs, ss = np.cos(q[:, 0]), np.sin(q[:, 0]), np.cos(q[:, 1]), np.sin(q[:, 1])
+        direction = np.stack([cl * cs, cl * ss, sl], axis=1)
+        residual = offset + lb * np.einsum("nij,nj->ni", rotation2, direction) - target
+        done |= ~failed & (np.abs(residual).max(axis=1) < tol * max(1.0, lb))
+        live = ~done & ~failed
+        if not live.any():
+            break
+        d_luff = lb * np.einsum("nij,nj->ni", rotation2, np.stack([-sl * cs, -sl * ss, cl], axis=1))
+        d_slew = lb * np.einsum("nij,nj->ni", rotation2, np.stack([-cl * ss, cl * cs, np.zeros_like(cl)], axis=1))
+        jac = np.stack([d_luff, d_slew], axis=2)
+        singular = np.abs(np.linalg.det(jac)) < 1e-9 * lb**2
+        failed |= live & singular
+        live &= ~singular
+        safe = np.where(live[:, None, None], jac, np.eye(2))
+        step = np.linalg.solve(safe, residual[:, :, None])[:, :, 0]
+        q = np.where(live[:, None], q - np.clip(step, -0.5, 0.5), q)
+    return q, done
+
+
+def _ship_track(law: ShipCraneDPF, f: Mapping[str, np.ndarray], h: np.ndarray, offset, offset_rate) -> np.ndarray:
+    """``ShipCraneDPF.track`` on the batch; unreachable rows go to the scalar law."""
+    lead = law.lead
+    accel = f["platform_accel"]
+    pose = f["platform_pose"] + lead * f["platform_rate"] + 0.5 * lead**2 * accel
+    pose_rate = f["platform_rate"] + lead * accel
+    op = f["operator_position"] + lead * f["operator_rate"]
+    luff, slew, luff_rate, slew_rate = op[:, 0], op[:, 1], f["operator_rate"][:, 0], f["operator_rate"][:, 1]
+    cl, sl, cs, ss = np.cos(luff), np.sin(luff), np.cos(slew), np.sin(slew)
+    lb = law.boom_length
+    x_i = law.boom_base[:2] + lb * np.stack([cl * cs, cl * ss], axis=1)
+    x_i_rate = lb * np.stack(
+        [-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate], 1
+    )
+    target = x_i + offset
+    q_ref, reached = _solve_luff_slew(law, target, pose, f["drive_position"])
+    eps = 1e-6
+    columns = []
+    for d in (np.array([eps, 0.0]), np.array([0.0, eps])):
+        columns.append((_tip_xy(law, q_ref + d, pose) - _tip_xy(law, q_ref - d, pose)) / (2 * eps))
+    jac = np.stack(columns, axis=2)
+    ship_rate = (_tip_xy(law, q_ref, pose + eps * pose_rate) - _tip_xy(law, q_ref, pose - eps * pose_rate)) / (2 * eps)
+    target_rate = x_i_rate + offset_rate - np.where(np.any(pose_rate != 0, axis=1)[:, None], ship_rate, 0.0)
+    safe = np.where(reached[:, None, None], jac, np.eye(2))
+    q_ref_rate = np.linalg.solve(safe, target_rate[:, :, None])[:, :, 0]
+    command = law._pd(q_ref, q_ref_rate, f["drive_position"], f["drive_rate"])
+    for i in np.flatnonzero(~reached):
+        measurement = DPFMeasurement(
+            **{name: f[name][i] for name in FIELDS[:4]},
+            cable_length=float(f["cable_length"][i]),
+            **{name: f[name][i] for name in SHIP_FIELDS},
+        )
+        command[i] = law.command(measurement, h[i])
+    return command
