@@ -3,15 +3,18 @@
 SB3 resets a finished sub-env within the same step and hands its last observation over as
 ``info["terminal_observation"]`` (with ``info["TimeLimit.truncated"]`` for a truncation, which
 bootstrapping reads); Gymnasium's batched env resets on the next step. The adapter resets the done
-sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize``, ``VecMonitor`` and the
-SB3 algorithms see the usual contract. ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
+sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize`` and the SB3 algorithms
+see the usual contract; a finished episode's ``info["episode"]`` carries its return, length and
+time as SB3's ``Monitor`` reports them (the training loop logs those). ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
 Only SB3 users import this module (nothing in the package does), so it imports SB3 at the top.
 """
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
 
@@ -26,10 +29,14 @@ class BatchedVecEnv(VecEnv):
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         self._actions: np.ndarray | None = None
         self._seed: int | None = None
+        self._returns = np.zeros(env.num_envs)
+        self._lengths = np.zeros(env.num_envs, dtype=int)
+        self._start = time.time()
 
     def reset(self) -> np.ndarray:
         obs, _ = self.env.reset(seed=self._seed)
         self._seed = None
+        self._returns[:], self._lengths[:] = 0.0, 0
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -38,12 +45,21 @@ class BatchedVecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, _ = self.env.step(self._actions)
         dones = terminated | truncated
+        self._returns += rewards
+        self._lengths += 1
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if dones.any():
             final = obs.copy()
             obs, _ = self.env.reset_sub_envs(dones)
+            elapsed = round(time.time() - self._start, 6)
             for i in np.flatnonzero(dones):
-                infos[i] = {"terminal_observation": final[i], "TimeLimit.truncated": bool(truncated[i])}
+                episode = {"r": float(self._returns[i]), "l": int(self._lengths[i]), "t": elapsed}
+                infos[i] = {
+                    "terminal_observation": final[i],
+                    "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                    "episode": episode,
+                }
+            self._returns[dones], self._lengths[dones] = 0.0, 0
         return obs, rewards.astype(np.float32), dones, infos
 
     def seed(self, seed: int | None = None):
@@ -69,3 +85,14 @@ class BatchedVecEnv(VecEnv):
         if indices is None:
             return list(range(self.num_envs))
         return [indices] if isinstance(indices, int) else list(indices)
+
+
+def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int) -> VecEnv:
+    """``crane-rl train --vec-env batched``: ``n_envs`` sub-envs of the batched backend as one SB3 ``VecEnv``."""
+    if residual is not None:
+        raise NotImplementedError("--vec-env batched does not train residual policies yet; use subproc or dummy")
+    spec = gym.spec(env_id)
+    if spec.vector_entry_point is None:
+        raise NotImplementedError(f"{env_id} has no batched backend (the v1 ids have); use subproc or dummy")
+    batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
+    return BatchedVecEnv(batched)

@@ -3,7 +3,7 @@
 Usage::
 
     crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]]
-                   [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy}] [--run-dir DIR] [--resume]
+                   [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched}] [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
                    [--eval-freq N] [--checkpoint-freq N] [--progress/--no-progress] [--verbose N]
                    [--export-weights DIR]
@@ -74,7 +74,8 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--vec-env",
         choices=VEC_ENVS,
         default="subproc",
-        help="n_envs > 1: one subprocess per env (default) or all in this process",
+        help="n_envs > 1: one subprocess per env (default), all in this process, or the batched NumPy backend "
+        "(v1 ids, no residual)",
     )
     p.add_argument("--run-dir", help="run folder (default: runs/{algo}[-residual]/{env-name}/seed{N})")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the run folder")

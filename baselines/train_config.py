@@ -27,7 +27,7 @@ from crane_rl.baselines.training_envs import check_env_id
 
 __all__ = ["VEC_ENVS", "TrainConfig", "train_config_fields"]
 
-VEC_ENVS = ("subproc", "dummy")
+VEC_ENVS = ("subproc", "dummy", "batched")
 
 
 @dataclass(frozen=True)

@@ -94,6 +94,7 @@ def run_training(config: TrainConfig) -> TrainResult:
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+    from crane_rl.baselines.batched_vec_env import make_batched_vec_env
     from crane_rl.baselines.callbacks import AtomicCheckpoint, SaveVecNormalize, ScenarioEval
 
     torch.set_num_threads(1)
@@ -123,7 +124,10 @@ def run_training(config: TrainConfig) -> TrainResult:
     every_ckpt = config.checkpoint_freq or max(res.n_timesteps // 10, 1)
     scenarios = eval_scenarios(config.env_id, config.eval_episodes)
 
-    venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
+    if config.vec_env == "batched":
+        venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs)
+    else:
+        venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
     eval_env = None
     try:
         if res.normalize is not None:

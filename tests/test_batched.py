@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import VecNormalize  # noqa: TID253
 
 import crane_rl  # noqa: F401  (registers the ids)
 from crane_rl.baselines import make_policy
-from crane_rl.baselines.batched_vec_env import BatchedVecEnv
+from crane_rl.baselines.batched_vec_env import BatchedVecEnv  # noqa: TID253 - its test
 from crane_rl.baselines.policies import DPFPolicy
 
 
