@@ -328,7 +328,7 @@ def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):
         ({"residual": "yes"}, "TrainConfig.residual must be true or false, got 'yes'"),
         ({"residual_base": "ppo.zip"}, "TrainConfig.residual_base must be a built-in reference policy ['zero', 'dpf'"),
         ({"residual_scale": 0.0}, "TrainConfig.residual_scale must be a positive number, got 0.0"),
-        ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of ['subproc', 'dummy'], got 'threads'"),
+        ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of ['subproc', 'dummy', 'batched'], got 'threads'"),
         ({"env_kwargs": '{"episode_s": 2}'}, "TrainConfig.env_kwargs must be a mapping with string keys"),
         ({"run_dir": 3}, "TrainConfig.run_dir must be a path (str or Path) or None, got 3"),
     ],
