@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import VecNormalize  # noqa: TID253
 
 import crane_rl  # noqa: F401  (registers the ids)
 from crane_rl.baselines import make_policy
-from crane_rl.baselines.batched_vec_env import BatchedVecEnv  # noqa: TID253 - its test
+from crane_rl.baselines.batched_vec_env import BatchedVecEnv, make_batched_vec_env  # noqa: TID253 - its test
 from crane_rl.baselines.policies import DPFPolicy
 
 
@@ -172,3 +172,18 @@ def test_dpf_and_zero_act_on_the_whole_batch_as_row_by_row(env_id, tolerance):
                 policy._act_batch(rows), np.stack([policy._act(o) for o in rows]), atol=tolerance, rtol=0
             )
         obs, *_ = env.step(policies[1].predict(obs)[0])
+
+
+def test_batched_training_env_refuses_what_it_does_not_support():
+    with pytest.raises(NotImplementedError, match="residual"):
+        make_batched_vec_env("crane_rl/TowerCrane-v1", {}, {"base": "dpf", "scale": 0.5}, 2)
+    with pytest.raises(NotImplementedError, match="no batched backend"):
+        make_batched_vec_env("crane_rl/TowerCrane-v0", {}, None, 2)
+    venv = make_batched_vec_env("crane_rl/ShipCrane-v1", {"episode_s": 1.0}, None, 2)
+    venv.seed(4)
+    first = venv.reset()
+    venv.seed(4)
+    np.testing.assert_array_equal(venv.reset(), first)
+    for _ in range(20):
+        _, _, dones, infos = venv.step(np.zeros((2, 2)))
+    assert dones.all() and all(info["episode"]["l"] == 20 for info in infos)
