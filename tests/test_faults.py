@@ -176,7 +176,9 @@ def test_killed_evaluate_leaves_no_workers(tmp_path):
     assert len(workers) >= 2, "the evaluation did not start its workers"
     driver.send_signal(signal.SIGKILL)
     driver.wait()
-    assert all(_wait_gone(p, 5.0) for p in workers)
+    # a worker still importing when its parent dies sets its parent-death signal in the pool
+    # initializer, sees the parent gone and exits then: on a loaded machine that can take a while
+    assert all(_wait_gone(p, 60.0) for p in workers)
     assert not list((tmp_path / "tower_test").glob("*.json")) if (tmp_path / "tower_test").exists() else True
 
 
