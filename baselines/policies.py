@@ -102,14 +102,24 @@ class DPFPolicy(_BatchPolicy):
                 tau = self.delay_fraction * 2.0 * np.pi * np.sqrt(max(key, 1e-3) / self._gravity)
                 gains = dataclasses.replace(gains, tau_in=tau, tau_out=tau)
             extra = {"strict_reach": False} if self.is_ship else {}
-            law = self._law_cls(
-                gains,
-                self._config,
-                self.tracking,
-                history_dt=self._dt,
-                check_stability=self.delay_fraction is None,
-                **extra,
-            )
+
+            def build(gains: DPFGains):
+                return self._law_cls(
+                    gains,
+                    self._config,
+                    self.tracking,
+                    history_dt=self._dt,
+                    check_stability=self.delay_fraction is None,
+                    **extra,
+                )
+
+            law = build(gains)
+            # A delay that grows with the cable (delay_fraction) can outgrow the observation's window
+            # together with the filter around the read point: the filter then narrows, one sample at a
+            # time, to what the window holds (a long cable swings slowly, so a narrower fit still sees it).
+            while law.history_samples > self._history_len and law.gains.filter_half_width_s > 0:
+                narrower = max(law.gains.filter_half_width_s - self._dt, 0.0)
+                law = build(dataclasses.replace(law.gains, filter_half_width_s=narrower if narrower > 1e-9 else 0.0))
             if law.history_samples > self._history_len:
                 raise ValueError(
                     f"the DPF delays need {law.history_samples} history samples but the env's "

@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from crane_rl.baselines import make_policy
 from crane_rl.baselines.policies import POLICY_NAMES, make_reference
 from crane_rl.baselines.safe_model import load_weights
 from crane_rl.control.delay_line import delayed_rate, delayed_value, filtered_value_rate, savgol_taps
@@ -26,6 +27,7 @@ from crane_rl.control.stability import (
     filtered_rightmost_root,
     filtered_taps,
 )
+from crane_rl.envs.ship_crane import RESONANCE_SCENARIO
 from crane_rl.physics.crane_config import TowerCraneConfig
 from crane_rl.physics.scenes.tower_crane import TowerCraneScene
 from crane_rl.reports.reproduction import simulate
@@ -235,3 +237,19 @@ def test_archived_residual_models_name_the_unfiltered_base_and_still_verify():
         assert np.all(np.isfinite(policy.predict(obs)[0]))
     finally:
         env.close()
+
+
+def test_tuned_dpf_narrows_its_filter_to_the_observation_window_on_long_cables():
+    """delay_fraction x a 45 m cable's period plus the 1.5 s filter outgrows the 5 s window: the
+    filter narrows until the law fits (it used to refuse the ood suite's long cables)."""
+    env = gym.make("crane_rl/ShipCrane-v1")
+    policy = make_policy("dpf-tuned", env)
+    base = env.unwrapped
+    short, long = policy._law(20.0), policy._law(45.0)
+    assert short.gains.filter_half_width_s == pytest.approx(1.5)
+    assert 0 < long.gains.filter_half_width_s < 1.5
+    assert long.history_samples <= base.history_len
+    obs, _ = env.reset(seed=0, options={"scenario": dict(RESONANCE_SCENARIO.to_dict(), cable_length=45.0)})
+    action, _ = policy.predict(obs)
+    assert np.all(np.isfinite(action))
+    env.close()
