@@ -19,5 +19,5 @@ def test_committed_models_are_weights_only_folders(tmp_path):
 @pytest.mark.slow
 def test_quickstart_references_only(tmp_path):
     text = run_quickstart(tmp_path / "quick", models_root=tmp_path / "none", workers=1, progress=False)
-    assert "tower_quick" in text and "ship_quick" in text
+    assert "tower_v1_quick" in text and "ship_v1_quick" in text
     assert "| dpf |" in text and "| zero |" in text
