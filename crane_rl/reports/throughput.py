@@ -96,23 +96,12 @@ def env_throughput(env_id: str, steps: int) -> float:
     return steps / elapsed
 
 
-def vector_throughput(env_id: str, n_envs: int, steps: int) -> float:
-    """Total environment steps per second of a Gymnasium AsyncVectorEnv (one process per env)."""
-    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="async")
-    envs.reset(seed=0)
-    action = np.full((n_envs, 2), 0.01, dtype=np.float32)
-    start = time.perf_counter()
-    for _ in range(steps):
-        envs.step(action)
-    elapsed = time.perf_counter() - start
-    envs.close()
-    return n_envs * steps / elapsed
-
-
-def batched_throughput(env_id: str, n_envs: int, steps: int) -> float:
-    """Total environment steps per second of the batched NumPy backend (``crane_rl.envs.batched``),
-    N sub-envs in this one process, autoresets included (the reset before timing is not timed)."""
-    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point")
+def vector_throughput(env_id: str, n_envs: int, steps: int, mode: str = "async") -> float:
+    """Total environment steps per second of a Gymnasium vector env of ``n_envs`` sub-envs:
+    ``mode="async"`` one process per env, ``"vector_entry_point"`` the batched NumPy backend
+    (``crane_rl.envs.batched``, N sub-envs in this one process); autoresets included, the reset
+    before timing is not timed."""
+    envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode=mode)
     envs.reset(seed=0)
     action = np.full((n_envs, 2), 0.01, dtype=np.float32)
     start = time.perf_counter()
@@ -149,7 +138,7 @@ def batched_comparison(
     for env_id in env_ids:
         env_throughput(env_id, steps // 4)  # warm-up
         single = env_throughput(env_id, steps)
-        rates = {str(n): batched_throughput(env_id, n, max(steps // n, 20)) for n in sizes}
+        rates = {str(n): vector_throughput(env_id, n, max(steps // n, 20), mode="vector_entry_point") for n in sizes}
         entry = {
             "pybullet_env_steps_per_s": single,
             "batched_steps_per_s": rates,
