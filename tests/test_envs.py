@@ -283,7 +283,7 @@ def test_env_signature_shows_its_defaults():
         TowerCraneEnv(episode_seconds=3.0)
 
 
-def test_control_modules_import_without_pybullet():
+def test_control_modules_import_without_pybullet(tmp_path):
     """The control law and controllers need no PyBullet: they read geometry from the crane configs."""
     code = (
         "import sys; sys.modules['pybullet'] = None; sys.modules['pybullet_utils'] = None\n"
@@ -294,4 +294,4 @@ def test_control_modules_import_without_pybullet():
         "ShipCraneDPF(load_dpf_gains('ship_crane')); TowerCraneDPF(load_dpf_gains('tower_crane'))\n"
         "assert sys.modules['pybullet'] is None\n"
     )
-    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, cwd=tmp_path)

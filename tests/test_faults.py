@@ -17,6 +17,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 import time
 from dataclasses import replace
@@ -89,7 +90,8 @@ def _hold_lock(path: Path) -> subprocess.Popen:
         print("locked", flush=True)
         time.sleep(120)
     """)
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    # outside the checkout: "-c" puts the working folder first on sys.path, which would shadow the installed package
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, cwd=tempfile.gettempdir())
     assert proc.stdout.readline().strip() == "locked"
     return proc
 
@@ -166,7 +168,10 @@ def test_killed_evaluate_leaves_no_workers(tmp_path):
     """``kill -9`` of ``crane-rl evaluate ... --workers 2``: its workers die with it."""
     cmd = [sys.executable, "-m", "crane_rl.cli", "evaluate", "dpf", "--suite", "tower_test", "--workers", "2"]
     driver = subprocess.Popen(
-        [*cmd, "--out", str(tmp_path), "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        [*cmd, "--out", str(tmp_path), "--no-progress"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        cwd=tmp_path,
     )
     deadline = time.monotonic() + 180  # the machine may be busy: the workers import torch before they start
     workers: list[int] = []

@@ -24,13 +24,14 @@ def test_cli_prints_no_pybullet_start_up_lines(argv, tmp_path):
         capture_output=True,
         text=True,
         timeout=300,
+        cwd=tmp_path,  # outside the checkout, which would shadow the installed package on sys.path
     )
     assert out.returncode == 0, out.stderr
     for line in CHATTER:
         assert line not in out.stdout + out.stderr, (line, out.stdout, out.stderr)
 
 
-def test_import_and_connect_are_quiet_but_errors_still_raise():
+def test_import_and_connect_are_quiet_but_errors_still_raise(tmp_path):
     code = (
         "import crane_rl.physics.bullet as b\n"
         "c = b.connect(False)\n"
@@ -40,7 +41,7 @@ def test_import_and_connect_are_quiet_but_errors_still_raise():
         "except b.pybullet.error as exc:\n"
         "    print('raised:', exc)\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert not any(line in out.stdout + out.stderr for line in CHATTER), out.stdout + out.stderr
     assert "raised:" in out.stdout
