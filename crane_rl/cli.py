@@ -11,6 +11,7 @@ from pathlib import Path
 
 from crane_rl.baselines.safe_model import add_export_parser
 from crane_rl.baselines.train_cli import add_train_parser
+from crane_rl.control.stability import write_stability_results
 from crane_rl.evaluation.evaluate import add_evaluate_parser
 from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 from crane_rl.evaluation.quickstart import run_quickstart
@@ -38,6 +39,12 @@ def _verify(args: argparse.Namespace) -> int:
 def _throughput(args: argparse.Namespace) -> int:
     data = write_perf(Path(args.out), duration_s=args.duration_s, repeats=args.repeats, training=args.training)
     print(json.dumps({key: data[key] for key in ("scenes", "envs", "training")}, indent=2))
+    return 0
+
+
+def _stability(args: argparse.Namespace) -> int:
+    write_stability_results(Path(args.out))
+    print(f"wrote {args.out}/README.md")
     return 0
 
 
@@ -91,6 +98,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/reproduction")
     p.add_argument("--quick", action="store_true", help="shortened runs")
     p.set_defaults(func=_reproduce)
+
+    p = sub.add_parser("stability", help="DPF stability chart and damping contours (Figs. 3.1-3.2, eq. 3.10)")
+    p.add_argument("--out", default="results/stability")
+    p.set_defaults(func=_stability)
 
     add_train_parser(sub)
     add_tune_parser(sub)
