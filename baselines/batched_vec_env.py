@@ -6,6 +6,9 @@ bootstrapping reads); Gymnasium's batched env resets on the next step. The adapt
 sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize`` and the SB3 algorithms
 see the usual contract; a finished episode's ``info["episode"]`` carries its return, length and
 time as SB3's ``Monitor`` reports them (the training loop logs those). ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
+A residual run (``residual={"base": name, "scale": s}``) applies ``clip(a_base + s * a, -1, 1)``
+with the built-in base policy acting on the whole batch of RAW observations in one call, as
+``crane_rl.baselines.residual.ResidualActionWrapper`` does per env (below any VecNormalize).
 Only SB3 users import this module (nothing in the package does), so it imports SB3 at the top.
 """
 
@@ -18,15 +21,20 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
 
+from crane_rl.baselines.policies import make_reference
 from crane_rl.envs.batched.vector_env import BatchedCraneEnv
 
 
 class BatchedVecEnv(VecEnv):
     """``VecEnv`` view of a :class:`BatchedCraneEnv`."""
 
-    def __init__(self, env: BatchedCraneEnv):
+    def __init__(self, env: BatchedCraneEnv, base_policy=None, scale: float = 0.5):
         self.env = env
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
+        if base_policy is not None and not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"residual scale must be a positive number, got {scale!r}")
+        self.base_policy, self.scale = base_policy, float(scale)
+        self._obs: np.ndarray | None = None
         self._actions: np.ndarray | None = None
         self._seed: int | None = None
         self._returns = np.zeros(env.num_envs)
@@ -37,10 +45,15 @@ class BatchedVecEnv(VecEnv):
         obs, _ = self.env.reset(seed=self._seed)
         self._seed = None
         self._returns[:], self._lengths[:] = 0.0, 0
+        self._obs = obs
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions).reshape(self.num_envs, 2)
+        actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        if self.base_policy is not None:
+            base, _ = self.base_policy.predict(self._obs, deterministic=True)
+            actions = np.clip(np.asarray(base, dtype=np.float64) + self.scale * actions, -1.0, 1.0)
+        self._actions = actions
 
     def step_wait(self):
         obs, rewards, terminated, truncated, _ = self.env.step(self._actions)
@@ -60,6 +73,7 @@ class BatchedVecEnv(VecEnv):
                     "episode": episode,
                 }
             self._returns[dones], self._lengths[dones] = 0.0, 0
+        self._obs = obs
         return obs, rewards.astype(np.float32), dones, infos
 
     def seed(self, seed: int | None = None):
@@ -89,10 +103,10 @@ class BatchedVecEnv(VecEnv):
 
 def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int) -> VecEnv:
     """``crane-rl train --vec-env batched``: ``n_envs`` sub-envs of the batched backend as one SB3 ``VecEnv``."""
-    if residual is not None:
-        raise NotImplementedError("--vec-env batched does not train residual policies yet; use subproc or dummy")
     spec = gym.spec(env_id)
     if spec.vector_entry_point is None:
         raise NotImplementedError(f"{env_id} has no batched backend (the v1 ids have); use subproc or dummy")
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
-    return BatchedVecEnv(batched)
+    if residual is None:
+        return BatchedVecEnv(batched)
+    return BatchedVecEnv(batched, make_reference(residual["base"], batched), residual["scale"])

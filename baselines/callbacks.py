@@ -1,4 +1,7 @@
-"""SB3 callbacks of crane-rl train: atomic checkpoints and evaluation on fixed validation scenarios.
+"""SB3 callbacks of crane-rl train: atomic checkpoints and model selection on fixed validation scenarios.
+
+Two selections: :class:`ScoreEval` by benchmark v1's score on the val suite (the default on the v1
+envs: what the leaderboard ranks by), :class:`ScenarioEval` by the validation return (v0's).
 
 This module subclasses Stable-Baselines3 classes, so it imports SB3 at the top and is itself one
 of the optional heavy modules (``banned-module-level-imports`` in pyproject.toml): import it
@@ -7,14 +10,20 @@ inside the functions that train, never at the top of a module that must load wit
 
 from __future__ import annotations
 
+import math
+import time
 from pathlib import Path
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: TID253 - see the docstring
 
-from crane_rl.baselines.runfiles import save_atomic, save_checkpoint
+from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.runfiles import save_atomic, save_checkpoint, write_json
+from crane_rl.baselines.score_log import SCORE_LOG, SELECTION_FILE, ScoreRow, read_scores, read_selection, write_scores
+from crane_rl.baselines.suite_score import SuiteScorer
 
-__all__ = ["AtomicCheckpoint", "SaveVecNormalize", "ScenarioEval"]
+__all__ = ["AtomicCheckpoint", "SaveVecNormalize", "ScenarioEval", "ScoreEval"]
 
 
 class AtomicCheckpoint(BaseCallback):
@@ -103,3 +112,114 @@ class ScenarioEval(EvalCallback):
         self.eval_env.env_method("rewind")
         self._peak, self._peaks, self._diverged = 0.0, [], []
         return super()._on_step()
+
+
+class _CurrentPolicy:
+    """The model being trained as a policy on RAW observations: its VecNormalize's statistics are
+    applied, never updated (``normalize_obs`` reads them), and its action is deterministic."""
+
+    def __init__(self, model):
+        self.model = model
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        x = np.asarray(obs, dtype=np.float32)
+        vn = self.model.get_vec_normalize_env()
+        return self.model.predict(x if vn is None else vn.normalize_obs(x), deterministic=True)
+
+
+class ScoreEval(BaseCallback):
+    """Model selection by benchmark v1's score: every ``every`` env steps (and at the start and the
+    end of training), the IQM v1 score of the current deterministic policy on ``scorer``'s val
+    scenarios (:class:`~crane_rl.baselines.suite_score.SuiteScorer`, batched backend); the best
+    policy so far goes to ``<run_dir>/best/`` (``best_model.zip``, ``vecnormalize.pkl``, then
+    ``selection.json`` naming its step and score), every score to ``<run_dir>/scores.csv``
+    (:mod:`crane_rl.baselines.score_log`).
+
+    ``resume``: continue the run's log (rows after the resumed checkpoint are dropped) and its best
+    score (``selection.json``'s, which stays valid: that policy was saved and scored).
+    """
+
+    def __init__(
+        self, scorer: SuiteScorer, every: int, run_dir: Path, residual: dict | None, resume: bool, verbose: int = 0
+    ):
+        super().__init__(verbose)
+        self.scorer = scorer
+        self.every = int(every)
+        self.run_dir = Path(run_dir)
+        self.residual = residual
+        self.resume = resume
+        self.best_dir = self.run_dir / "best"
+        self.rows: list[ScoreRow] = []
+        self.best = -math.inf
+
+    def _init_callback(self) -> None:
+        steps = self.model.num_timesteps
+        self._env = self.scorer.make_env()
+        learned = _CurrentPolicy(self.model)
+        if self.residual:
+            base = make_reference(self.residual["base"], self._env)
+            space = self.model.action_space
+            self._policy = ResidualPolicy(base, learned, self.residual["scale"], space.low, space.high)
+        else:
+            self._policy = learned
+        if self.resume:
+            self.rows = [r for r in read_scores(self.run_dir / SCORE_LOG) if r.env_steps <= steps]
+            selection = read_selection(self.best_dir)
+            scores = [r.iqm_score for r in self.rows] + ([selection["iqm_score"]] if selection else [])
+            self.best = max(scores, default=-math.inf)
+        self._wall0 = self.rows[-1].wall_s if self.rows else 0.0
+        self._t0 = time.perf_counter()
+        self._mark = steps // self.every
+        if not self.rows:
+            self._evaluate()  # the starting point of the curve (a residual run starts at its base)
+
+    def _on_step(self) -> bool:
+        mark = self.num_timesteps // self.every
+        if mark > self._mark:
+            self._mark = mark
+            self._evaluate()
+        return True
+
+    def _on_training_end(self) -> None:
+        if not self.rows or self.rows[-1].env_steps != self.model.num_timesteps:
+            self._evaluate()
+        self._env.close()
+
+    def _evaluate(self) -> None:
+        result = self.scorer.score(self._policy, self._env)
+        steps = int(self.model.num_timesteps)
+        row = ScoreRow(
+            env_steps=steps,
+            wall_s=round(self._wall0 + time.perf_counter() - self._t0, 3),
+            iqm_score=result.iqm_score,
+            mean_score=float(np.mean(result.scores)),
+            mean_return=result.mean_return,
+            episodes=len(result.scores),
+        )
+        self.rows.append(row)
+        write_scores(self.run_dir / SCORE_LOG, self.rows)
+        self.logger.record("eval/v1_iqm_score", row.iqm_score)
+        self.logger.record("eval/mean_return", row.mean_return)
+        if row.iqm_score > self.best:
+            self.best = row.iqm_score
+            self.best_dir.mkdir(parents=True, exist_ok=True)
+            vn = self.model.get_vec_normalize_env()
+            if vn is not None:
+                save_atomic(vn.save, self.best_dir / "vecnormalize.pkl")
+            save_atomic(self.model.save, self.best_dir / "best_model.zip")
+            write_json(
+                self.best_dir / SELECTION_FILE,
+                {
+                    "selected_by": "v1-score",
+                    "suite": self.scorer.suite.name,
+                    "episodes": row.episodes,
+                    "num_timesteps": steps,
+                    "iqm_score": row.iqm_score,
+                    "mean_return": row.mean_return,
+                },
+            )
+        if self.verbose:
+            print(
+                f"v1 score eval at {steps} steps: IQM {row.iqm_score:.4f} (best {self.best:.4f}), "
+                f"mean return {row.mean_return:.2f}"
+            )

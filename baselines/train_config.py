@@ -23,11 +23,14 @@ from typing import Any
 from crane_rl.baselines.hyperparams import ALGOS
 from crane_rl.baselines.policies import POLICY_NAMES
 from crane_rl.baselines.runfiles import default_run_dir
-from crane_rl.baselines.training_envs import check_env_id
+from crane_rl.baselines.training_envs import check_env_id, val_suite
+from crane_rl.scoring.versions import benchmark_version
 
-__all__ = ["VEC_ENVS", "TrainConfig", "train_config_fields"]
+__all__ = ["SELECTIONS", "VEC_ENVS", "TrainConfig", "train_config_fields"]
 
 VEC_ENVS = ("subproc", "dummy", "batched")
+#: how the best model is chosen: benchmark v1's IQM score on the val suite, or the validation return
+SELECTIONS = ("v1-score", "return")
 
 
 @dataclass(frozen=True)
@@ -60,8 +63,12 @@ class TrainConfig:
     """hyperparameter overrides, merged over the file's entry"""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     """keyword arguments of ``gym.make``, e.g. ``{"episode_s": 2.0}``"""
-    eval_episodes: int = 10
-    """validation episodes per evaluation (0: no evaluation)"""
+    eval_episodes: int | None = None
+    """validation episodes per evaluation (0: no evaluation; None: the whole val suite for
+    ``v1-score`` selection, 10 for ``return``)"""
+    selection: str | None = None
+    """model selection (``SELECTIONS``): ``v1-score`` (the IQM v1 score on the env's val suite, on the
+    batched backend; the default on v1 ids with a val suite) or ``return`` (v0's, the default elsewhere)"""
     eval_freq: int | None = None
     """evaluate every N env steps (None: n_timesteps / 10)"""
     checkpoint_freq: int | None = None
@@ -93,7 +100,11 @@ class TrainConfig:
         _check_int("seed", self.seed, minimum=None)
         for name in ("timesteps", "n_envs", "eval_freq", "checkpoint_freq"):
             _check_int(name, getattr(self, name), minimum=1, optional=True)
-        _check_int("eval_episodes", self.eval_episodes, minimum=0)
+        _check_int("eval_episodes", self.eval_episodes, minimum=0, optional=True)
+        if self.selection is not None and self.selection not in SELECTIONS:
+            _fail("selection", f"one of {list(SELECTIONS)} or None", self.selection)
+        if self.selection == "v1-score" and default_selection(self.env_id) != "v1-score":
+            _fail("selection", f"'return' on {self.env_id} (no benchmark-v1 val suite to score on)", self.selection)
         _check_int("verbose", self.verbose, minimum=0)
         if self.residual_base not in POLICY_NAMES:
             _fail("residual_base", f"a built-in reference policy {list(POLICY_NAMES)}", self.residual_base)
@@ -129,9 +140,26 @@ class TrainConfig:
         return default_run_dir(self.algo, self.env_id, self.seed, self.residual)
 
     @property
+    def resolved_selection(self) -> str:
+        """``selection``, or the env's default (:func:`default_selection`)."""
+        return self.selection or default_selection(self.env_id)
+
+    @property
+    def resolved_eval_episodes(self) -> int | None:
+        """``eval_episodes``, or its default: None (every val scenario) for v1-score, 10 for return."""
+        if self.eval_episodes is not None:
+            return self.eval_episodes
+        return None if self.resolved_selection == "v1-score" else 10
+
+    @property
     def residual_spec(self) -> dict | None:
         """``{"base": ..., "scale": ...}`` for a residual run (as config.yaml records it), else None."""
         return {"base": self.residual_base, "scale": self.residual_scale} if self.residual else None
+
+
+def default_selection(env_id: str) -> str:
+    """``v1-score`` on an env of benchmark v1 with a val suite, else ``return``."""
+    return "v1-score" if benchmark_version(env_id) >= 1 and val_suite(env_id) is not None else "return"
 
 
 def train_config_fields() -> list[str]:

@@ -5,10 +5,12 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
     config.yaml         resolved hyperparameters, the TrainConfig (``cli``), env kwargs, eval scenarios
     provenance.json     package version, git commit, library versions, seed, timestamps
     model.zip           final model;  vecnormalize.pkl  its observation-normalisation statistics
-    best/               best model on the validation scenarios (best_model.zip, vecnormalize.pkl)
+    best/               best model on the validation scenarios (best_model.zip, vecnormalize.pkl; v1-score
+                        selection: selection.json names its step and score)
+    scores.csv          v1-score selection: env steps, wall s, IQM v1 score, mean return per validation
     checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
                         (SAC; only the latest buffer is kept); ``resume`` continues from the latest
-    evaluations.npz     EvalCallback's log;  tb/  TensorBoard logs
+    evaluations.npz     return selection: EvalCallback's log;  tb/  TensorBoard logs
 
 A resumed run keeps the run's stored hyperparameters and n_envs (a different ``n_envs`` is
 refused); its algo, env, seed, residual settings and env kwargs must match the stored ones. A
@@ -47,8 +49,9 @@ from crane_rl.baselines.runfiles import (
     write_yaml,
 )
 from crane_rl.baselines.safe_model import export_model
+from crane_rl.baselines.suite_score import SuiteScorer
 from crane_rl.baselines.train_config import TrainConfig
-from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env
+from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env, val_suite
 from crane_rl.util.locks import LOCK_NAME, WriterLock
 
 __all__ = ["TrainResult", "run_training", "train"]
@@ -159,7 +162,7 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from crane_rl.baselines.batched_vec_env import make_batched_vec_env
-    from crane_rl.baselines.callbacks import AtomicCheckpoint, SaveVecNormalize, ScenarioEval
+    from crane_rl.baselines.callbacks import AtomicCheckpoint, SaveVecNormalize, ScenarioEval, ScoreEval
 
     torch.set_num_threads(1)
     algo = config.algo
@@ -189,7 +192,14 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
     res = resolve_hyperparams(algo, hp)
     every_eval = config.eval_freq or max(res.n_timesteps // 10, 1)
     every_ckpt = config.checkpoint_freq or max(res.n_timesteps // 10, 1)
-    scenarios = eval_scenarios(config.env_id, config.eval_episodes)
+    selection = config.resolved_selection
+    n_eval = config.resolved_eval_episodes
+    scorer = None
+    scenarios: list[dict] = []
+    if selection == "v1-score" and n_eval != 0:
+        scorer = SuiteScorer(val_suite(config.env_id), n_episodes=n_eval, env_kwargs=env_kwargs)
+    elif selection == "return":
+        scenarios = eval_scenarios(config.env_id, n_eval)
 
     if config.vec_env == "batched":
         venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs)
@@ -238,7 +248,15 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
                 "vec_normalize": res.normalize,
                 "model_kwargs": res.model_kwargs,
             },
-            "eval": {"every": every_eval, "scenarios": scenarios},
+            "eval": {
+                "every": every_eval,
+                "selection": selection,
+                **(
+                    {"suite": scorer.suite.name, "scenario_ids": scorer.suite.scenario_ids}
+                    if scorer is not None
+                    else {"scenarios": scenarios}
+                ),
+            },
             "checkpoint_every": every_ckpt,
             "cli": config.to_dict(),
         }
@@ -251,6 +269,8 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
         write_json(prov_path, prov)
 
         callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
+        if scorer is not None:
+            callbacks.append(ScoreEval(scorer, every_eval, run_dir, residual, config.resume, config.verbose))
         if eval_env is not None:
             callbacks.append(
                 ScenarioEval(
@@ -311,6 +331,7 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
                     "seed": config.seed,
                     "env_kwargs": env_kwargs,
                     "hyperparams": hp,
+                    "selection": {"selected_by": "final", "num_timesteps": model.num_timesteps},
                     **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries", "timestamp")},
                 },
             )

@@ -15,31 +15,46 @@ import gymnasium as gym
 import crane_rl
 from crane_rl.baselines.policies import make_reference
 from crane_rl.baselines.residual import ResidualActionWrapper
-from crane_rl.tasks.suites import available_suites, load_suite
+from crane_rl.tasks.suites import Suite, available_suites, load_suite
 
-__all__ = ["EVAL_SEED_BASE", "ScenarioSequence", "check_env_id", "eval_scenarios", "make_env", "make_vec_env"]
+__all__ = [
+    "EVAL_SEED_BASE",
+    "ScenarioSequence",
+    "check_env_id",
+    "eval_scenarios",
+    "make_env",
+    "make_vec_env",
+    "val_suite",
+]
 
 #: First seed of the validation episodes (the env's own sampler, reset(seed=EVAL_SEED_BASE + i)).
 EVAL_SEED_BASE = 10_000
 
 
-def eval_scenarios(env_id: str, n_episodes: int) -> list[dict]:
-    """Reset arguments of the validation episodes, in order: ``[{"seed": ..., "options": ...}, ...]``.
-
-    The env's frozen ``val`` suite (configs/suites/*_val.yaml): model selection never sees the
-    test or ood suites. Envs without a val suite (the deterministic ShipCraneResonance-v0) use
-    seeds ``EVAL_SEED_BASE + i`` of their own reset. The single place to swap in other suites.
-    """
-    if n_episodes < 0:
-        raise ValueError(f"--eval-episodes must be >= 0, got {n_episodes}")
+def val_suite(env_id: str) -> Suite | None:
+    """The env's frozen ``val`` suite (configs/suites/*_val.yaml), or None: the one place model
+    selection's scenarios come from (it never sees the test or ood suites)."""
     for name in available_suites():
         if name.endswith("_val"):
             suite = load_suite(name)
             if suite.env_id == env_id:
-                return [
-                    {"seed": seed, "options": {"scenario": scenario}}
-                    for scenario, seed in zip(suite.scenarios, suite.seeds)
-                ][:n_episodes]
+                return suite
+    return None
+
+
+def eval_scenarios(env_id: str, n_episodes: int) -> list[dict]:
+    """Reset arguments of the validation episodes, in order: ``[{"seed": ..., "options": ...}, ...]``.
+
+    The env's :func:`val_suite`; envs without one (the deterministic ShipCraneResonance-v0) use
+    seeds ``EVAL_SEED_BASE + i`` of their own reset.
+    """
+    if n_episodes < 0:
+        raise ValueError(f"--eval-episodes must be >= 0, got {n_episodes}")
+    suite = val_suite(env_id)
+    if suite is not None:
+        return [
+            {"seed": seed, "options": {"scenario": scenario}} for scenario, seed in zip(suite.scenarios, suite.seeds)
+        ][:n_episodes]
     return [{"seed": EVAL_SEED_BASE + i} for i in range(n_episodes)]
 
 

@@ -174,9 +174,25 @@ def test_dpf_and_zero_act_on_the_whole_batch_as_row_by_row(env_id, tolerance):
         obs, *_ = env.step(policies[1].predict(obs)[0])
 
 
+def test_batched_residual_env_applies_base_plus_scaled_residual():
+    """The residual adapter steps clip(dpf(raw obs) + 0.5 a), as the per-env residual wrapper does."""
+    residual = make_batched_vec_env("crane_rl/TowerCrane-v1", {"episode_s": 1.0}, {"base": "dpf", "scale": 0.5}, 3)
+    plain = make_batched_vec_env("crane_rl/TowerCrane-v1", {"episode_s": 1.0}, None, 3)
+    dpf = make_policy("dpf", plain.env)
+    residual.seed(2), plain.seed(2)
+    obs_r, obs_p = residual.reset(), plain.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(30):  # past the 20-step episodes: the base acts on the reset observation
+        a = rng.uniform(-1, 1, size=(3, 2))
+        applied = np.clip(dpf.predict(obs_p)[0].astype(np.float64) + 0.5 * a, -1.0, 1.0)
+        obs_r, rew_r, done_r, _ = residual.step(a)
+        obs_p, rew_p, done_p, _ = plain.step(applied)
+        np.testing.assert_array_equal(obs_r, obs_p)
+        np.testing.assert_array_equal(rew_r, rew_p)
+        assert done_r.tolist() == done_p.tolist()
+
+
 def test_batched_training_env_refuses_what_it_does_not_support():
-    with pytest.raises(NotImplementedError, match="residual"):
-        make_batched_vec_env("crane_rl/TowerCrane-v1", {}, {"base": "dpf", "scale": 0.5}, 2)
     with pytest.raises(NotImplementedError, match="no batched backend"):
         make_batched_vec_env("crane_rl/TowerCrane-v0", {}, None, 2)
     venv = make_batched_vec_env("crane_rl/ShipCrane-v1", {"episode_s": 1.0}, None, 2)
