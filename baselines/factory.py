@@ -13,9 +13,19 @@ from typing import Any
 
 from crane_rl.baselines.loading import load_trained
 from crane_rl.baselines.policies import POLICY_NAMES, make_reference
-from crane_rl.baselines.safe_model import is_weights_folder, load_weights, pickle_refusal
+from crane_rl.baselines.safe_model import is_weights_folder, load_weights, model_env_kwargs, pickle_refusal
 
-__all__ = ["make_policy"]
+__all__ = ["make_policy", "policy_env_kwargs"]
+
+
+def policy_env_kwargs(name: str) -> dict[str, Any]:
+    """The ``gym.make`` keywords the policy ``name`` must be evaluated with: a weights-only model's
+    recorded action mode (:func:`~crane_rl.baselines.safe_model.model_env_kwargs`), else none (the
+    benchmark's env)."""
+    path = Path(name)
+    if name not in POLICY_NAMES and path.exists() and is_weights_folder(path):
+        return model_env_kwargs(path)
+    return {}
 
 
 def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):

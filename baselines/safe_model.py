@@ -16,14 +16,19 @@ The weights-only format is a folder of three files (``FORMAT``)::
     model.json           format, algo (ppo|sac), env id, observation/action shapes and action
                          bounds, whitelisted policy_kwargs (net_arch, activation_fn by name from
                          ACTIVATIONS, log_std_init, ...), residual {"base": "dpf", "scale": s} or
-                         null, the crane_rl version, sha256 of policy.pt and normalization.json,
-                         and an informational ``source`` block (seed, timesteps, git commit, ...)
+                         null, the env's ``action_mode`` (the mode the policy's actions mean; a
+                         model.json without it was written before the key and means ``rate``), the
+                         crane_rl version, sha256 of policy.pt and normalization.json, and an
+                         informational ``source`` block (seed, num_timesteps, selection: how this
+                         checkpoint was chosen, e.g. best by v1 score at step T with score S; git commit, ...)
 
 :func:`export_weights` converts a run folder (yours: it unpickles it) to this format and checks
 that the result acts identically; :func:`load_weights` rebuilds the SB3 policy from model.json,
 verifies the hashes, shapes and keys, and returns a policy with SB3's ``predict`` on RAW
 observations that gives the same actions as ``load_trained`` (residual runs are composed with
-their built-in base policy through :class:`crane_rl.baselines.residual.ResidualPolicy`). Every
+their built-in base policy through :class:`crane_rl.baselines.residual.ResidualPolicy`); an env
+in another action mode than the model's is refused, and :func:`model_env_kwargs` gives the
+``gym.make`` keywords an evaluation must build the env with. Every
 problem is a :class:`WeightsFormatError` (a ``ValueError``) that names the file and the problem.
 
 CLI: ``crane-rl export-weights RUN_DIR OUT_DIR [--force]`` (:func:`add_export_parser`); a plain SB3
@@ -51,6 +56,8 @@ import crane_rl
 from crane_rl.baselines.loading import load_run_files, load_sb3_model
 from crane_rl.baselines.policies import POLICY_NAMES, make_reference
 from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.score_log import read_selection
+from crane_rl.envs.base import ACTION_MODES
 from crane_rl.util.atomic import write_file
 
 __all__ = [
@@ -64,6 +71,7 @@ __all__ = [
     "export_weights",
     "is_weights_folder",
     "load_weights",
+    "model_env_kwargs",
     "pickle_refusal",
 ]
 
@@ -90,7 +98,9 @@ _MODEL_KEYS_REQUIRED = (
     "residual",
     "sha256",
 )
-_MODEL_KEYS_OPTIONAL = ("source",)  # informational only, never interpreted
+#: ``source`` is informational only, never interpreted; ``action_mode`` is (absent: "rate")
+_MODEL_KEYS_OPTIONAL = ("source", "action_mode")
+DEFAULT_ACTION_MODE = "rate"
 _BOOL, _FLOAT, _INT = "bool", "float", "int"
 #: policy_kwargs model.json may carry, per algo, with their JSON types
 _POLICY_KWARGS = {
@@ -299,6 +309,9 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
             )
         if not _is_number(residual["scale"]) or residual["scale"] <= 0:
             raise _fail(path, f"residual scale must be a positive number, got {residual['scale']!r}")
+    action_mode = manifest.get("action_mode", DEFAULT_ACTION_MODE)
+    if action_mode not in ACTION_MODES:
+        raise _fail(path, f"action_mode {action_mode!r} is not one of {list(ACTION_MODES)}")
     if not isinstance(manifest.get("source", {}), dict):
         raise _fail(path, "source must be an object (informational: seed, timesteps, git commit, ...)")
     hashes = manifest["sha256"]
@@ -316,6 +329,7 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
         "high": high,
         "policy_kwargs": kwargs,
         "residual": residual,
+        "action_mode": action_mode,
         "sha256": hashes,
     }
 
@@ -447,6 +461,13 @@ class WeightsPolicy:
 
 
 def _check_env(folder: Path, spec: dict, env) -> None:
+    env_mode = getattr(env.unwrapped, "action_mode", DEFAULT_ACTION_MODE)
+    if env_mode != spec["action_mode"]:
+        raise _fail(
+            folder,
+            f"the model was trained with action_mode={spec['action_mode']!r}, the env has {env_mode!r}: "
+            f"build it with gym.make(id, **model_env_kwargs(folder)) (crane-rl evaluate does)",
+        )
     obs_space, act_space = env.observation_space, env.action_space
     if tuple(obs_space.shape or ()) != spec["obs_shape"]:
         raise _fail(
@@ -499,6 +520,15 @@ def _load_learned(folder: Path, env=None) -> WeightsPolicy:
         ) from None
     _load_state_dict(folder / POLICY_FILE, policy_bytes, module)
     return WeightsPolicy(module, normalization, manifest, folder)
+
+
+def model_env_kwargs(folder: str | os.PathLike) -> dict[str, Any]:
+    """The ``gym.make`` keywords a weights-only model's env needs: its ``action_mode`` when that is
+    not the default ``rate`` (so a rate model's evaluation env stays the benchmark's, unchanged)."""
+    path = _folder_of(Path(folder)) / MODEL_FILE
+    manifest, _ = _read_json(path)
+    mode = _check_manifest(path, manifest)["action_mode"]
+    return {} if mode == DEFAULT_ACTION_MODE else {"action_mode": mode}
 
 
 def load_weights(folder: str | os.PathLike, env=None, device: str = "cpu"):
@@ -697,6 +727,7 @@ def export_model(
         "action_high": [float(x) for x in act_space.high],
         "policy_kwargs": policy_kwargs,
         "residual": residual,
+        "action_mode": str((config.get("env_kwargs") or {}).get("action_mode", DEFAULT_ACTION_MODE)),
         "sha256": {POLICY_FILE: _sha256(policy_bytes), NORM_FILE: _sha256(norm_bytes)},
         "source": _plain(source or {}),
     }
@@ -722,12 +753,14 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     zip, as for ``load_trained``. This UNPICKLES the run: export only runs you trust (your own).
     """
     model, vec_normalize, config, model_path = load_run_files(Path(run_dir))
+    steps = int(getattr(model, "num_timesteps", 0))
     source = {
         "model_file": model_path.name,
-        "num_timesteps": int(getattr(model, "num_timesteps", 0)),
+        "num_timesteps": steps,
         "seed": config.get("seed"),
         "env_kwargs": config.get("env_kwargs"),
         "hyperparams": config.get("hyperparams"),
+        "selection": _selection_of(model_path, steps),
     }
     for d in (model_path.parent, model_path.parent.parent):
         prov = d / "provenance.json"
@@ -744,6 +777,17 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
             "run's algo, env id and residual settings"
         )
     return export_model(model, vec_normalize, config, out_dir, source=source, overwrite=overwrite)
+
+
+def _selection_of(model_path: Path, steps: int) -> dict:
+    """How the exported checkpoint was chosen: ``best/selection.json`` (best by v1 score at step T with
+    score S), else the run's final model or a checkpoint at its step."""
+    selection = read_selection(model_path.parent)
+    if selection is not None and model_path.name == "best_model.zip":
+        return selection
+    if model_path.name == "best_model.zip":
+        return {"selected_by": "return", "num_timesteps": steps}
+    return {"selected_by": "final" if model_path.name == "model.zip" else "checkpoint", "num_timesteps": steps}
 
 
 def export_sb3_zip(

@@ -5,6 +5,7 @@ Usage::
     crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]]
                    [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched}] [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
+                   [--selection {v1-score,return}]
                    [--eval-freq N] [--checkpoint-freq N] [--progress/--no-progress] [--verbose N]
                    [--export-weights DIR]
 
@@ -20,10 +21,13 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
     config.yaml         resolved hyperparameters, the TrainConfig, env kwargs, eval scenarios
     provenance.json     package version, git commit, library versions, seed, timestamps
     model.zip           final model;  vecnormalize.pkl  its observation-normalisation statistics
-    best/               best model on the validation scenarios (best_model.zip, vecnormalize.pkl)
+    best/               best model on the validation scenarios (best_model.zip, vecnormalize.pkl; v1-score
+                        selection: selection.json names its step and score)
+    scores.csv          v1-score selection (default on the v1 ids): env steps, wall s, IQM v1 score,
+                        mean return of every validation on the val suite (batched backend)
     checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
                         (SAC; only the latest buffer is kept); ``--resume`` continues from the latest
-    evaluations.npz     EvalCallback's log;  tb/  TensorBoard logs
+    evaluations.npz     return selection (v0): EvalCallback's log;  tb/  TensorBoard logs
 
 ``crane_rl.baselines.load_trained`` reloads a run (or a model file) as a policy that takes RAW
 observations. It UNPICKLES (model.zip holds cloudpickle data, vecnormalize.pkl is a pickle, and
@@ -39,7 +43,7 @@ import json
 
 from crane_rl.baselines.hyperparams import ALGOS, parse_params
 from crane_rl.baselines.policies import POLICY_NAMES
-from crane_rl.baselines.train_config import VEC_ENVS, TrainConfig
+from crane_rl.baselines.train_config import SELECTIONS, VEC_ENVS, TrainConfig
 from crane_rl.baselines.training import train
 from crane_rl.util.commands import add_command
 
@@ -75,14 +79,23 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         choices=VEC_ENVS,
         default="subproc",
         help="n_envs > 1: one subprocess per env (default), all in this process, or the batched NumPy backend "
-        "(v1 ids, no residual)",
+        "(v1 ids, rate action mode)",
     )
     p.add_argument("--run-dir", help="run folder (default: runs/{algo}[-residual]/{env-name}/seed{N})")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the run folder")
     p.add_argument("--hyperparams", help="rl-zoo3-style YAML (default: the packaged configs/hyperparams/{algo}.yaml)")
     p.add_argument("--params", nargs="+", metavar="KEY=VALUE", help="override hyperparameters (values in YAML)")
     p.add_argument("--env-kwargs", help="JSON object of env keyword arguments, e.g. '{\"episode_s\": 2.0}'")
-    p.add_argument("--eval-episodes", type=int, default=10, help="validation episodes per evaluation (0: none)")
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        help="validation episodes per evaluation (0: none; default: the whole val suite for v1-score, 10 for return)",
+    )
+    p.add_argument(
+        "--selection",
+        choices=SELECTIONS,
+        help="model selection: the IQM v1 score on the val suite (default on v1 ids) or the validation return",
+    )
     p.add_argument("--eval-freq", type=int, help="evaluate every N env steps (default: n_timesteps / 10)")
     p.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default: n_timesteps / 10)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=False, help="progress bar")

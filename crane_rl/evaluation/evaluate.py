@@ -75,6 +75,7 @@ import crane_rl
 import crane_rl.baselines
 import crane_rl.envs
 from crane_rl.baselines import POLICY_NAMES, make_policy
+from crane_rl.baselines.factory import policy_env_kwargs
 from crane_rl.scoring import metrics as M
 from crane_rl.scoring.stats import iqm
 from crane_rl.scoring.versions import metric_module
@@ -151,8 +152,9 @@ def _looks_like_path(name: str) -> bool:
 
 
 def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
-    """Env and policy (in the main process for the pre-flight check, and in every worker)."""
-    env = gym.make(env_id)
+    """Env and policy (in the main process for the pre-flight check, and in every worker); the env
+    in the policy's recorded action mode (a weights-only model's ``model.json``)."""
+    env = gym.make(env_id, **policy_env_kwargs(policy_name))
     try:
         policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
     except Exception:

@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from crane_rl.baselines import POLICY_NAMES, make_policy
+from crane_rl.baselines.factory import policy_env_kwargs
 from crane_rl.evaluation.evaluate import LEGACY_POLICY_FILE_SUFFIXES, policy_sha256, run_episode
 from crane_rl.evaluation.leaderboard.integrity import same_number
 from crane_rl.evaluation.leaderboard.runs import Run
@@ -69,16 +70,21 @@ def verify_runs(
                 ids = sorted(run.episodes)
                 if sample is not None and sample < len(ids):
                     ids = sorted(rng.choice(ids, size=sample, replace=False).tolist())
+                run_env = env
                 try:
-                    policy = make_policy(policy_name, env, allow_pickle=allow_pickle)
+                    kwargs = policy_env_kwargs(policy_name)  # a model's recorded action mode
+                    run_env = gym.make(spec.env_id, **kwargs) if kwargs else env
+                    policy = make_policy(policy_name, run_env, allow_pickle=allow_pickle)
                 except Exception as exc:  # noqa: BLE001 - a model that no longer loads is a finding
                     problems.append(
                         f"{run.path}: cannot rebuild its policy {policy_name!r}: {type(exc).__name__}: {exc}"
                     )
+                    if run_env is not env:
+                        run_env.close()
                     continue
                 for sid in ids:
                     i = index[sid]
-                    again = run_episode(env, policy, spec.scenarios[i], spec.seeds[i], policy_name, metrics)
+                    again = run_episode(run_env, policy, spec.scenarios[i], spec.seeds[i], policy_name, metrics)
                     n_run += 1
                     differ = [k for k in metrics.METRIC_NAMES if not same_number(again[k], run.episodes[sid][k])]
                     if differ:
@@ -87,6 +93,8 @@ def verify_runs(
                             f"{run.path}: {sid} does not reproduce: {k} is {again[k]!r} re-run, "
                             f"{run.episodes[sid][k]!r} recorded ({len(differ)} metric(s) differ)"
                         )
+                if run_env is not env:
+                    run_env.close()
         finally:
             env.close()
     return problems, n_run, notes
