@@ -13,20 +13,34 @@ pytest.importorskip("stable_baselines3")
 TOWER = "crane_rl/TowerCrane-v1"
 
 
-def test_curves_of_a_tiny_train_run(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)  # crane-rl train's default run folder: runs/ppo/TowerCrane-v1/seed0
+def _train(extra: list[str]) -> None:
     train = ["train", "--algo", "ppo", "--env", TOWER, "--seed", "0", "--timesteps", "128", "--n-envs", "1",
              "--vec-env", "dummy", "--eval-episodes", "2", "--eval-freq", "64", "--checkpoint-freq", "128",
-             "--verbose", "0", "--no-progress",
+             "--verbose", "0", "--no-progress", *extra,
              "--params", "n_steps=64", "batch_size=64", "n_epochs=1", "policy_kwargs=dict(net_arch=[16])"]  # fmt: skip
     assert main(train) == 0
+
+
+def test_score_curves_of_a_tiny_train_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # crane-rl train's default run folder: runs/ppo/TowerCrane-v1/seed0
+    _train([])  # v1 id: selection by the v1 score, scores.csv
     assert list(find_runs(tmp_path / "runs")) == [TOWER]
     assert main(["curves", "--runs", "runs", "--out", "curves"]) == 0
     assert (tmp_path / "curves" / "TowerCrane-v1.png").stat().st_size > 10_000
-    table = pd.read_csv(tmp_path / "curves" / "final_val_return.csv")
+    table = pd.read_csv(tmp_path / "curves" / "final_val_score.csv")
     assert set(table["entry"]) == {"ppo", *REFERENCE_STYLES}
     run = table[table["entry"] == "ppo"].iloc[0]
-    assert run["seed"] == "seed0" and run["timesteps"] == 128
+    assert run["seed"] == "seed0" and run["env_steps"] == 128 and run["episodes"] == 2 and run["wall_s"] > 0
+    ref = table.set_index("entry")["final_val_score"]
+    assert ref["zero"] == 0.0 and ref["dpf"] == pytest.approx(1.0) and ref["dpf-tuned"] > 1.0
+
+
+def test_return_curves_of_a_return_selected_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    _train(["--selection", "return"])
+    assert main(["curves", "--runs", "runs", "--out", "curves"]) == 0
+    table = pd.read_csv(tmp_path / "curves" / "final_val_return.csv")
+    assert set(table["entry"]) == {"ppo", *REFERENCE_STYLES}
     dpf, zero = (table.loc[table["entry"] == e, "final_val_return"].item() for e in ("dpf", "zero"))
     assert dpf > zero  # DPF damps the sway the shaped reward charges
 

@@ -1,23 +1,26 @@
-"""Learning curves: ``crane-rl curves`` plots every training run's validation return beside the references.
+"""Learning curves: ``crane-rl curves`` plots every training run's validation curve beside the references.
 
 Usage::
 
     crane-rl curves [--runs runs] [--out results/learning_curves]
 
-Reads the ``evaluations.npz`` that ``crane-rl train`` writes in each run folder
-(:func:`crane_rl.baselines.runfiles.default_run_dir`: ``runs/<algo>[-residual]/<EnvName>/seed<N>/``;
-SB3's EvalCallback log: the return of each validation episode at each evaluation) and draws one
-figure per env with one line per run. Training validates on the first N scenarios of the env's
-frozen val suite (:func:`crane_rl.baselines.training_envs.eval_scenarios`), so the zero, DPF and
-tuned DPF references are run here on exactly those N pinned episodes (dotted, dashed, dash-dot).
+Reads the run folders ``crane-rl train`` writes (``runs/<algo>[-residual]/<EnvName>/seed<N>/``, or
+any folder below ``--runs`` holding a run, e.g. a sweep's):
 
-The curves are the **return** (the shaped training reward summed over an episode), not the
-benchmark's score: the log holds one number per episode, and the score needs each episode's RMS
-sway and tracking error. The axis says so. A run trained with ``env_kwargs`` (e.g. a shorter
-``episode_s``) is drawn against references on the benchmark env and is flagged in the legend.
+- **v1-score runs** (the default on the v1 ids): ``scores.csv``
+  (:mod:`crane_rl.baselines.score_log`), the IQM benchmark-v1 score of the deterministic policy
+  on the env's val suite at every validation. One figure per env, the score against env steps and
+  against the training's wall-clock seconds, one line per run; horizontal lines at the zero policy
+  (0, dotted), DPF (1, dashed) and tuned DPF (its IQM score on the same val scenarios, computed
+  here with the same scorer, dash-dot). Table ``final_val_score.csv``: last and best score of each
+  run, its steps and wall seconds, and the references.
+- **return runs** (v0; ``--selection return``): SB3's ``evaluations.npz``, the mean validation
+  **return** (the shaped training reward, not the benchmark's score; the axis says so) against env
+  steps, beside the references' returns on the same pinned episodes. Table ``final_val_return.csv``.
 
-Writes ``<out>/<EnvName>.png`` and ``<out>/final_val_return.csv`` (last and best evaluation of each
-run, and the references). Refuses (exit status 2, nothing written) when it finds no run.
+A run trained with ``env_kwargs`` (e.g. another ``action_mode``) is flagged in the legend.
+Writes ``<out>/<EnvName>.png`` and the tables; refuses (exit status 2, nothing written) when it
+finds no run.
 """
 
 from __future__ import annotations
@@ -33,24 +36,46 @@ import pandas as pd
 import yaml
 
 from crane_rl.baselines import make_policy
-from crane_rl.baselines.training_envs import eval_scenarios
+from crane_rl.baselines.score_log import SCORE_LOG, read_scores
+from crane_rl.baselines.suite_score import SuiteScorer
+from crane_rl.baselines.training_envs import eval_scenarios, val_suite
 from crane_rl.evaluation.evaluate import run_episode
 from crane_rl.scoring.versions import metric_module
 from crane_rl.util.atomic import write_files
 from crane_rl.util.commands import add_command
 
-__all__ = ["REFERENCE_STYLES", "add_curves_parser", "find_runs", "learning_curves", "reference_returns"]
+__all__ = [
+    "REFERENCE_STYLES",
+    "add_curves_parser",
+    "find_runs",
+    "learning_curves",
+    "reference_returns",
+    "reference_scores",
+]
 
 #: the references drawn beside the runs, with their line styles
 REFERENCE_STYLES = {"zero": ":", "dpf": "--", "dpf-tuned": "-."}
 
 
 def find_runs(runs_root: Path) -> dict[str, list[Path]]:
-    """``evaluations.npz`` of every run under ``runs_root/<entry>/<EnvName>/seed<N>/``, by env id."""
+    """Run folders under ``runs_root/.../<EnvName>/seed<N>/`` with a validation log (``scores.csv``
+    or ``evaluations.npz``), by env id."""
     by_env: dict[str, list[Path]] = {}
-    for path in sorted(Path(runs_root).glob("*/*/seed*/evaluations.npz")):
-        by_env.setdefault(f"crane_rl/{path.parts[-3]}", []).append(path)
+    found = {p.parent for name in (SCORE_LOG, "evaluations.npz") for p in Path(runs_root).rglob(f"seed*/{name}")}
+    for run_dir in sorted(found):
+        by_env.setdefault(f"crane_rl/{run_dir.parts[-2]}", []).append(run_dir)
     return by_env
+
+
+def reference_scores(env_id: str, n_episodes: int | None) -> dict[str, float]:
+    """IQM v1 score of each reference on the first ``n_episodes`` scenarios of ``env_id``'s val suite
+    (zero 0 and DPF 1 by construction, tuned DPF measured): the runs' scorer, the runs' scenarios."""
+    scorer = SuiteScorer(val_suite(env_id), n_episodes=n_episodes)
+    env = scorer.make_env()
+    try:
+        return {name: scorer.score(make_policy(name, env), env).iqm_score for name in REFERENCE_STYLES}
+    finally:
+        env.close()
 
 
 def reference_returns(env_id: str, n_episodes: int) -> dict[str, float]:
@@ -78,77 +103,139 @@ def _run_info(run_dir: Path) -> tuple[dict, str | None]:
     return config or {}, commit
 
 
+def _label(entry: str, config: dict, labelled: set[str]) -> str | None:
+    """One legend line per entry, flagged when the run changed the env."""
+    if entry in labelled:
+        return None
+    labelled.add(entry)
+    return entry + (f" {json.dumps(config['env_kwargs'])}" if config.get("env_kwargs") else "")
+
+
+def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
+    """The v1-score curves of one env against env steps and wall-clock seconds."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    entries = sorted({d.parts[-3] for d in run_dirs})
+    labelled: set[str] = set()
+    n_episodes = 0
+    for run_dir in run_dirs:
+        log = read_scores(run_dir / SCORE_LOG)
+        if not log:
+            continue
+        entry, seed = run_dir.parts[-3], run_dir.parts[-1]
+        config, commit = _run_info(run_dir)
+        n_episodes = max(n_episodes, log[-1].episodes)
+        label = _label(entry, config, labelled)
+        score = [r.iqm_score for r in log]
+        for ax, x in zip(axes, ([r.env_steps for r in log], [r.wall_s for r in log])):
+            ax.plot(x, score, color=f"C{entries.index(entry)}", marker=".", label=label)
+        best = max(log, key=lambda r: r.iqm_score)
+        rows.append(
+            {
+                "env_id": env_id,
+                "entry": entry,
+                "seed": seed,
+                "env_steps": log[-1].env_steps,
+                "wall_s": log[-1].wall_s,
+                "final_val_score": log[-1].iqm_score,
+                "best_val_score": best.iqm_score,
+                "best_at_steps": best.env_steps,
+                "episodes": log[-1].episodes,
+                "env_kwargs": json.dumps(config.get("env_kwargs") or {}),
+                "git_commit": commit,
+            }
+        )
+    suite = val_suite(env_id).name
+    for name, value in reference_scores(env_id, n_episodes).items():
+        for ax in axes:
+            ax.axhline(value, ls=REFERENCE_STYLES[name], color="k", lw=1.2, label=f"{name} ({value:.3f})")
+        rows.append(
+            {"env_id": env_id, "entry": name, "seed": "-", "env_steps": 0, "wall_s": 0.0, "final_val_score": value,
+             "best_val_score": value, "best_at_steps": 0, "episodes": n_episodes, "env_kwargs": "{}",
+             "git_commit": None}
+        )  # fmt: skip
+    axes[0].set_xlabel("environment steps")
+    axes[1].set_xlabel("training wall-clock seconds (validation included)")
+    axes[0].set_ylabel(f"IQM v1 score, {n_episodes} scenarios of {suite}\n(0 = operator only, 1 = DPF)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8)
+    fig.suptitle(f"{env_id}: benchmark v1 validation score during training (higher is better)")
+    return fig
+
+
+def _return_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
+    """The validation-return curves (return selection, v0) of one env."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    entries = sorted({d.parts[-3] for d in run_dirs})
+    n_episodes = 0
+    labelled: set[str] = set()
+    for run_dir in run_dirs:
+        with np.load(run_dir / "evaluations.npz") as data:
+            timesteps, mean = data["timesteps"], data["results"].mean(axis=1)
+            n_episodes = max(n_episodes, data["results"].shape[1])
+        entry, seed = run_dir.parts[-3], run_dir.parts[-1]
+        config, commit = _run_info(run_dir)
+        label = _label(entry, config, labelled)
+        ax.plot(timesteps, mean, color=f"C{entries.index(entry)}", marker=".", label=label)
+        rows.append(
+            {
+                "env_id": env_id,
+                "entry": entry,
+                "seed": seed,
+                "timesteps": int(timesteps[-1]),
+                "final_val_return": float(mean[-1]),
+                "best_val_return": float(mean.max()),
+                "env_kwargs": json.dumps(config.get("env_kwargs") or {}),
+                "git_commit": commit,
+            }
+        )
+    for name, value in reference_returns(env_id, n_episodes).items():
+        ax.axhline(value, ls=REFERENCE_STYLES[name], color="k", lw=1.2, label=f"{name} (same val episodes)")
+        rows.append(
+            {"env_id": env_id, "entry": name, "seed": "-", "timesteps": 0, "final_val_return": value,
+             "best_val_return": value, "env_kwargs": "{}", "git_commit": None}
+        )  # fmt: skip
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(f"mean return, {n_episodes} val episodes\n(training reward, not the benchmark score)")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{env_id}: validation return during training (higher is better)")
+    return fig
+
+
 def learning_curves(runs_root: Path = Path("runs"), out_dir: Path = Path("results/learning_curves")) -> pd.DataFrame:
-    """Plot and tabulate every run's validation curve (module docstring); returns the table."""
+    """Plot and tabulate every run's validation curve (module docstring); returns the table (the
+    score table when there are v1-score runs, else the return table)."""
     by_env = find_runs(runs_root)
     if not by_env:
         raise FileNotFoundError(
-            f"no training runs under {runs_root}/: expected <algo>[-residual]/<EnvName>/seed<N>/evaluations.npz "
-            "as crane-rl train writes them (a run with --eval-episodes 0 has none); nothing was written"
+            f"no training runs under {runs_root}/: expected <algo>[-residual]/<EnvName>/seed<N>/ with scores.csv "
+            "or evaluations.npz as crane-rl train writes them (a run with --eval-episodes 0 has none); "
+            "nothing was written"
         )
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows: list[dict] = []
+    tables: dict[str, list[dict]] = {"score": [], "return": []}
     files: dict[str, bytes | str] = {}
-    for env_id, paths in by_env.items():
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        entries = sorted({p.parts[-4] for p in paths})
-        n_episodes = 0
-        labelled: set[str] = set()
-        for path in paths:
-            with np.load(path) as data:
-                timesteps, mean = data["timesteps"], data["results"].mean(axis=1)
-                n_episodes = max(n_episodes, data["results"].shape[1])
-            entry, seed = path.parts[-4], path.parts[-2]
-            config, commit = _run_info(path.parent)
-            flag = " (env_kwargs)" if config.get("env_kwargs") else ""
-            label = None if entry in labelled else entry + flag  # one legend line per entry
-            labelled.add(entry)
-            ax.plot(timesteps, mean, color=f"C{entries.index(entry)}", marker=".", label=label)
-            rows.append(
-                {
-                    "env_id": env_id,
-                    "entry": entry,
-                    "seed": seed,
-                    "timesteps": int(timesteps[-1]),
-                    "final_val_return": float(mean[-1]),
-                    "best_val_return": float(mean.max()),
-                    "env_kwargs": json.dumps(config.get("env_kwargs") or {}),
-                    "git_commit": commit,
-                }
-            )
-        for name, value in reference_returns(env_id, n_episodes).items():
-            ax.axhline(value, ls=REFERENCE_STYLES[name], color="k", lw=1.2, label=f"{name} (same val episodes)")
-            rows.append(
-                {
-                    "env_id": env_id,
-                    "entry": name,
-                    "seed": "-",
-                    "timesteps": 0,
-                    "final_val_return": value,
-                    "best_val_return": value,
-                    "env_kwargs": "{}",
-                    "git_commit": None,
-                }
-            )
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel(f"mean return, {n_episodes} val episodes\n(training reward, not the benchmark score)")
-        ax.set_yscale("symlog", linthresh=1.0)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        ax.set_title(f"{env_id}: validation return during training (higher is better)")
+    for env_id, run_dirs in by_env.items():
+        scored = [d for d in run_dirs if (d / SCORE_LOG).is_file()]
+        kind, dirs = ("score", scored) if scored else ("return", run_dirs)
+        figure = _score_figure if kind == "score" else _return_figure
+        fig = figure(plt, env_id, dirs, tables[kind])
         fig.tight_layout()
         png = io.BytesIO()
         fig.savefig(png, format="png", dpi=110)
         files[f"{env_id.split('/')[-1]}.png"] = png.getvalue()
         plt.close(fig)
-    table = pd.DataFrame(rows)
-    files["final_val_return.csv"] = table.to_csv(index=False)
+    frames = {kind: pd.DataFrame(rows) for kind, rows in tables.items() if rows}
+    for kind, frame in frames.items():
+        files[f"final_val_{kind}.csv"] = frame.to_csv(index=False)
     write_files([(Path(out_dir) / name, data) for name, data in files.items()])
-    return table
+    return frames.get("score", frames.get("return"))
 
 
 def add_curves_parser(subparsers) -> argparse.ArgumentParser:
