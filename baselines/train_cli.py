@@ -102,7 +102,8 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument(
         "--export-weights",
         metavar="DIR",
-        help="also write the final model as a weights-only folder (safe to share; see crane-rl export-weights)",
+        help="also write the selected model (v1-score: best/, else the final one) as a weights-only folder "
+        "(safe to share; see crane-rl export-weights)",
     )
     p.add_argument("--verbose", type=int, default=1)
     p.set_defaults(func=_run)

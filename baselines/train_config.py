@@ -76,7 +76,8 @@ class TrainConfig:
     progress: bool = False
     """SB3's progress bar"""
     export_weights: Path | None = None
-    """also write the final model as a weights-only folder here"""
+    """also write the selected model as a weights-only folder here: the best by v1 score
+    (``best/``) under v1-score selection, else the final model"""
     verbose: int = 1
 
     def __post_init__(self) -> None:

@@ -48,7 +48,7 @@ from crane_rl.baselines.runfiles import (
     write_json,
     write_yaml,
 )
-from crane_rl.baselines.safe_model import export_model
+from crane_rl.baselines.safe_model import export_model, export_weights
 from crane_rl.baselines.suite_score import SuiteScorer
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env, val_suite
@@ -318,7 +318,9 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
         }
         prov["training"] = prov.get("training", []) + [segment]
         write_json(prov_path, prov)
-        if config.export_weights:
+        if config.export_weights and scorer is not None and (run_dir / "best" / "best_model.zip").is_file():
+            export_weights(run_dir / "best", config.export_weights, overwrite=True)  # the selected model
+        elif config.export_weights:
             export_model(
                 model,
                 vn,

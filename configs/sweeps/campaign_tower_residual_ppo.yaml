@@ -1,0 +1,29 @@
+# Campaign entry 1 (issue 15, results/campaign/PLAN.md): residual PPO on tuned DPF, TowerCrane-v1,
+# 5 seeds x 5e6 env steps on the batched backend, selected by the IQM v1 score on all of
+# tower_v1_val (scores.csv every 1e5 steps), checkpointed every 1e5 steps.
+#   nice -n 15 crane-rl sweep configs/sweeps/campaign_tower_residual_ppo.yaml --workers 1
+# Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
+# Jobs evaluate their selected model on the val suite only: the test, ood and robust suites are
+# opened once, after the entry to compare has been chosen on val (PLAN.md).
+name: campaign_tower_residual_ppo
+out: runs/campaign/tower_residual_ppo
+algos: [ppo]
+envs: [crane_rl/TowerCrane-v1]
+seeds: [0, 1, 2, 3, 4]
+residual: [true]
+timesteps: 5000000
+train_args:
+  residual_base: dpf-tuned
+  residual_scale: 0.5
+  n_envs: 8
+  vec_env: batched
+  selection: v1-score
+  eval_freq: 100000
+  checkpoint_freq: 100000
+  params:
+    n_steps: 256
+    batch_size: 256
+    policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.5)"
+eval:
+  suites: [tower_v1_val]
+  episodes: null
