@@ -14,13 +14,16 @@ from typing import Any
 
 import numpy as np
 
+from crane_rl.baselines.model_based import MODEL_BASED_NAMES, PRIVILEGED_NAMES, make_model_based
 from crane_rl.control.batched_law import batched_command
 from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
 from crane_rl.control.law import DPFMeasurement
 
 #: The built-in reference policies, by name (the one list: evaluation, residual bases and the
-#: weights-only format derive theirs from it).
-POLICY_NAMES = ("zero", "dpf", "dpf-tuned", "dpf-unfiltered")
+#: weights-only format derive theirs from it): DPF's and the model-based ones (``model_based``).
+POLICY_NAMES = ("zero", "dpf", "dpf-tuned", "dpf-unfiltered", *MODEL_BASED_NAMES)
+#: The references a residual policy may be built on: every causal one (not the privileged preview).
+RESIDUAL_BASE_NAMES = tuple(name for name in POLICY_NAMES if name not in PRIVILEGED_NAMES)
 
 
 class _BatchPolicy:
@@ -170,9 +173,12 @@ def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
     thesis's gains for this env), ``"dpf-tuned"`` (gains tuned on the train and val suites,
     ``configs/dpf_tuned.yaml``) -- both with the measurement filter on the v1 envs only -- or
     ``"dpf-unfiltered"`` (the thesis's gains without the filter on every version: the base the
-    archived residual models were trained on). These never load files of others, so residual
-    bases (training, reloading, weights-only models) are resolved here.
+    archived residual models were trained on), or a model-based reference (``"lqr"``, ``"mpc"``,
+    the privileged ``"preview-mpc"``: ``crane_rl.baselines.model_based``). These never load files of
+    others, so residual bases (training, reloading, weights-only models) are resolved here.
     """
+    if name in MODEL_BASED_NAMES:
+        return make_model_based(name, env, **kwargs)
     if name == "zero":
         return ZeroPolicy()
     if name == "dpf":

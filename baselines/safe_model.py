@@ -54,7 +54,7 @@ from gymnasium import spaces
 
 import crane_rl
 from crane_rl.baselines.loading import load_run_files, load_sb3_model
-from crane_rl.baselines.policies import POLICY_NAMES, make_reference
+from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES, make_reference
 from crane_rl.baselines.residual import ResidualPolicy
 from crane_rl.baselines.score_log import read_selection
 from crane_rl.envs.base import ACTION_MODES
@@ -81,7 +81,7 @@ ALGOS = ("ppo", "sac")
 #: activation functions by name (the only callables model.json can name)
 ACTIVATIONS = ("tanh", "relu")
 #: base policies a residual model may name: built-in, no code is imported from the submission
-RESIDUAL_BASES = POLICY_NAMES
+RESIDUAL_BASES = RESIDUAL_BASE_NAMES
 MAX_POLICY_BYTES = 256 * 2**20
 MAX_JSON_BYTES = 16 * 2**20
 

@@ -42,7 +42,7 @@ import argparse
 import json
 
 from crane_rl.baselines.hyperparams import ALGOS, parse_params
-from crane_rl.baselines.policies import POLICY_NAMES
+from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.train_config import SELECTIONS, VEC_ENVS, TrainConfig
 from crane_rl.baselines.training import train
 from crane_rl.util.commands import add_command
@@ -70,7 +70,9 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument(
         "--residual", action="store_true", help="learn a residual on top of a base policy: clip(a_base + scale * a)"
     )
-    p.add_argument("--residual-base", default="dpf", choices=POLICY_NAMES, help="built-in base policy (default: dpf)")
+    p.add_argument(
+        "--residual-base", default="dpf", choices=RESIDUAL_BASE_NAMES, help="built-in base policy (default: dpf)"
+    )
     p.add_argument("--residual-scale", type=float, default=0.5, help="residual scale (default: 0.5)")
     p.add_argument("--timesteps", type=int, help="total env steps (default: the YAML's n_timesteps)")
     p.add_argument("--n-envs", type=int, help="parallel envs (default: the YAML's n_envs)")

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from crane_rl.baselines.hyperparams import ALGOS
-from crane_rl.baselines.policies import POLICY_NAMES
+from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.runfiles import default_run_dir
 from crane_rl.baselines.training_envs import check_env_id, val_suite
 from crane_rl.scoring.versions import benchmark_version
@@ -45,7 +45,7 @@ class TrainConfig:
     residual: bool = False
     """learn a residual on top of ``residual_base``: ``clip(a_base + residual_scale * a)``"""
     residual_base: str = "dpf"
-    """a built-in reference policy (``POLICY_NAMES``)"""
+    """a built-in causal reference policy (``RESIDUAL_BASE_NAMES``)"""
     residual_scale: float = 0.5
     timesteps: int | None = None
     """total env steps (None: the hyperparameter file's ``n_timesteps``)"""
@@ -107,8 +107,10 @@ class TrainConfig:
         if self.selection == "v1-score" and default_selection(self.env_id) != "v1-score":
             _fail("selection", f"'return' on {self.env_id} (no benchmark-v1 val suite to score on)", self.selection)
         _check_int("verbose", self.verbose, minimum=0)
-        if self.residual_base not in POLICY_NAMES:
-            _fail("residual_base", f"a built-in reference policy {list(POLICY_NAMES)}", self.residual_base)
+        if self.residual_base not in RESIDUAL_BASE_NAMES:
+            _fail(
+                "residual_base", f"a built-in causal reference policy {list(RESIDUAL_BASE_NAMES)}", self.residual_base
+            )
         scale = self.residual_scale
         if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
             _fail("residual_scale", "a positive number", scale)

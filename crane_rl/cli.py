@@ -17,11 +17,13 @@ from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 from crane_rl.evaluation.quickstart import run_quickstart
 from crane_rl.evaluation.sweep import add_sweep_parser
 from crane_rl.evaluation.tune_dpf import add_tune_parser
+from crane_rl.evaluation.tune_model_based import add_tune_model_based_parser
 from crane_rl.reports.learning_curves import add_curves_parser
 from crane_rl.reports.render import add_render_parser
 from crane_rl.reports.reproduction import run_reproduction
 from crane_rl.reports.throughput import write_perf
 from crane_rl.reports.verification import write_verification
+from crane_rl.reports.wave_predictor import add_fit_parser
 from crane_rl.util.locks import LockHeldError
 
 
@@ -105,12 +107,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_train_parser(sub)
     add_tune_parser(sub)
+    add_tune_model_based_parser(sub)
     add_evaluate_parser(sub)
     add_leaderboard_parser(sub)
     add_export_parser(sub)
     add_curves_parser(sub)
     add_sweep_parser(sub)
     add_render_parser(sub)
+    add_fit_parser(sub)
     return parser
 
 

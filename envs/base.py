@@ -284,9 +284,33 @@ class CraneEnv(gym.Env):
     def _draw_episode_errors(self) -> None:
         """Draw the episode's constant sensor errors from ``noise_rng`` (the ship's MRU bias)."""
 
+    def _future_platform_rate(self, t: np.ndarray) -> np.ndarray:
+        """The platform's true pose rates (len(t), 6) at episode times ``t`` (a land crane: zeros)."""
+        return np.zeros((len(t), 6))
+
+    def _future_gust_acceleration(self, t: np.ndarray) -> np.ndarray:
+        """The gusts' true accelerations of the payload (len(t), 3) at episode times ``t`` (none: zeros)."""
+        return np.zeros((len(t), 3))
+
     def _heading(self, fields: Mapping[str, Any]) -> tuple[float, float]:
         """The measured slew heading (rad, from inertial x) and its rate, from the observation's fields."""
         raise NotImplementedError
+
+    def privileged_preview(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """PRIVILEGED: what no real crane measures, the future. For the privileged preview reference
+        (``preview-mpc``) only; a policy that calls it is not a benchmark entry.
+
+        Returns the platform's true pose rates (len(times_s), 6; the ship's sway ... yaw rates,
+        zeros on land) and the gusts' true accelerations of the payload (len(times_s), 3; force over
+        payload mass, zeros at sea) at ``times_s`` seconds after the current step (times past the
+        scenario's end read its last instant)."""
+        if not self._ready:
+            raise EnvStateError(f"{type(self).__name__}.privileged_preview() before reset(); call reset() first")
+        times = np.asarray(times_s, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(times)) or np.any(times < 0):
+            raise ValueError(f"preview times must be finite and >= 0 s, got {times.tolist()}")
+        t = np.minimum(self.t + times, self.duration_s)
+        return self._future_platform_rate(t), self._future_gust_acceleration(t)
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -193,6 +193,10 @@ class ShipCraneEnv(CraneEnv):
             measured += noise * MRU_SCALE * self.noise_rng.standard_normal(MRU_SCALE.shape)
         return measured[0], measured[1], measured[2]
 
+    def _future_platform_rate(self, t: np.ndarray) -> np.ndarray:
+        motion = self.scene.motion
+        return motion.velocity(np.minimum(motion.t0 + t, motion.t_end))
+
     def _heading(self, fields) -> tuple[float, float]:
         """Measured ship yaw plus slew, the in-plane axis of eqs. 3.24-3.25, and its rate."""
         return (

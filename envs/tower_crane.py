@@ -149,6 +149,9 @@ class TowerCraneEnv(CraneEnv):
     def _external_force(self) -> np.ndarray:
         return self.scenario.gust(self.t)
 
+    def _future_gust_acceleration(self, t: np.ndarray) -> np.ndarray:
+        return np.array([self.scenario.gust(float(ti)) for ti in t]) / self.scenario.payload_mass
+
     def operator_target(self, command) -> np.ndarray:
         """The operator's inertial trolley target (eqs. 3.26-3.27)."""
         return polar_target(command.position[1], command.position[0])

@@ -1,0 +1,130 @@
+"""The model-based reference policies: ``lqr`` (causal LQG), ``mpc`` (causal MPC with a wave
+predictor) and ``preview-mpc`` (the privileged preview reference), on the env's observation.
+
+Each reads the named observation slices (``env.unwrapped.obs_index``), hands the measurement to
+its controller (``crane_rl.control.lqg`` / ``crane_rl.control.mpc``) and returns the rate
+correction relative to the operator, normalised by the drive rate limits and clipped to [-1, 1]
+(the env's action convention in ``action_mode="rate"``), like DPF. Unlike DPF they keep state (the
+Kalman filter's estimate, the predictor's history): ``predict``'s ``episode_start`` resets it, as
+the evaluator and the residual wrapper pass it. A batch of observations keeps one controller per
+row.
+
+``preview-mpc`` is privileged: it reads the true future ship motion and gusts through the env's
+``privileged_preview`` hook (``crane_rl.envs.base``). It is not a submittable entry and not a
+proven bound; the leaderboard marks it.
+
+The weights (``configs/model_based.yaml``) were tuned on the val suites under the v1 score
+(``crane-rl tune-model-based``); the wave predictor (``configs/wave_predictor.json``) was fitted
+on ship motions drawn from the training distribution only (``crane-rl fit-wave-predictor``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from crane_rl.control.law import DPFMeasurement
+from crane_rl.control.lqg import LQGController
+from crane_rl.control.model_settings import load_model_based_settings
+from crane_rl.control.mpc import MPCController
+
+__all__ = ["MODEL_BASED_NAMES", "PRIVILEGED_NAMES", "ModelBasedPolicy", "make_model_based"]
+
+#: The model-based reference policies, by name.
+MODEL_BASED_NAMES = ("lqr", "mpc", "preview-mpc")
+#: Policies that read what a real crane cannot measure (the future): never ranked as entries.
+PRIVILEGED_NAMES = ("preview-mpc",)
+
+
+class ModelBasedPolicy:
+    """A controller with ``reset()`` and ``command(measurement, sway) -> drive rates`` as a policy
+    with SB3's ``predict`` on the env's raw observation (module docstring)."""
+
+    def __init__(self, env, build_controller: Callable[[], Any], single_env: bool = False):
+        base = env.unwrapped
+        crane = base.crane
+        if base.action_mode != "rate":
+            raise ValueError(
+                f"the model-based references command drive rates: they need action_mode='rate', "
+                f"not {base.action_mode!r}"
+            )
+        self.index = base.obs_index
+        self.is_ship = crane.on_ship
+        self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)
+        self._build = build_controller
+        self._single_env = single_env
+        self._controllers: list[Any] = []
+
+    def _measurement(self, obs: np.ndarray) -> tuple[DPFMeasurement, np.ndarray]:
+        ix = self.index
+        measurement = DPFMeasurement(
+            operator_position=obs[ix["operator_position"]],
+            operator_rate=obs[ix["operator_rate"]],
+            drive_position=obs[ix["drive_position"]],
+            drive_rate=obs[ix["drive_rate"]],
+            cable_length=float(obs[ix["cable_length"]][0]),
+            platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
+            platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
+            platform_accel=obs[ix["ship_accel"]] if self.is_ship else None,
+        )
+        return measurement, obs[ix["sway"]]
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs, dtype=np.float64)
+        rows = obs[None, :] if obs.ndim == 1 else obs
+        if self._single_env and len(rows) > 1:
+            raise ValueError("this policy reads its env's privileged preview: it acts on one env, not a batch")
+        while len(self._controllers) < len(rows):
+            self._controllers.append(self._build())
+        starts = np.ones(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
+        starts = np.broadcast_to(starts.reshape(-1), (len(rows),))
+        actions = np.empty((len(rows), 2))
+        for i, row in enumerate(rows):
+            controller = self._controllers[i]
+            if starts[i]:
+                controller.reset()
+            measurement, sway = self._measurement(row)
+            rate = controller.command(measurement, sway)
+            actions[i] = np.clip((rate - measurement.operator_rate) / self.rate_max, -1.0, 1.0)
+        actions = actions.astype(np.float32)
+        return (actions[0] if obs.ndim == 1 else actions), state
+
+
+def make_model_based(name: str, env, **overrides: Any) -> ModelBasedPolicy:
+    """``lqr``, ``mpc`` or ``preview-mpc`` for ``env`` (module docstring), with the packaged settings
+    of its crane; ``overrides`` replace settings fields (``weights``, ``noise``, ``horizon_s``, ...)."""
+    if name not in MODEL_BASED_NAMES:
+        raise ValueError(
+            f"unknown model-based policy {name!r}; the model-based references are {list(MODEL_BASED_NAMES)}"
+        )
+    base = env.unwrapped
+    crane = base.crane
+    settings = load_model_based_settings(crane.name, **overrides)
+    config, dt = crane.config, base.control_dt
+    if name == "lqr":
+
+        def build():
+            return LQGController(config, dt, settings.weights, settings.noise, tracking_ref=crane.max_offset_m)
+
+        return ModelBasedPolicy(env, build)
+    if name == "mpc":
+        predictor = settings.wave_predictor() if crane.on_ship else None
+
+        def build():
+            return MPCController(
+                config, dt, settings.weights, settings.noise, settings.mpc, crane.max_offset_m, predictor=predictor
+            )
+
+        return ModelBasedPolicy(env, build)
+
+    if not callable(getattr(base, "privileged_preview", None)):
+        raise ValueError(f"preview-mpc reads the env's privileged_preview hook, which {type(base).__name__} lacks")
+
+    def build_preview():
+        return MPCController(
+            config, dt, settings.weights, settings.noise, settings.mpc, crane.max_offset_m, preview=base
+        )
+
+    return ModelBasedPolicy(env, build_preview, single_env=True)
