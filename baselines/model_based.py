@@ -51,6 +51,8 @@ class ModelBasedPolicy:
                 f"not {base.action_mode!r}"
             )
         self.index = base.obs_index
+        self.obs_size = int(base.observation_space.shape[-1])
+        self.crane_name = crane.name
         self.is_ship = crane.on_ship
         self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)
         self._build = build_controller
@@ -74,6 +76,11 @@ class ModelBasedPolicy:
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(obs, dtype=np.float64)
         rows = obs[None, :] if obs.ndim == 1 else obs
+        if rows.ndim != 2 or rows.shape[1] != self.obs_size:
+            raise ValueError(
+                f"this policy was built for the {self.crane_name} crane's observation of {self.obs_size} values, "
+                f"got shape {obs.shape}"
+            )
         if self._single_env and len(rows) > 1:
             raise ValueError("this policy reads its env's privileged preview: it acts on one env, not a batch")
         while len(self._controllers) < len(rows):

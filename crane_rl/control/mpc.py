@@ -18,7 +18,7 @@ steps of ``step = horizon_s / knots`` seconds (``crane_rl.control.model_settings
   (``CraneEnv.privileged_preview``). The operator's rate is held over the horizon (a causal
   controller cannot know the operator's next move; neither is given it).
 
-The first piece is applied for one control period: ``z = z_now + (z_1 - z_now) dt / step``.
+The limits are tightened by :data:`LIMIT_MARGIN`. The first piece is applied for one control period: ``z = z_now + (z_1 - z_now) dt / step``.
 Travel limits (end stops) are not constrained: the drives clip them, the tracking cost keeps the
 suspension point near the operator's target. The solver is OSQP; when it does not converge the
 step falls back to the LQR's command (``fallbacks`` counts them).
@@ -40,6 +40,10 @@ from crane_rl.control.wave_predictor import WavePredictor, WavePredictorState
 from crane_rl.physics.crane_config import CraneConfig
 
 __all__ = ["MPCController", "PreviewSource"]
+
+#: the constraints hold the drives this fraction inside their limits: the solver's tolerance and the
+#: realisation (the Jacobian at the next configuration, the extrapolated ship velocity) stay inside them
+LIMIT_MARGIN = 0.02
 
 
 class PreviewSource:
@@ -183,7 +187,7 @@ class MPCController(LQGController):
             self._setup(horizon, gradient, lower, upper, a_values, key)
         else:
             self._solver.update(q=2.0 * gradient, l=lower, u=upper, Ax=a_values)
-        result = self._solver.solve()
+        result = self._solver.solve(raise_error=False)
         self.solves += 1
         if result.info.status_val not in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE):
             self.fallbacks += 1
@@ -199,10 +203,11 @@ class MPCController(LQGController):
         n = self.settings.knots
         inv = context.jacobian_inverse
         rate_offset = (context.operator_rate[None, :] - ship[1:]) @ inv.T  # (n, 2 drives)
-        rate_lo = (-self.rate_max[None, :] - rate_offset).reshape(-1)
-        rate_hi = (self.rate_max[None, :] - rate_offset).reshape(-1)
+        rate_max = (1.0 - LIMIT_MARGIN) * self.rate_max
+        rate_lo = (-rate_max[None, :] - rate_offset).reshape(-1)
+        rate_hi = (rate_max[None, :] - rate_offset).reshape(-1)
         ship_change = np.diff(ship, axis=0) @ inv.T  # (n, 2)
-        accel = self.accel_max * self.step
+        accel = (1.0 - LIMIT_MARGIN) * self.accel_max * self.step
         first = np.zeros((n, 2))
         first[0] = z_now @ inv.T  # z_0 = z_now moves to the bounds
         accel_lo = (-accel[None, :] + ship_change + first).reshape(-1)
