@@ -35,6 +35,7 @@ class BatchedVecEnv(VecEnv):
             raise ValueError(f"residual scale must be a positive number, got {scale!r}")
         self.base_policy, self.scale = base_policy, float(scale)
         self._obs: np.ndarray | None = None
+        self._episode_start = np.ones(env.num_envs, dtype=bool)  # for stateful bases (the LQG's filter)
         self._actions: np.ndarray | None = None
         self._seed: int | None = None
         self._returns = np.zeros(env.num_envs)
@@ -46,12 +47,14 @@ class BatchedVecEnv(VecEnv):
         self._seed = None
         self._returns[:], self._lengths[:] = 0.0, 0
         self._obs = obs
+        self._episode_start[:] = True
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
         if self.base_policy is not None:
-            base, _ = self.base_policy.predict(self._obs, deterministic=True)
+            base, _ = self.base_policy.predict(self._obs, episode_start=self._episode_start, deterministic=True)
+            self._episode_start[:] = False
             actions = np.clip(np.asarray(base, dtype=np.float64) + self.scale * actions, -1.0, 1.0)
         self._actions = actions
 
@@ -73,6 +76,7 @@ class BatchedVecEnv(VecEnv):
                     "episode": episode,
                 }
             self._returns[dones], self._lengths[dones] = 0.0, 0
+            self._episode_start[dones] = True
         self._obs = obs
         return obs, rewards.astype(np.float32), dones, infos
 

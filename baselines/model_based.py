@@ -6,8 +6,9 @@ its controller (``crane_rl.control.lqg`` / ``crane_rl.control.mpc``) and returns
 correction relative to the operator, normalised by the drive rate limits and clipped to [-1, 1]
 (the env's action convention in ``action_mode="rate"``), like DPF. Unlike DPF they keep state (the
 Kalman filter's estimate, the predictor's history): ``predict``'s ``episode_start`` resets it, as
-the evaluator and the residual wrapper pass it. A batch of observations keeps one controller per
-row.
+the evaluator, the residual wrappers and the batched training env pass it (without it, a row's
+controller carries on: pass ``episode_start`` at every episode's first observation). A batch of
+observations keeps one controller per row.
 
 ``preview-mpc`` is privileged: it reads the true future ship motion and gusts through the env's
 ``privileged_preview`` hook (``crane_rl.envs.base``). It is not a submittable entry and not a
@@ -85,7 +86,7 @@ class ModelBasedPolicy:
             raise ValueError("this policy reads its env's privileged preview: it acts on one env, not a batch")
         while len(self._controllers) < len(rows):
             self._controllers.append(self._build())
-        starts = np.ones(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
+        starts = np.zeros(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
         starts = np.broadcast_to(starts.reshape(-1), (len(rows),))
         actions = np.empty((len(rows), 2))
         for i, row in enumerate(rows):

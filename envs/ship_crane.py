@@ -109,6 +109,11 @@ class ShipCraneEnv(CraneEnv):
     ``saturated_travel`` (per drive: which limit clipped; ``drive_saturated`` is their OR) and
     ``termination_penalty``.
 
+    ## Privileged hook
+    ``env.unwrapped.privileged_preview(times_s)`` returns the ship's true pose rates at those times
+    ahead (and zero gusts): the future, for the privileged preview reference ``preview-mpc`` only
+    (``crane_rl.envs.base.CraneEnv.privileged_preview``); an entry that reads it is not an entry.
+
     ## Version History
     * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
       every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id

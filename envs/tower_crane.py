@@ -81,6 +81,10 @@ class TowerCraneEnv(CraneEnv):
     ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD`;
     ``benchmark_version`` and ``action_mode`` and the ``info`` keys as there.
 
+    ## Privileged hook
+    ``env.unwrapped.privileged_preview(times_s)`` returns the gusts' true accelerations of the
+    payload at those times ahead (and zero ship rates): for ``preview-mpc`` only, as for the ship crane.
+
     ## Version History
     * v0: this benchmark's first release. The suspension-frame physics rewrite of the scene kept
       every trajectory within the golden tolerances (``tests/test_scene_golden.py``), so the id

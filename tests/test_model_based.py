@@ -260,3 +260,29 @@ def test_the_packaged_predictor_is_fitted_on_training_draws_only():
     predictor = load_model_based_settings("ship").wave_predictor()
     assert "training distribution" in predictor.provenance["fitted_on"]
     assert predictor.horizons_s[-1] >= load_model_based_settings("ship").mpc.horizon_s
+
+
+def test_lqr_is_a_residual_base_on_both_training_backends():
+    """A residual on LQG: zero residual reproduces LQG itself, per env and on the batched backend
+    (whose base sees each sub-env's episode starts, so the filter restarts with the episode)."""
+    from crane_rl.baselines.batched_vec_env import make_batched_vec_env
+    from crane_rl.baselines.training_envs import make_env
+
+    residual = {"base": "lqr", "scale": 0.5}
+    wrapped = make_env(TOWER, {}, residual)
+    plain = gym.make(TOWER)
+    reference = make_policy("lqr", plain)
+    obs, _ = wrapped.reset(seed=3)
+    ref_obs, _ = plain.reset(seed=3)
+    start = True
+    for _ in range(30):
+        expected, _ = reference.predict(ref_obs, episode_start=np.array([start]))
+        start = False
+        obs, *_, info = wrapped.step(np.zeros(2, dtype=np.float32))
+        ref_obs, *_ = plain.step(expected)
+        assert info["applied_action"] == pytest.approx(expected, abs=1e-6)
+    venv = make_batched_vec_env(TOWER, {"episode_s": 1.0}, residual, 2)
+    venv.reset()
+    for _ in range(25):  # past the 1 s episodes' end: the autoreset restarts the bases' filters
+        venv.step(np.zeros((2, 2), dtype=np.float32))
+    assert len(venv.base_policy._controllers) == 2

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from crane_rl.evaluation.leaderboard.runs import Run
+from crane_rl.evaluation.leaderboard.table import rank_note
 
 __all__ = ["leaderboard_html"]
 
@@ -109,7 +110,7 @@ def _cell(header: str, key: str, fmt: str | None, row: dict, runs: list[Run], ou
     if header == "diverged / sway-limit":
         return f'<td data-v="{row["diverged"] + row["sway_limit"]}">{row["diverged"]} / {row["sway_limit"]}</td>'
     if fmt is None:
-        text = html.escape(str(row[key]) + ("" if row["ranked"] else " (not ranked)"))
+        text = html.escape(str(row[key]) + rank_note(row))
         return f'<td class="text" data-v="{html.escape(str(row[key]))}">{text}</td>'
     value = float(row[key])
     return f'<td data-v="{value if np.isfinite(value) else ""}">{_fmt(value, fmt)}</td>'

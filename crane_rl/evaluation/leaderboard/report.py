@@ -32,7 +32,7 @@ import numpy as np
 
 from crane_rl.evaluation.leaderboard.html import leaderboard_html
 from crane_rl.evaluation.leaderboard.runs import LeaderboardError, collect
-from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, suite_table
+from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, rank_note, suite_table
 from crane_rl.evaluation.leaderboard.verify import verify_runs
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
@@ -49,6 +49,7 @@ CSV_COLUMNS = (
     "n_seeds",
     "seeds",
     "ranked",
+    "privileged",
     "n_scenarios",
     "iqm_score",
     "ci_low",
@@ -116,6 +117,26 @@ _SCORE_TEXT = {
 }
 
 
+#: the headroom line of a suite: the references from the weakest to the privileged one
+HEADROOM = (
+    ("zero", "zero"),
+    ("dpf", "DPF"),
+    ("dpf-tuned", "tuned DPF"),
+    ("lqr", "LQG"),
+    ("mpc", "MPC"),
+    ("preview-mpc", "privileged preview MPC"),
+)
+
+
+def _headroom_line(sr: list[dict]) -> list[str]:
+    """``zero 0 -> DPF 1 -> tuned DPF -> LQG -> MPC -> privileged preview`` with the suite's IQM scores."""
+    by_entry = {r["entry"]: r for r in sr}
+    if "lqr" not in by_entry and "mpc" not in by_entry:
+        return []
+    steps = [f"{label} {by_entry[e]['iqm_score']:.2f}" for e, label in HEADROOM if e in by_entry]
+    return ["Headroom (IQM score): " + " -> ".join(steps) + ".", ""]
+
+
 def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
     spec = load_suite(suite)
     v1 = sr[0]["benchmark"] == "v1"
@@ -141,7 +162,7 @@ def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
             "|---|---|---|---|---|---|---|---|---|",
         ]
     for r in sr:
-        seeds = f"{r['n_seeds']}" + ("" if r["ranked"] else " (not ranked)")
+        seeds = f"{r['n_seeds']}" + rank_note(r)
         score = f"{r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]"
         if v1:
             lines.append(
@@ -201,6 +222,7 @@ def _markdown(rows: list[dict], breakdown: list[dict], notes: list[str], n_boot:
     ]
     for suite in dict.fromkeys(r["suite"] for r in rows):
         lines += _suite_markdown(suite, [r for r in rows if r["suite"] == suite])
+        lines += _headroom_line([r for r in rows if r["suite"] == suite])
         lines += _breakdown_markdown(suite, breakdown)
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from crane_rl.baselines.model_based import PRIVILEGED_NAMES
 from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
@@ -27,6 +28,13 @@ TUNED_REFERENCE = "dpf-tuned"
 MIN_RANKED_SEEDS = 3
 #: the scenario field the score is broken down by, per crane
 BREAKDOWN_KEY = {"ship": "sea_state", "tower": "task"}
+
+
+def rank_note(row: dict) -> str:
+    """What a table says after an entry's seed count when it is not ranked, and why."""
+    if row.get("privileged"):
+        return " (privileged: reads the future; not an entry)"
+    return "" if row["ranked"] else " (not ranked)"
 
 
 @dataclass
@@ -137,7 +145,8 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
                 "entry": e,
                 "n_seeds": sc.shape[0],
                 "seeds": " ".join("-" if r.seed is None else str(r.seed) for r in _by_seed(rs)),
-                "ranked": bool(deterministic or len(rs) >= MIN_RANKED_SEEDS),
+                "ranked": bool((deterministic or len(rs) >= MIN_RANKED_SEEDS) and e not in PRIVILEGED_NAMES),
+                "privileged": e in PRIVILEGED_NAMES,
                 "n_scenarios": sc.shape[1],
                 "iqm_score": point,
                 "ci_low": lo,
