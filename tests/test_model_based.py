@@ -14,6 +14,7 @@ import pytest
 
 from crane_rl.baselines import make_policy
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
+from crane_rl.baselines.training_envs import make_env
 from crane_rl.control.lqg import LQGController
 from crane_rl.control.model_settings import load_model_based_settings, settings_from_mapping
 from crane_rl.control.mpc import MPCController
@@ -265,8 +266,7 @@ def test_the_packaged_predictor_is_fitted_on_training_draws_only():
 def test_lqr_is_a_residual_base_on_both_training_backends():
     """A residual on LQG: zero residual reproduces LQG itself, per env and on the batched backend
     (whose base sees each sub-env's episode starts, so the filter restarts with the episode)."""
-    from crane_rl.baselines.batched_vec_env import make_batched_vec_env
-    from crane_rl.baselines.training_envs import make_env
+    from crane_rl.baselines.batched_vec_env import make_batched_vec_env  # SB3 at its top (rl extra)
 
     residual = {"base": "lqr", "scale": 0.5}
     wrapped = make_env(TOWER, {}, residual)
