@@ -18,6 +18,7 @@ from crane_rl.evaluation.quickstart import run_quickstart
 from crane_rl.evaluation.sweep import add_sweep_parser
 from crane_rl.evaluation.tune_dpf import add_tune_parser
 from crane_rl.evaluation.tune_model_based import add_tune_model_based_parser
+from crane_rl.reports.controller_cost import add_controller_cost_parser
 from crane_rl.reports.learning_curves import add_curves_parser
 from crane_rl.reports.render import add_render_parser
 from crane_rl.reports.reproduction import run_reproduction
@@ -115,6 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_sweep_parser(sub)
     add_render_parser(sub)
     add_fit_parser(sub)
+    add_controller_cost_parser(sub)
     return parser
 
 

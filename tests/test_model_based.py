@@ -21,6 +21,7 @@ from crane_rl.control.mpc import MPCController
 from crane_rl.control.suspension import ShipSuspension, TowerSuspension, suspension_for, sway_offset
 from crane_rl.control.sway_model import SwayWeights, axis_model, estimator_transition, kalman_gain, lqr_gain
 from crane_rl.control.wave_predictor import WavePredictor, fit_wave_predictor
+from crane_rl.reports.controller_cost import POLICIES, measure
 from crane_rl.physics.crane_config import ShipCraneConfig
 
 TOWER = "crane_rl/TowerCrane-v1"
@@ -286,3 +287,8 @@ def test_lqr_is_a_residual_base_on_both_training_backends():
     for _ in range(25):  # past the 1 s episodes' end: the autoreset restarts the bases' filters
         venv.step(np.zeros((2, 2), dtype=np.float32))
     assert len(venv.base_policy._controllers) == 2
+
+
+def test_controller_cost_times_every_reference():
+    timings = measure("tower", steps=10)
+    assert set(timings) == set(POLICIES) and all(t > 0 for t in timings.values())
