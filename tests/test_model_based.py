@@ -21,8 +21,8 @@ from crane_rl.control.mpc import MPCController
 from crane_rl.control.suspension import ShipSuspension, TowerSuspension, suspension_for, sway_offset
 from crane_rl.control.sway_model import SwayWeights, axis_model, estimator_transition, kalman_gain, lqr_gain
 from crane_rl.control.wave_predictor import WavePredictor, fit_wave_predictor
-from crane_rl.reports.controller_cost import POLICIES, measure
 from crane_rl.physics.crane_config import ShipCraneConfig
+from crane_rl.reports.controller_cost import POLICIES, measure
 
 TOWER = "crane_rl/TowerCrane-v1"
 SHIP = "crane_rl/ShipCrane-v1"
