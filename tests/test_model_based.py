@@ -21,6 +21,8 @@ from crane_rl.control.mpc import MPCController
 from crane_rl.control.suspension import ShipSuspension, TowerSuspension, suspension_for, sway_offset
 from crane_rl.control.sway_model import SwayWeights, axis_model, estimator_transition, kalman_gain, lqr_gain
 from crane_rl.control.wave_predictor import WavePredictor, fit_wave_predictor
+from crane_rl.evaluation.leaderboard.report import _headroom_line
+from crane_rl.evaluation.leaderboard.table import rank_note
 from crane_rl.physics.crane_config import ShipCraneConfig
 from crane_rl.reports.controller_cost import POLICIES, measure
 
@@ -292,3 +294,12 @@ def test_lqr_is_a_residual_base_on_both_training_backends():
 def test_controller_cost_times_every_reference():
     timings = measure("tower", steps=10)
     assert set(timings) == set(POLICIES) and all(t > 0 for t in timings.values())
+
+
+def test_the_leaderboard_marks_the_privileged_reference_and_reads_off_the_headroom():
+    assert "privileged" in rank_note({"privileged": True, "ranked": False})
+    assert rank_note({"privileged": False, "ranked": False}) == " (not ranked)"
+    rows = [{"entry": e, "iqm_score": v} for e, v in (("zero", 0.0), ("dpf", 1.0), ("lqr", 1.3), ("preview-mpc", 1.5))]
+    line = _headroom_line(rows)[0]
+    assert line.index("zero 0.00") < line.index("DPF 1.00") < line.index("LQG 1.30") < line.index("privileged")
+    assert _headroom_line(rows[:2]) == []
