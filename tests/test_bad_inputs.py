@@ -274,7 +274,7 @@ TRAIN_CONFIGS = [
     ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of"),
     ({"residual": "yes"}, "TrainConfig.residual must be true or false"),
     ({"residual_scale": -1.0}, "TrainConfig.residual_scale must be a positive number"),
-    ({"residual_base": "ppo"}, "TrainConfig.residual_base must be a built-in reference policy"),
+    ({"residual_base": "ppo"}, "TrainConfig.residual_base must be a built-in causal reference policy"),
     ({"eval_episodes": -1}, "TrainConfig.eval_episodes must be an integer >= 0"),
     ({"env_kwargs": [1]}, "TrainConfig.env_kwargs must be a mapping"),
     ({"params": 5}, "TrainConfig.params must be a mapping"),

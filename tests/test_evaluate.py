@@ -128,14 +128,27 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
 )
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
     """Published rows (v1: results/v1/eval; archived v0: results/v0/eval) are what today's code
-    computes: re-evaluating their first two episodes gives the committed CSV lines bit for bit. A
-    change of the physics, the envs or a policy that moves a published number fails here
-    (tools/check_v0_rows.sh checks every v0 row)."""
+    computes: re-evaluating their first two episodes gives the committed CSV lines, every text and
+    integer field exactly and every number to 1e-6 relative. A change of the physics, the envs or a
+    policy that moves a published number fails here (tools/check_v0_rows.sh checks every v0 row).
+
+    Bit for bit only on the same CPU: numpy picks its SIMD kernels (sin, cos, exp) by the CPU's
+    instruction set, and those differ in the last bit between, say, AVX2 and AVX-512 machines (so do
+    torch's matrix kernels). The rows were written on one such machine; on another (an AVX2-only AMD
+    EPYC) the references' rows agree to ~1e-15 relative after a 20 s tower episode, the learned
+    agents' to ~1e-8 (the episode amplifies the network's last-bit differences)."""
     folder = ROOT / "results" / ("v1" if "_v1_" in suite else "v0") / "eval"
     committed = (folder / suite / f"{row}.csv").read_text().splitlines()
     monkeypatch.chdir(ROOT)  # the rows name their models relative to the repository root
     again = evaluate(policy, suite, episodes=2, workers=1, out_dir=tmp_path, progress=False)
-    assert again.csv_path.read_text().splitlines() == committed[:3]
+    lines = again.csv_path.read_text().splitlines()
+    assert lines[0] == committed[0] and len(lines) == 3
+    for got, want in zip(lines[1:], committed[1:3]):
+        for a, b in zip(got.split(","), want.split(","), strict=True):
+            try:
+                assert float(a) == pytest.approx(float(b), rel=1e-6, abs=1e-9, nan_ok=True), (a, b)
+            except ValueError:
+                assert a == b
 
 
 def test_corrupt_and_missing_model_refused(tmp_path):

@@ -5,7 +5,10 @@ control step it solves, warm-started, a quadratic program over a receding horizo
 steps of ``step = horizon_s / knots`` seconds (``crane_rl.control.model_settings.MPCSettings``):
 
 - the model is the sway model discretised at ``step`` (``crane_rl.control.sway_model``), both axes
-  from the Kalman filter's estimate, the disturbance acceleration held at its estimate;
+  from the Kalman filter's estimate. The causal MPC predicts without a disturbance acceleration:
+  holding the filter's estimate of it over the horizon (it absorbs noise and model error as well
+  as gusts) cost 0.02 of IQM score on tower_v1_val (1.119 against 1.140 without, weights tracking 3,
+  accel 10, 1 s / 20 knots); the privileged MPC is given the gusts' true accelerations;
 - the decision variables are the suspension point's relative velocity ``z`` at the knots (both
   axes), piecewise linear between them; the cost is the LQR's stage cost at ``step`` plus the
   LQR's cost-to-go as the terminal cost (so a long horizon recovers the LQR when no limit binds);
@@ -149,24 +152,24 @@ class MPCController(LQGController):
         return super().command(m, sway)
 
     # -- the horizon ---------------------------------------------------------------------------
-    def _future(self, context: StepContext, disturbance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _future(self, context: StepContext) -> tuple[np.ndarray, np.ndarray]:
         """The ship's velocity at the suspension point at the knots (n + 1, 2; knot 0 = now) and the
-        disturbance acceleration over each step (n, 2)."""
+        disturbance acceleration over each step (n, 2): the gusts' for the privileged MPC, none for
+        the causal one (the module docstring says why)."""
         n = self.settings.knots
         m = self._measurement
-        held = np.repeat(disturbance[None, :], n, axis=0)
+        disturbance = np.zeros((n, 2))
         if self.preview is not None:
             rates, gusts = self.preview.privileged_preview(self.knot_times)
             ship = np.array([self.suspension.ship_velocity(m.drive_position, m.platform_pose, r) for r in rates])
             ship[0] = context.ship_velocity
-            held = held - gusts[0, :2] + gusts[:-1, :2]
-            return ship, held
+            return ship, gusts[:-1, :2]
         if self._predictor_state is not None:
             rates = self._predictor_state.predict_at(self.knot_times)
             ship = np.array([self.suspension.ship_velocity(m.drive_position, m.platform_pose, r) for r in rates])
             ship[0] = context.ship_velocity
-            return ship, held
-        return np.repeat(context.ship_velocity[None, :], n + 1, axis=0), held
+            return ship, disturbance
+        return np.repeat(context.ship_velocity[None, :], n + 1, axis=0), disturbance
 
     def _horizon(self, cable_length: float) -> _Horizon:
         key = round(float(cable_length), 2)
@@ -179,7 +182,7 @@ class MPCController(LQGController):
         """Solve the QP; the first piece of its plan for one control period (module docstring)."""
         n = self.settings.knots
         horizon = self._horizon(cable_length)
-        ship, dist = self._future(context, disturbance)
+        ship, dist = self._future(context)
         gradient = np.concatenate([horizon.fx @ x[axis] + horizon.fe @ dist[:, axis] for axis in range(2)])
         lower, upper, a_values = self._constraints(context, ship, x[:, 3])
         key = round(float(cable_length), 2)

@@ -5,7 +5,8 @@ scores; zero and DPF with the thesis's gains are the 0 and 1 on the same scenari
 abandons the operator's target scores at most 0), on the v1 val suite plus draws from the
 training sampler (``crane_rl.evaluation.tune_dpf.tuning_scenarios``). Test, ood and robust are
 never touched. The grid is over the LQR's stage-cost weights (``tracking``, ``accel``; the sway
-weight is the unit), scored with the LQG controller on the batched backend
+weight is the unit); the winner is the best IQM among the points that fail at most 1% of the
+episodes (:data:`MAX_FAILED_FRACTION`: the IQM alone would accept a fifth of them failed), scored with the LQG controller on the batched backend
 (``crane_rl.baselines.suite_score``, pinned to PyBullet); the MPC shares the winning weights (its
 terminal cost is the LQR's cost-to-go, so the two optimise the same cost), and its horizon is
 scored on the same scenarios for each of the crane's candidate horizons. The winners go to
@@ -37,11 +38,17 @@ from crane_rl.util.commands import add_command
 
 __all__ = ["GRIDS", "tune"]
 
-#: per crane: the weight grid (tracking x accel) and the MPC horizons (horizon_s, knots) tried
+#: per crane: the weight grid (tracking x accel) and the MPC horizons (horizon_s, knots) tried. The
+#: ship's grid is small for time (a ship point costs ~7 min on the shared 2-core machine): a first scan
+#: of tracking 1-10 x accel 3-30 on 32 val scenarios put every point within 1.35-1.40 IQM; its one
+#: horizon, 6 s, is about half the shortest training pendulum period (7.8 s, 15 m cable)
 GRIDS = {
-    "ship": {"tracking": (1.0, 3.0, 10.0), "accel": (3.0, 10.0, 30.0), "horizons": ((4.0, 16), (8.0, 24))},
+    "ship": {"tracking": (3.0, 10.0), "accel": (3.0, 10.0), "horizons": ((6.0, 20),)},
     "tower": {"tracking": (0.3, 1.0, 3.0, 10.0), "accel": (1.0, 3.0, 10.0, 30.0), "horizons": ((1.0, 10), (2.0, 20))},
 }
+#: the IQM trims a quarter of the episodes at each end, so a point that fails the operator's job on up
+#: to a fifth of them can still top it: a reference must not (tower val: tracking 0.3 failed 20 of 96)
+MAX_FAILED_FRACTION = 0.01
 SOURCE_FILE = Path("configs") / SETTINGS_FILE
 RESULTS = Path("results") / "v1" / "model_based"
 
@@ -70,6 +77,13 @@ def _row(scorer: SuiteScorer, result, **fields) -> dict:
     }
 
 
+def _best(table: pd.DataFrame) -> pd.Series:
+    """The best grid point: the highest IQM score among those that fail the operator's job on at most
+    :data:`MAX_FAILED_FRACTION` of the episodes (all of them if none does)."""
+    allowed = table[table["failed"] <= np.ceil(MAX_FAILED_FRACTION * table["episodes"])]
+    return (allowed if len(allowed) else table).sort_values(["iqm_score", "mean_score"], ascending=False).iloc[0]
+
+
 def tune(crane: str) -> tuple[pd.DataFrame, dict]:
     """Score the weight grid (LQG) and then the horizons (MPC with the best weights)."""
     grid = GRIDS[crane]
@@ -89,7 +103,7 @@ def tune(crane: str) -> tuple[pd.DataFrame, dict]:
                 f"({time.perf_counter() - started:.0f} s)",
                 flush=True,
             )
-        lqr = pd.DataFrame(rows).sort_values(["iqm_score", "mean_score"], ascending=False).iloc[0]
+        lqr = _best(pd.DataFrame(rows))
         weights = SwayWeights(tracking=float(lqr["tracking"]), accel=float(lqr["accel"]))
         for horizon_s, knots in grid["horizons"]:
             mpc = MPCSettings(horizon_s=horizon_s, knots=knots)
@@ -114,7 +128,7 @@ def tune(crane: str) -> tuple[pd.DataFrame, dict]:
     finally:
         env.close()
     table = pd.DataFrame(rows)
-    best_mpc = table[table.policy == "mpc"].sort_values(["iqm_score", "mean_score"], ascending=False).iloc[0]
+    best_mpc = _best(table[table.policy == "mpc"])
     return table, {"weights": weights, "mpc": MPCSettings(float(best_mpc["horizon_s"]), int(best_mpc["knots"]))}
 
 
