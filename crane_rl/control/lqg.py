@@ -12,9 +12,13 @@ One control step (``command``), for each horizontal inertial axis with the same 
    acceleration of the suspension point over the last step, corrects with the measured ``d``. It
    replaces DPF's delayed, differentiated angles: the rate comes from the model, not from
    differences of noisy samples.
-3. *Regulate*: ``z = -K (d, d', o, z_now)`` with the LQR gain of the stage cost (sway, tracking,
-   the drives' acceleration): the suspension point's velocity relative to the target at the end of
-   the step. Subclasses (``crane_rl.control.mpc``) replace this step.
+3. *Regulate*: ``z = -K (d - e / omega_n^2, d', o, z_now)`` with the LQR gain of the stage cost
+   (sway, tracking, the drives' acceleration): the suspension point's velocity relative to the
+   target at the end of the step. The offset is taken about the disturbance's equilibrium: a steady
+   force leans the payload by ``e / omega_n^2`` wherever the suspension point is, and an LQR that
+   regulates the absolute offset moves the suspension point downwind to chase that lean (on
+   tower_v1_ood's 3-5 N gusts it abandoned the target in 47 of 64 episodes). Subclasses
+   (``crane_rl.control.mpc``) replace this step.
 4. *Realise*: the drive rates that give the suspension point that velocity, the ship's own
    contribution fed forward: ``q' = J^-1 (z + x_op' - v_ship)`` with ``J`` the drives' Jacobian and
    the ship's velocity extrapolated to the end of the step with the MRU's acceleration (as DPF
@@ -162,7 +166,10 @@ class LQGController:
         self._support_velocity = support_velocity
         o = su.position(q, pose) - target
         z_now = support_velocity - target_rate
-        x = np.column_stack([self._estimate[:, :2], o, z_now])  # (2 axes, 4)
+        # regulate about the disturbance's equilibrium, d = e / omega_n^2: a steady gust leans the
+        # payload whatever the suspension point does, and chasing that lean only abandons the target
+        deviation = self._estimate[:, 0] - self._estimate[:, 2] / model.omega_n**2
+        x = np.column_stack([deviation, self._estimate[:, 1], o, z_now])  # (2 axes, 4)
         dt = self.dt
         next_pose = pose + dt * pose_rate + 0.5 * dt * dt * pose_accel
         next_q = q + dt * m.drive_rate
