@@ -20,7 +20,17 @@ from pathlib import Path
 
 from crane_rl.util.atomic import write_file
 
-__all__ = ["COLUMNS", "SCORE_LOG", "SELECTION_FILE", "ScoreRow", "read_scores", "read_selection", "write_scores"]
+__all__ = [
+    "COLUMNS",
+    "SCORE_LOG",
+    "SELECTION_FILE",
+    "Plateau",
+    "ScoreRow",
+    "plateau",
+    "read_scores",
+    "read_selection",
+    "write_scores",
+]
 
 SCORE_LOG = "scores.csv"
 #: beside the selected model (``best/``): which step and score it was selected at, and by what
@@ -71,3 +81,31 @@ def read_selection(folder: Path) -> dict | None:
     """``selection.json`` of a model folder (``best/``), or None."""
     path = Path(folder) / SELECTION_FILE
     return json.loads(path.read_text()) if path.is_file() else None
+
+
+@dataclass(frozen=True)
+class Plateau:
+    """The campaign's stopping rule on one log (:func:`plateau`)."""
+
+    reached: bool
+    improvement: float
+    """best score's gain over the last fifth of the steps, relative (see :func:`plateau`)"""
+    env_steps: int
+
+
+def plateau(rows: list[ScoreRow], min_steps: int, fraction: float = 0.2, tolerance: float = 0.02) -> Plateau:
+    """Whether a run has plateaued (issue 15): at least ``min_steps`` env steps, and the best IQM
+    score improved by less than ``tolerance`` over the last ``fraction`` of the steps.
+
+    The gain is ``(best - best before the window) / max(|best before the window|, 1)``: relative
+    at and above DPF's level (1), on the score's own scale below it (where 2% of a score near 0
+    would be no threshold at all)."""
+    if not rows:
+        return Plateau(False, float("inf"), 0)
+    last = rows[-1].env_steps
+    before = [r.iqm_score for r in rows if r.env_steps <= (1.0 - fraction) * last]
+    best = max(r.iqm_score for r in rows)
+    if not before:
+        return Plateau(False, float("inf"), last)
+    gain = (best - max(before)) / max(abs(max(before)), 1.0)
+    return Plateau(last >= min_steps and gain < tolerance, gain, last)

@@ -17,7 +17,7 @@ import crane_rl  # noqa: E402,F401
 from crane_rl.baselines import TrainConfig, make_policy, train  # noqa: E402
 from crane_rl.baselines.factory import policy_env_kwargs  # noqa: E402
 from crane_rl.baselines.safe_model import WeightsFormatError, export_weights, load_weights  # noqa: E402
-from crane_rl.baselines.score_log import ScoreRow, read_scores, read_selection, write_scores  # noqa: E402
+from crane_rl.baselines.score_log import ScoreRow, plateau, read_scores, read_selection, write_scores  # noqa: E402
 from crane_rl.baselines.suite_score import SuiteScorer  # noqa: E402
 from crane_rl.evaluation.evaluate import run_episode  # noqa: E402
 from crane_rl.scoring import metrics as metrics_v0  # noqa: E402
@@ -165,3 +165,19 @@ def test_recorded_action_mode_is_honoured_and_old_manifests_mean_rate(tmp_path):
     (weights / "model.json").write_text(json.dumps(manifest))
     assert policy_env_kwargs(str(weights)) == {}
     load_weights(weights, gym.make(TOWER))
+
+
+def test_plateau_rule():
+    def rows(scores, step=1_000_000):
+        return [ScoreRow(i * step, float(i), s, s, -1.0, 64) for i, s in enumerate(scores)]
+
+    flat = rows([1.0, 1.05, 1.08, 1.09, 1.09, 1.095])  # 5e6 steps; last fifth: 4e6 -> 5e6, +0.005
+    assert plateau(flat, 5_000_000).reached
+    assert not plateau(flat, 6_000_000).reached  # below the minimum budget
+    rising = rows([1.0, 1.02, 1.04, 1.06, 1.08, 1.12])
+    assert not plateau(rising, 5_000_000).reached and plateau(rising, 5_000_000).improvement == pytest.approx(
+        0.04 / 1.08
+    )
+    below = rows([-0.5, -0.2, -0.1, -0.05, -0.04, -0.03])  # below DPF: the gain on the score's scale
+    assert plateau(below, 5_000_000).improvement == pytest.approx(0.01)
+    assert not plateau([], 1).reached
