@@ -11,7 +11,8 @@ from their last checkpoint)::
 
     nice -n 15 python tools/learnability.py [--timesteps 100000] [--seed 0] [--only NAME ...]
 
-Writes runs/learnability/<variant>/ (git-ignored) and results/campaign/learnability.md.
+Writes runs/learnability/<variant>/TowerCrane-v1/seed<N>/ (git-ignored; the layout ``crane-rl curves
+--runs runs/learnability`` reads) and results/campaign/learnability.md.
 """
 
 from __future__ import annotations
@@ -30,14 +31,19 @@ RUNS = Path("runs/learnability")
 OUT = Path("results/campaign/learnability.md")
 #: the shared settings: 8 batched envs x 256 steps per rollout (2048), so 1e5 steps are ~49 updates
 COMMON = {"n_steps": 256, "batch_size": 256}
-#: residual PPO on (filtered, v1) DPF; one factor changed from the packaged PPO entry per variant
+#: residual PPO on (filtered, v1) DPF: the exploration scale first (the packaged entry's log_std_init 0,
+#: then -1 and -2.5), then one factor at a time from log_std_init -2.5
+LOGSTD = "dict(net_arch=[64, 64], log_std_init={})"
 RESIDUAL = {
     "residual-default": {},
-    "residual-gamma0.995": {"gamma": 0.995},
-    "residual-gamma0.998": {"gamma": 0.998},
-    "residual-logstd-1": {"policy_kwargs": "dict(net_arch=[64, 64], log_std_init=-1.0)"},
-    "residual-logstd-2.5": {"policy_kwargs": "dict(net_arch=[64, 64], log_std_init=-2.5)"},
-    "residual-no-obs-norm": {"normalize": "{'norm_obs': False, 'norm_reward': True}"},
+    "residual-logstd-1": {"policy_kwargs": LOGSTD.format(-1.0)},
+    "residual-logstd-2.5": {"policy_kwargs": LOGSTD.format(-2.5)},
+    "residual-logstd-2.5-gamma0.995": {"policy_kwargs": LOGSTD.format(-2.5), "gamma": 0.995},
+    "residual-logstd-2.5-gamma0.998": {"policy_kwargs": LOGSTD.format(-2.5), "gamma": 0.998},
+    "residual-logstd-2.5-no-obs-norm": {
+        "policy_kwargs": LOGSTD.format(-2.5),
+        "normalize": "{'norm_obs': False, 'norm_reward': True}",
+    },
 }
 #: PPO from scratch, the two action modes (target_offset has no batched backend: PyBullet envs)
 FROM_SCRATCH = {
@@ -58,7 +64,7 @@ def configs(timesteps: int, seed: int) -> dict[str, TrainConfig]:
             residual_base="dpf",
             vec_env="batched",
             params={**COMMON, **params},
-            run_dir=RUNS / name,
+            run_dir=RUNS / name / "TowerCrane-v1" / f"seed{seed}",
         )
         for name, params in RESIDUAL.items()
     }
@@ -67,9 +73,9 @@ def configs(timesteps: int, seed: int) -> dict[str, TrainConfig]:
         out[name] = TrainConfig(
             **common,
             vec_env="batched" if batched else "dummy",
-            params={**COMMON, "policy_kwargs": "dict(net_arch=[64, 64], log_std_init=-1.0)"},
+            params={**COMMON, "policy_kwargs": LOGSTD.format(-1.0)},
             env_kwargs={} if batched else env_kwargs,
-            run_dir=RUNS / name,
+            run_dir=RUNS / name / "TowerCrane-v1" / f"seed{seed}",
         )
     return out
 
@@ -94,7 +100,7 @@ def report(variants: dict[str, TrainConfig], command: str) -> str:
         "tower_v1_val (0 = operator only, 1 = DPF), the deterministic policy, batched backend for",
         "rate-mode policies and PyBullet for target_offset. Residual runs: PPO on v1 (filtered) DPF,",
         "scale 0.5, 8 envs x 256 steps per rollout, batch 256, 10 epochs; everything else as",
-        "configs/hyperparams/ppo.yaml. From scratch: the same with log_std_init -1.",
+        "configs/hyperparams/ppo.yaml (log_std_init 0). From scratch: the same with log_std_init -1.",
         "",
         "| variant | change | env steps | score at 0 | best score (at step) | last score | wall s |",
         "|---|---|---|---|---|---|---|",
