@@ -325,7 +325,7 @@ def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):
         ({"env_id": "crane_rl/NoSuchCrane-v0"}, "TrainConfig.env_id: unknown env id 'crane_rl/NoSuchCrane-v0'"),
         ({"n_envs": 0}, "TrainConfig.n_envs must be an integer >= 1 or None, got 0"),
         ({"timesteps": "many"}, "TrainConfig.timesteps must be an integer >= 1 or None, got 'many'"),
-        ({"eval_episodes": -1}, "TrainConfig.eval_episodes must be an integer >= 0, got -1"),
+        ({"eval_episodes": -1}, "TrainConfig.eval_episodes must be an integer >= 0 or None, got -1"),
         ({"residual": "yes"}, "TrainConfig.residual must be true or false, got 'yes'"),
         ({"residual_base": "ppo.zip"}, "TrainConfig.residual_base must be a built-in reference policy ['zero', 'dpf'"),
         ({"residual_scale": 0.0}, "TrainConfig.residual_scale must be a positive number, got 0.0"),
