@@ -12,6 +12,11 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
                         (SAC; only the latest buffer is kept); ``resume`` continues from the latest
     evaluations.npz     return selection: EvalCallback's log;  tb/  TensorBoard logs
 
+Model selection (``TrainConfig.selection``): on the v1 ids the IQM benchmark-v1 score of the
+deterministic policy on the val suite, every ``eval_freq`` steps on the batched backend
+(:class:`~crane_rl.baselines.callbacks.ScoreEval`: the leaderboard's score, not the shaped return);
+on v0 the mean validation return (SB3's EvalCallback on pinned PyBullet episodes).
+
 A resumed run keeps the run's stored hyperparameters and n_envs (a different ``n_envs`` is
 refused); its algo, env, seed, residual settings and env kwargs must match the stored ones. A
 corrupt latest checkpoint (or one with a missing companion) is skipped with a warning and the
