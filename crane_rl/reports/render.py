@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 from crane_rl.baselines import make_policy
+from crane_rl.baselines.factory import policy_env_kwargs
 from crane_rl.tasks.suites import load_suite
 from crane_rl.util.checks import int_at_least
 from crane_rl.util.commands import add_command
@@ -68,7 +69,7 @@ def rollout(policy: str, suite: str, scenario: int, stride: int | None, allow_pi
         raise ValueError(f"suite {s.name!r} is a training sampler; render a scenario of a frozen suite")
     if not 0 <= scenario < len(s):
         raise ValueError(f"--scenario must be in [0, {len(s) - 1}] for suite {s.name!r}, got {scenario}")
-    env = gym.make(s.env_id, render_mode="rgb_array")
+    env = gym.make(s.env_id, render_mode="rgb_array", **policy_env_kwargs(policy))  # a model's action mode
     try:
         pol = make_policy(policy, env, allow_pickle=allow_pickle)
         spec = dict(s.scenarios[scenario])
