@@ -1,6 +1,7 @@
 # Campaign entry 3 (issue 15, results/campaign/PLAN.md): residual PPO on tuned DPF, ShipCrane-v1,
 # 5 seeds x 5e6 env steps on the batched backend, selected by the IQM v1 score on all of ship_v1_val
-# (every 2.5e5 steps: a ship validation costs about a minute), checkpointed every 1e5 steps.
+# (every 2.5e5 steps: a ship validation costs about a minute), checkpointed every 1e5 steps. gamma 0.998
+# (a 25 s horizon at 20 Hz: 2-3 periods of the 8-12 s ship pendulum; not measured on the ship yet).
 #   nice -n 15 crane-rl sweep configs/sweeps/campaign_ship_residual_ppo.yaml --workers 1
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 name: campaign_ship_residual_ppo
@@ -21,6 +22,7 @@ train_args:
   params:
     n_steps: 256
     batch_size: 256
+    gamma: 0.998
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.5)"
 eval:
   suites: [ship_v1_val]

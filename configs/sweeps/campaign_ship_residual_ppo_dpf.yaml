@@ -19,6 +19,7 @@ train_args:
   params:
     n_steps: 256
     batch_size: 256
+    gamma: 0.998
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.5)"
 eval:
   suites: [ship_v1_val]

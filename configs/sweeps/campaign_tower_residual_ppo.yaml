@@ -1,6 +1,7 @@
 # Campaign entry 1 (issue 15, results/campaign/PLAN.md): residual PPO on tuned DPF, TowerCrane-v1,
 # 5 seeds x 5e6 env steps on the batched backend, selected by the IQM v1 score on all of
-# tower_v1_val (scores.csv every 1e5 steps), checkpointed every 1e5 steps.
+# tower_v1_val (scores.csv every 1e5 steps), checkpointed every 1e5 steps. gamma 0.995 (a 10 s horizon at
+# 20 Hz, 5 periods of the 2 s tower pendulum) and log_std_init -2.5: results/campaign/learnability.md.
 #   nice -n 15 crane-rl sweep configs/sweeps/campaign_tower_residual_ppo.yaml --workers 1
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 # Jobs evaluate their selected model on the val suite only: the test, ood and robust suites are
@@ -23,6 +24,7 @@ train_args:
   params:
     n_steps: 256
     batch_size: 256
+    gamma: 0.995
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.5)"
 eval:
   suites: [tower_v1_val]
