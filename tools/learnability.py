@@ -110,7 +110,7 @@ def report(variants: dict[str, TrainConfig], command: str) -> str:
         if not rows:
             continue
         selection = read_selection(config.resolved_run_dir / "best") or {}
-        change = {k: v for k, v in config.params.items() if k not in COMMON} or config.env_kwargs or "-"
+        change = {**RESIDUAL, **FROM_SCRATCH}[name] or "-"
         lines.append(
             f"| {name} | `{change}` | {rows[-1].env_steps} | {rows[0].iqm_score:.4f} | "
             f"{selection.get('iqm_score', float('nan')):.4f} ({selection.get('num_timesteps', '-')}) | "
