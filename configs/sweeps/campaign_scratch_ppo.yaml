@@ -1,5 +1,7 @@
 # Campaign entry 5 (issue 15, results/campaign/PLAN.md): PPO from scratch on both cranes, 3 seeds x 5e6
-# env steps on the batched backend, selected by the IQM v1 val score, checkpointed every 1e5 steps.
+# env steps, action_mode target_offset (the policy sets the suspension point's offset from the
+# operator's target: 0.75 after 1e5 tower steps where the rate mode ended at 0.00, learnability.md),
+# so PyBullet envs (8 in-process), selected by the IQM v1 val score, checkpointed every 1e5 steps.
 #   nice -n 15 crane-rl sweep configs/sweeps/campaign_scratch_ppo.yaml --workers 1
 name: campaign_scratch_ppo
 out: runs/campaign/scratch_ppo
@@ -10,7 +12,8 @@ residual: [false]
 timesteps: 5000000
 train_args:
   n_envs: 8
-  vec_env: batched
+  vec_env: dummy
+  env_kwargs: {action_mode: target_offset}
   selection: v1-score
   eval_freq: 250000
   checkpoint_freq: 100000

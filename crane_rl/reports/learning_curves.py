@@ -145,7 +145,8 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
             }
         )
     suite = val_suite(env_id).name
-    for name, value in reference_scores(env_id, n_episodes).items():
+    references = reference_scores(env_id, n_episodes)
+    for name, value in references.items():
         for ax in axes:
             ax.axhline(value, ls=REFERENCE_STYLES[name], color="k", lw=1.2, label=f"{name} ({value:.3f})")
         rows.append(
@@ -156,6 +157,8 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     axes[0].set_xlabel("environment steps")
     axes[1].set_xlabel("training wall-clock seconds (validation included)")
     axes[0].set_ylabel(f"IQM v1 score, {n_episodes} scenarios of {suite}\n(0 = operator only, 1 = DPF)")
+    low, high = axes[0].get_ylim()
+    axes[0].set_ylim(low, max(high, max(references.values()) + 0.05 * (high - low)))  # every line in view
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8)
