@@ -40,6 +40,7 @@ RESIDUAL = {
     "residual-logstd-2.5": {"policy_kwargs": LOGSTD.format(-2.5)},
     "residual-logstd-2.5-gamma0.995": {"policy_kwargs": LOGSTD.format(-2.5), "gamma": 0.995},
     "residual-logstd-2.5-gamma0.998": {"policy_kwargs": LOGSTD.format(-2.5), "gamma": 0.998},
+    "residual-logstd-2.5-lr3e-5": {"policy_kwargs": LOGSTD.format(-2.5), "learning_rate": 3e-5},
     "residual-logstd-2.5-no-obs-norm": {
         "policy_kwargs": LOGSTD.format(-2.5),
         "normalize": "{'norm_obs': False, 'norm_reward': True}",
