@@ -6,6 +6,6 @@ ship:
   mpc: {horizon_s: 6.0, knots: 20}
   wave_predictor_file: wave_predictor.json
 tower:
-  weights: {sway: 1.0, tracking: 3.0, accel: 10.0, velocity: 0.0, sway_ref_deg: 1.0}
+  weights: {sway: 1.0, tracking: 0.3, accel: 1.0, velocity: 0.0, sway_ref_deg: 1.0}
   noise: {angle_sd_deg: 0.1, accel_sd: 0.002, disturbance_sd: 0.002}
-  mpc: {horizon_s: 2.0, knots: 20}
+  mpc: {horizon_s: 1.0, knots: 10}
