@@ -5,10 +5,14 @@ control step it solves, warm-started, a quadratic program over a receding horizo
 steps of ``step = horizon_s / knots`` seconds (``crane_rl.control.model_settings.MPCSettings``):
 
 - the model is the sway model discretised at ``step`` (``crane_rl.control.sway_model``), both axes
-  from the Kalman filter's estimate. The causal MPC predicts without a disturbance acceleration:
-  holding the filter's estimate of it over the horizon (it absorbs noise and model error as well
-  as gusts) cost 0.02 of IQM score on tower_v1_val (1.119 against 1.140 without, weights tracking 3,
-  accel 10, 1 s / 20 knots); the privileged MPC is given the gusts' true accelerations;
+  from the Kalman filter's estimate, the offset taken about the current disturbance's equilibrium
+  ``d - e / omega_n^2`` (as the LQG regulates it: a steady force's lean cannot be removed, and
+  chasing it abandons the target). The causal MPC predicts no change of the disturbance; the
+  privileged one is given the gusts' true change over the horizon, both as the acceleration it
+  adds and as the equilibrium it moves (the cost is on ``d_j - r_j``, ``r_j`` = the change over
+  ``omega_n^2``). (A first version added the gusts' absolute accelerations to the shifted state,
+  counting the current gust twice, and failed the operator's job in 19 of 128 tower_v1_test
+  episodes);
 - the decision variables are the suspension point's relative velocity ``z`` at the knots (both
   axes), piecewise linear between them; the cost is the LQR's stage cost at ``step`` plus the
   LQR's cost-to-go as the terminal cost (so a long horizon recovers the LQR when no limit binds);
@@ -83,6 +87,8 @@ class _Horizon:
         hess = r * np.eye(n)
         fx = np.zeros((n, 4))
         fe = np.zeros((n, n))
+        fr = np.zeros((n, n + 1))  # a reference r_j for the offset at knot j: the cost is on d_j - r_j
+        unit_d = np.array([1.0, 0.0, 0.0, 0.0])
         for j in range(1, n + 1):
             su_prev, sx_prev, se_prev = su[j - 1], sx[j - 1], se[j - 1]
             unit = np.zeros(n)
@@ -90,11 +96,14 @@ class _Horizon:
             hess += su_prev.T @ q @ su_prev + np.outer(su_prev.T @ cross, unit) + np.outer(unit, su_prev.T @ cross)
             fx += su_prev.T @ q @ sx_prev + np.outer(unit, cross @ sx_prev)
             fe += su_prev.T @ q @ se_prev + np.outer(unit, cross @ se_prev)
+            fr[:, j - 1] += su_prev.T @ q @ unit_d + unit * (cross @ unit_d)
         hess += su[n].T @ terminal @ su[n]
         fx += su[n].T @ terminal @ sx[n]
         fe += su[n].T @ terminal @ se[n]
+        fr[:, n] += su[n].T @ terminal @ unit_d
         self.hess = 0.5 * (hess + hess.T)
-        self.fx, self.fe = fx, fe
+        self.fx, self.fe, self.fr = fx, fe, fr
+        self.omega_n = model.omega_n
 
 
 class MPCController(LQGController):
@@ -152,24 +161,27 @@ class MPCController(LQGController):
         return super().command(m, sway)
 
     # -- the horizon ---------------------------------------------------------------------------
-    def _future(self, context: StepContext) -> tuple[np.ndarray, np.ndarray]:
-        """The ship's velocity at the suspension point at the knots (n + 1, 2; knot 0 = now) and the
-        disturbance acceleration over each step (n, 2): the gusts' for the privileged MPC, none for
-        the causal one (the module docstring says why)."""
+    def _future(self, context: StepContext) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The ship's velocity at the suspension point at the knots (n + 1, 2; knot 0 = now), the
+        disturbance acceleration over each step (n, 2) and the gusts' change since now at the knots
+        (n + 1, 2). The state is already taken about the current disturbance's equilibrium (the
+        filter's estimate, ``LQGController``), so the causal MPC predicts no change; the privileged
+        one is given the true gusts' change (the module docstring says how the cost follows it)."""
         n = self.settings.knots
         m = self._measurement
-        disturbance = np.zeros((n, 2))
+        none = np.zeros((n, 2)), np.zeros((n + 1, 2))
         if self.preview is not None:
             rates, gusts = self.preview.privileged_preview(self.knot_times)
             ship = np.array([self.suspension.ship_velocity(m.drive_position, m.platform_pose, r) for r in rates])
             ship[0] = context.ship_velocity
-            return ship, gusts[:-1, :2]
+            change = gusts[:, :2] - gusts[0, :2]
+            return ship, change[:-1], change
         if self._predictor_state is not None:
             rates = self._predictor_state.predict_at(self.knot_times)
             ship = np.array([self.suspension.ship_velocity(m.drive_position, m.platform_pose, r) for r in rates])
             ship[0] = context.ship_velocity
-            return ship, disturbance
-        return np.repeat(context.ship_velocity[None, :], n + 1, axis=0), disturbance
+            return ship, *none
+        return np.repeat(context.ship_velocity[None, :], n + 1, axis=0), *none
 
     def _horizon(self, cable_length: float) -> _Horizon:
         key = round(float(cable_length), 2)
@@ -182,8 +194,11 @@ class MPCController(LQGController):
         """Solve the QP; the first piece of its plan for one control period (module docstring)."""
         n = self.settings.knots
         horizon = self._horizon(cable_length)
-        ship, dist = self._future(context)
-        gradient = np.concatenate([horizon.fx @ x[axis] + horizon.fe @ dist[:, axis] for axis in range(2)])
+        ship, dist, change = self._future(context)
+        reference = change / horizon.omega_n**2  # the lean a gust's change moves the equilibrium by
+        gradient = np.concatenate(
+            [horizon.fx @ x[axis] + horizon.fe @ dist[:, axis] - horizon.fr @ reference[:, axis] for axis in range(2)]
+        )
         lower, upper, a_values = self._constraints(context, ship, x[:, 3])
         key = round(float(cable_length), 2)
         if self._solver is None or self._solver_key != key:
