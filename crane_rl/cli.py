@@ -12,6 +12,7 @@ from pathlib import Path
 from crane_rl.baselines.safe_model import add_export_parser
 from crane_rl.baselines.train_cli import add_train_parser
 from crane_rl.control.stability import write_stability_results
+from crane_rl.evaluation.dataset import add_dataset_parser
 from crane_rl.evaluation.evaluate import add_evaluate_parser
 from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 from crane_rl.evaluation.quickstart import run_quickstart
@@ -111,6 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_curves_parser(sub)
     add_sweep_parser(sub)
     add_render_parser(sub)
+    add_dataset_parser(sub)
     return parser
 
 

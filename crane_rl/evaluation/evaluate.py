@@ -90,7 +90,9 @@ from crane_rl.util.provenance import provenance
 __all__ = [
     "EvaluationError",
     "EvalResult",
+    "Episode",
     "evaluate",
+    "play_episode",
     "run_episode",
     "add_evaluate_parser",
     "run_name",
@@ -150,7 +152,7 @@ def _looks_like_path(name: str) -> bool:
     return os.sep in name or "/" in name or name.endswith((".zip", ".pkl", ".pt")) or Path(name).exists()
 
 
-def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
+def build_env_and_policy(env_id: str, policy_name: str, allow_pickle: bool = False):
     """Env and policy (in the main process for the pre-flight check, and in every worker)."""
     env = gym.make(env_id)
     try:
@@ -161,7 +163,8 @@ def _build(env_id: str, policy_name: str, allow_pickle: bool = False):
     return env, policy
 
 
-def _check_policy_name(policy: str) -> None:
+def check_policy_name(policy: str) -> None:
+    """Refuse a policy path that does not exist (before any env is built); names are checked by make_policy."""
     if policy in POLICY_NAMES:
         return
     if ":" in policy and not Path(policy).exists() and not re.match(r"^[A-Za-z]:[\\/]", policy):
@@ -181,25 +184,55 @@ def _as_action(action, shape: tuple[int, ...], policy_name: str) -> np.ndarray:
     return a
 
 
+@dataclass
+class Episode:
+    """One pinned episode as it was played: what the policy saw and did, and what the env said.
+
+    ``observations`` holds the reset observation and one per step (``T + 1`` rows), the others one
+    entry per step; ``infos`` are the step infos with the step's ``reward`` added (what the metric
+    modules read), ``reset_info`` the reset's."""
+
+    observations: list[np.ndarray]
+    actions: list[np.ndarray]
+    rewards: list[float]
+    terminations: list[bool]
+    truncations: list[bool]
+    reset_info: dict
+    infos: list[dict]
+
+
+def play_episode(env, policy, scenario: dict, seed: int, policy_name: str = "policy") -> Episode:
+    """One pinned episode: ``env.reset(seed=seed, options={"scenario": scenario})``, then the policy's
+    deterministic actions until the env terminates or truncates (the one episode loop of the benchmark:
+    evaluation and datasets play the same episodes)."""
+    obs, reset_info = env.reset(seed=int(seed), options={"scenario": dict(scenario)})
+    shape = tuple(env.action_space.shape)
+    state = None
+    start = True
+    episode = Episode([obs], [], [], [], [], dict(reset_info), [])
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+        start = False
+        action = _as_action(action, shape, policy_name)
+        obs, reward, terminated, truncated, info = env.step(action)
+        info = dict(info)
+        info["reward"] = reward
+        episode.observations.append(obs)
+        episode.actions.append(action)
+        episode.rewards.append(float(reward))
+        episode.terminations.append(bool(terminated))
+        episode.truncations.append(bool(truncated))
+        episode.infos.append(info)
+        if terminated or truncated:
+            return episode
+
+
 def run_episode(
     env, policy, scenario: dict, seed: int, policy_name: str = "policy", metrics: ModuleType = M
 ) -> dict[str, Any]:
     """One pinned episode; returns its metrics (``metrics.episode_metrics``: the env's benchmark version's)."""
     base = env.unwrapped
-    obs, _ = env.reset(seed=int(seed), options={"scenario": dict(scenario)})
-    shape = tuple(env.action_space.shape)
-    state = None
-    start = True
-    records = []
-    while True:
-        action, state = policy.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
-        start = False
-        obs, reward, terminated, truncated, info = env.step(_as_action(action, shape, policy_name))
-        info = dict(info)
-        info["reward"] = reward
-        records.append(info)
-        if terminated or truncated:
-            break
+    records = play_episode(env, policy, scenario, seed, policy_name).infos
     return metrics.episode_metrics(
         records,
         dt=base.control_dt,
@@ -215,7 +248,7 @@ _WORKER: dict[str, Any] = {}
 def _worker_init(env_id: str, policy_name: str, allow_pickle: bool = False, parent: int | None = None) -> None:
     die_with_parent(parent)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    env, policy = _build(env_id, policy_name, allow_pickle)
+    env, policy = build_env_and_policy(env_id, policy_name, allow_pickle)
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(1)
     _WORKER.update(env=env, policy=policy, name=policy_name, metrics=metric_module(env_id))
@@ -381,7 +414,7 @@ def evaluate(
             f"the references); evaluate {policy!r} under another --label"
         )
     name = run_name(label, seed_label)
-    _check_policy_name(policy)
+    check_policy_name(policy)
     folder = None if out_dir is None else Path(out_dir) / s.name / ("" if n == n_suite else "partial")
     with _result_lock(folder, name, force=force or n != n_suite):
         return _evaluate_locked(
@@ -435,7 +468,7 @@ def _evaluate_locked(
     # Pre-flight: build env and policy here and take one action, so that a missing or corrupt model
     # or a wrong action shape fails before any work and before anything is written.
     try:
-        env, pol = _build(s.env_id, policy, allow_pickle)
+        env, pol = build_env_and_policy(s.env_id, policy, allow_pickle)
     except Exception as exc:  # noqa: BLE001 - any load failure is the user's input
         raise EvaluationError(f"cannot build policy {policy!r} for {s.env_id}: {type(exc).__name__}: {exc}") from exc
     jobs = [(i, dict(s.scenarios[i]), int(s.seeds[i])) for i in range(n)]
