@@ -59,6 +59,7 @@ __all__ = [
     "WeightsFormatError",
     "WeightsPolicy",
     "add_export_parser",
+    "check_export_target",
     "export_model",
     "export_sb3_zip",
     "export_weights",
@@ -643,6 +644,14 @@ def _self_check(original, exported: WeightsPolicy, obs_shape, normalization: dic
             )
 
 
+def check_export_target(out: Path, overwrite: bool) -> None:
+    """Refuse an output folder that is a file, or not empty without ``overwrite`` (before any work)."""
+    if out.exists() and not out.is_dir():
+        raise WeightsFormatError(f"{out} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise WeightsFormatError(f"{out} is not empty; choose a new folder or pass overwrite=True (--force)")
+
+
 def export_model(
     model,
     vec_normalize,
@@ -671,10 +680,7 @@ def export_model(
                 f"{list(RESIDUAL_BASES)}; the weights-only format cannot reference other models"
             )
         residual = {"base": str(residual["base"]), "scale": float(residual["scale"])}
-    if out.exists() and not out.is_dir():
-        raise WeightsFormatError(f"{out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise WeightsFormatError(f"{out} is not empty; choose a new folder or pass overwrite=True (--force)")
+    check_export_target(out, overwrite)
 
     obs_space, act_space = model.observation_space, model.action_space
     obs_shape = [int(x) for x in obs_space.shape]

@@ -9,6 +9,7 @@ import json
 import sys
 from pathlib import Path
 
+from crane_rl.baselines.bc import add_bc_parser
 from crane_rl.baselines.safe_model import add_export_parser
 from crane_rl.baselines.train_cli import add_train_parser
 from crane_rl.control.stability import write_stability_results
@@ -113,6 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_sweep_parser(sub)
     add_render_parser(sub)
     add_dataset_parser(sub)
+    add_bc_parser(sub)
     return parser
 
 
