@@ -77,13 +77,13 @@ def test_dataset_metadata_names_its_origin(quick_dataset, monkeypatch):
 
 
 def test_training_distribution_episodes_are_pinned(tmp_path, monkeypatch):
-    """On a *_train suite the sampler's scenario of seed i is recorded and replays the episode."""
-    out = tmp_path / "train"
+    """On a *_train suite the sampler's scenario of seed i is recorded and replays the episode (written
+    to a relative --out, as the README's commands do)."""
+    monkeypatch.chdir(tmp_path)
     assert (
-        main(["dataset", "dpf", "--suite", "tower_v1_train", "--episodes", "1", "--out", str(out), "--no-progress"])
-        == 0
+        main(["dataset", "dpf", "--suite", "tower_v1_train", "--episodes", "1", "--out", "train", "--no-progress"]) == 0
     )
-    dataset = _load(out, monkeypatch, "crane_rl/tower_v1_train/dpf-v0")
+    dataset = _load(tmp_path / "train", monkeypatch, "crane_rl/tower_v1_train/dpf-v0")
     (meta,) = dataset.storage.get_episode_metadata([0])
     assert meta["seed"] == 0 and meta["scenario_id"] == "tower_v1_train-seed0"
     observations, actions = _fresh_rollout("crane_rl/TowerCrane-v1", 0, meta["options"])

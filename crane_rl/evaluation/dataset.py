@@ -240,7 +240,8 @@ def write_dataset(
 def _write(minari, buffers, scenarios, env: gym.Env, s: Suite, policy: str, label: str, dataset_id: str, out: Path):
     """Write the dataset into a staging folder beside ``out``, then move it into place."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    # absolute: Minari joins MINARI_DATASETS_PATH with the dataset id and resolves it more than once
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent.resolve()))
     policy_path = Path(policy)
     record = to_json_safe(
         {
