@@ -7,7 +7,7 @@ Layout (each module imports only those above it in this list):
 * ``hyperparams``: rl-zoo3 YAML hyperparameters;  ``runfiles``: a run folder's files and checkpoints
 * ``training_envs``: training and validation envs;  ``callbacks``: SB3 callbacks (needs SB3)
 * ``loading``: reloading your own (pickled) runs;  ``safe_model``: weights-only models
-* ``factory``: ``make_policy`` (name or path -> policy)
+* ``factory``: ``make_policy`` (name or path -> policy);  ``bc``: behaviour cloning of a Minari dataset
 * ``train_config``: ``TrainConfig``;  ``training``: ``train(config)``;  ``train_cli``: ``crane-rl train``
 
 Importing this package needs neither torch nor Stable-Baselines3; training and loading models do.

@@ -31,7 +31,7 @@ def _git(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def _submission_block() -> str:
     readme = (ROOT / "README.md").read_text()
-    section = re.search(r"^### Submitting an agent\n(.*?)(?=^##)", readme, flags=re.S | re.M)
+    section = re.search(r"^### Submitting an agent\n(.*?)(?=^##|\Z)", readme, flags=re.S | re.M)
     assert section, "README.md has no '### Submitting an agent' section"
     block = re.search(r"```bash\n(.*?)```", section.group(1), flags=re.S)
     assert block, "the submission section has no ```bash block"
