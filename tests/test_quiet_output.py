@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 
@@ -15,8 +16,12 @@ CHATTER = ("pybullet build time", "argv[0]=")
     [
         ["evaluate", "zero", "--suite", "tower_quick", "--episodes", "1", "--workers", "2", "--no-progress"],
         ["evaluate", "dpf", "--suite", "tower_quick", "--episodes", "1", "--workers", "1", "--no-progress"],
+        pytest.param(
+            ["dataset", "dpf", "--suite", "tower_v1_quick", "--episodes", "1", "--no-progress"],
+            marks=pytest.mark.skipif(importlib.util.find_spec("minari") is None, reason="the data extra"),
+        ),
     ],
-    ids=["worker-processes", "in-process"],
+    ids=["worker-processes", "in-process", "dataset"],
 )
 def test_cli_prints_no_pybullet_start_up_lines(argv, tmp_path):
     out = subprocess.run(
