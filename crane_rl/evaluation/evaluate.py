@@ -128,6 +128,7 @@ _NOT_EPISODE_CODE = (
     "evaluation/quickstart.py",
     "evaluation/tune_dpf.py",
     "evaluation/in_process.py",
+    "evaluation/dataset.py",
 )
 _SUBPACKAGES = ("envs/", "baselines/", "configs/")
 _LABEL_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
