@@ -9,9 +9,11 @@ import json
 import sys
 from pathlib import Path
 
+from crane_rl.baselines.bc import add_bc_parser
 from crane_rl.baselines.safe_model import add_export_parser
 from crane_rl.baselines.train_cli import add_train_parser
 from crane_rl.control.stability import write_stability_results
+from crane_rl.evaluation.dataset import add_dataset_parser
 from crane_rl.evaluation.evaluate import add_evaluate_parser
 from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 from crane_rl.evaluation.quickstart import run_quickstart
@@ -117,6 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_render_parser(sub)
     add_fit_parser(sub)
     add_controller_cost_parser(sub)
+    add_dataset_parser(sub)
+    add_bc_parser(sub)
     return parser
 
 
