@@ -21,7 +21,9 @@ def main(path: str = "results/v1/leaderboard.csv") -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in table.itertuples():
-        seeds = f"{r.n_seeds}" + ("" if r.ranked else " (not ranked)")
+        flag = getattr(r, "privileged", False)
+        privileged = not pd.isna(flag) and bool(flag)
+        seeds = f"{r.n_seeds}" + (" (privileged)" if privileged else "" if r.ranked else " (not ranked)")
         print(
             f"| {r.suite} | {r.entry} | {seeds} | {r.iqm_score:.2f} [{r.ci_low:.2f}, {r.ci_high:.2f}] | "
             f"{r.poi_vs_dpf:.2f} | {_cell(r.poi_vs_dpf_tuned, '.2f')} | {r.n_failed}/{r.n_episodes} | "
