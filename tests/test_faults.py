@@ -32,6 +32,7 @@ from crane_rl.baselines import TrainConfig, train
 from crane_rl.baselines.runfiles import checkpoints
 from crane_rl.evaluation.evaluate import EvaluationError, evaluate
 from crane_rl.evaluation.leaderboard import LeaderboardError, build_leaderboard, collect
+from crane_rl.evaluation.leaderboard.verify import reproduces
 from crane_rl.evaluation.sweep import run_sweep
 from crane_rl.evaluation.sweep.config import SweepError
 from crane_rl.util.checks import LimitError
@@ -279,6 +280,13 @@ def test_consistent_tampering_passes_checks_but_fails_verify(published, tmp_path
     collect(folder.parent)  # every file agrees with the others...
     with pytest.raises(LeaderboardError, match=r"dpf\.json: tower_quick-00\d does not reproduce: rms_sway_deg"):
         build_leaderboard(folder.parent, None, n_boot=10, verify=True, sample=1)
+
+
+def test_verify_tolerates_the_last_bits_a_cpu_changes_but_not_an_edit():
+    assert reproduces(2.5850525480838114, 2.585052548083812)  # two CPUs' SIMD kernels, one episode
+    assert reproduces(None, float("nan"))
+    assert not reproduces(2.585, 2.585 * (1 + 1e-5))
+    assert not reproduces(1.0, float("nan"))
 
 
 @pytest.mark.slow

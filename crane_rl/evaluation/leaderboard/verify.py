@@ -2,11 +2,13 @@
 
 The integrity checks (:mod:`~crane_rl.evaluation.leaderboard.integrity`) catch files that disagree
 with each other; a result edited consistently (CSV, summary and ``csv_sha256`` together) passes
-them. Evaluations are deterministic (a pinned scenario, its seed, a deterministic policy: the
-archived rows reproduce bit for bit), so the proof is to run the episodes again: for every run,
-``sample`` of its scenarios (all with ``sample=None``; chosen with ``seed``) are re-evaluated
-from the policy its summary records (a reference name or a model folder, relative to the
-working directory as written) and every metric must equal the CSV's. A model folder that no
+them. Evaluations are deterministic (a pinned scenario, its seed, a deterministic policy), so the
+proof is to run the episodes again: for every run, ``sample`` of its scenarios (all with
+``sample=None``; chosen with ``seed``) are re-evaluated from the policy its summary records (a
+reference name or a model folder, relative to the working directory as written) and every metric
+must equal the CSV's to :data:`REPRODUCE_RTOL`. Not bit for bit: numpy's SIMD kernels and torch's
+matrix kernels differ in the last bit between CPU types, which moves a re-run on another machine by
+~1e-15 (references) to ~1e-8 (learned agents) relative; an edited number is far outside that. A model folder that no
 longer hashes to the recorded ``policy_sha256`` (today's file set, or the one before weights were
 hashed) is a note, not a refusal: its metadata may have changed since (the v0 residual models'
 ``model.json`` did) while its actions did not, and the re-run is the proof. Pickled SB3 models are
@@ -15,6 +17,7 @@ re-run only with ``allow_pickle``.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import gymnasium as gym
@@ -28,7 +31,19 @@ from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.scoring.versions import metric_module
 from crane_rl.tasks.suites import load_suite
 
-__all__ = ["verify_runs"]
+__all__ = ["REPRODUCE_RTOL", "reproduces", "verify_runs"]
+
+#: how close a re-run metric must be to the recorded one (module docstring: CPUs differ in the last bit)
+REPRODUCE_RTOL = 1e-6
+
+
+def reproduces(again: object, recorded: object) -> bool:
+    """A re-run metric equal to the recorded one to :data:`REPRODUCE_RTOL` (NaN/None equal to each other)."""
+    if same_number(again, recorded):
+        return True
+    x = float("nan") if again is None else float(again)
+    y = float("nan") if recorded is None else float(recorded)
+    return math.isclose(x, y, rel_tol=REPRODUCE_RTOL, abs_tol=1e-12)
 
 
 def _hash_note(run: Run) -> str | None:
@@ -86,7 +101,7 @@ def verify_runs(
                     i = index[sid]
                     again = run_episode(run_env, policy, spec.scenarios[i], spec.seeds[i], policy_name, metrics)
                     n_run += 1
-                    differ = [k for k in metrics.METRIC_NAMES if not same_number(again[k], run.episodes[sid][k])]
+                    differ = [k for k in metrics.METRIC_NAMES if not reproduces(again[k], run.episodes[sid][k])]
                     if differ:
                         k = differ[0]
                         problems.append(
