@@ -186,7 +186,10 @@ def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task
             {"train_args": {"n_envs": "two"}},
             "bad train_args (TrainConfig.n_envs must be an integer >= 1 or None, got 'two')",
         ),
-        ({"train_args": {"residual_base": "my.zip"}}, "TrainConfig.residual_base must be a built-in causal reference policy"),
+        (
+            {"train_args": {"residual_base": "my.zip"}},
+            "TrainConfig.residual_base must be a built-in causal reference policy",
+        ),
         ({"train_args": {"env_kwargs": {"episode_z": 2.0}}}, "cannot make crane_rl/TowerCrane-v0 with env_kwargs"),
         ({"algo_args": {"ppo": {"params": {"n_stepz": 64}}}}, "unknown hyperparameter key(s) ['n_stepz'] for ppo"),
         ({"algo_args": {"dqn": {}}}, "algo_args: unknown algo(s) ['dqn']"),

@@ -327,7 +327,10 @@ def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):
         ({"timesteps": "many"}, "TrainConfig.timesteps must be an integer >= 1 or None, got 'many'"),
         ({"eval_episodes": -1}, "TrainConfig.eval_episodes must be an integer >= 0 or None, got -1"),
         ({"residual": "yes"}, "TrainConfig.residual must be true or false, got 'yes'"),
-        ({"residual_base": "ppo.zip"}, "TrainConfig.residual_base must be a built-in causal reference policy ['zero', 'dpf'"),
+        (
+            {"residual_base": "ppo.zip"},
+            "TrainConfig.residual_base must be a built-in causal reference policy ['zero', 'dpf'",
+        ),
         ({"residual_scale": 0.0}, "TrainConfig.residual_scale must be a positive number, got 0.0"),
         ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of ['subproc', 'dummy', 'batched'], got 'threads'"),
         ({"env_kwargs": '{"episode_s": 2}'}, "TrainConfig.env_kwargs must be a mapping with string keys"),
