@@ -31,7 +31,8 @@ def policy_env_kwargs(name: str) -> dict[str, Any]:
 def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):
     """Build a policy by name: ``"zero"``, ``"dpf"`` (the thesis's gains for this env),
     ``"dpf-tuned"`` (gains tuned on the train and val suites, ``configs/dpf_tuned.yaml``),
-    ``"dpf-unfiltered"`` (the thesis's gains without the v1 measurement filter), a path
+    ``"dpf-unfiltered"`` (the thesis's gains without the v1 measurement filter), ``"lqr"``,
+    ``"mpc"`` or the privileged ``"preview-mpc"`` (``crane_rl.baselines.model_based``), a path
     to a weights-only model folder (``model.json``, made by ``crane-rl export-weights``; loaded
     without unpickling), a path to a saved SB3 model (``model.zip`` or its run folder; only with
     ``allow_pickle=True``, since unpickling can run arbitrary code: your own runs only), or
