@@ -135,8 +135,9 @@ def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypa
     Bit for bit only on the same CPU: numpy picks its SIMD kernels (sin, cos, exp) by the CPU's
     instruction set, and those differ in the last bit between, say, AVX2 and AVX-512 machines (so do
     torch's matrix kernels). The rows were written on one such machine; on another (an AVX2-only AMD
-    EPYC) the references' rows agree to ~1e-15 relative after a 20 s tower episode, the learned
-    agents' to ~1e-8 (the episode amplifies the network's last-bit differences)."""
+    EPYC) the references' rows agree to ~1e-15 relative after a 20 s tower episode, these learned
+    agents' to ~1e-8 (the episode amplifies the network's last-bit differences; the chattering
+    residual SAC agents of the archive to a few 1e-6, which ``leaderboard --verify`` allows)."""
     folder = ROOT / "results" / ("v1" if "_v1_" in suite else "v0") / "eval"
     committed = (folder / suite / f"{row}.csv").read_text().splitlines()
     monkeypatch.chdir(ROOT)  # the rows name their models relative to the repository root

@@ -285,7 +285,7 @@ def test_consistent_tampering_passes_checks_but_fails_verify(published, tmp_path
 def test_verify_tolerates_the_last_bits_a_cpu_changes_but_not_an_edit():
     assert reproduces(2.5850525480838114, 2.585052548083812)  # two CPUs' SIMD kernels, one episode
     assert reproduces(None, float("nan"))
-    assert not reproduces(2.585, 2.585 * (1 + 1e-5))
+    assert not reproduces(2.585, 2.585 * (1 + 1e-3))
     assert not reproduces(1.0, float("nan"))
 
 

@@ -8,7 +8,8 @@ proof is to run the episodes again: for every run, ``sample`` of its scenarios (
 reference name or a model folder, relative to the working directory as written) and every metric
 must equal the CSV's to :data:`REPRODUCE_RTOL`. Not bit for bit: numpy's SIMD kernels and torch's
 matrix kernels differ in the last bit between CPU types, which moves a re-run on another machine by
-~1e-15 (references) to ~1e-8 (learned agents) relative; an edited number is far outside that. A model folder that no
+~1e-15 (references) to a few 1e-6 (the archived residual SAC agents, whose chattering amplifies
+it) relative; an edited number (the tampering test scales one by 1%) is far outside that. A model folder that no
 longer hashes to the recorded ``policy_sha256`` (today's file set, or the one before weights were
 hashed) is a note, not a refusal: its metadata may have changed since (the v0 residual models'
 ``model.json`` did) while its actions did not, and the re-run is the proof. Pickled SB3 models are
@@ -34,7 +35,7 @@ from crane_rl.tasks.suites import load_suite
 __all__ = ["REPRODUCE_RTOL", "reproduces", "verify_runs"]
 
 #: how close a re-run metric must be to the recorded one (module docstring: CPUs differ in the last bit)
-REPRODUCE_RTOL = 1e-6
+REPRODUCE_RTOL = 1e-4
 
 
 def reproduces(again: object, recorded: object) -> bool:
