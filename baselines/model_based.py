@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from crane_rl.baselines.observation import measurement_from_observation
 from crane_rl.control.law import DPFMeasurement
 from crane_rl.control.lqg import LQGController
 from crane_rl.control.model_settings import load_model_based_settings
@@ -61,18 +62,7 @@ class ModelBasedPolicy:
         self._controllers: list[Any] = []
 
     def _measurement(self, obs: np.ndarray) -> tuple[DPFMeasurement, np.ndarray]:
-        ix = self.index
-        measurement = DPFMeasurement(
-            operator_position=obs[ix["operator_position"]],
-            operator_rate=obs[ix["operator_rate"]],
-            drive_position=obs[ix["drive_position"]],
-            drive_rate=obs[ix["drive_rate"]],
-            cable_length=float(obs[ix["cable_length"]][0]),
-            platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
-            platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
-            platform_accel=obs[ix["ship_accel"]] if self.is_ship else None,
-        )
-        return measurement, obs[ix["sway"]]
+        return measurement_from_observation(obs, self.index, self.is_ship), obs[self.index["sway"]]
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(obs, dtype=np.float64)

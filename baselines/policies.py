@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 from crane_rl.baselines.model_based import MODEL_BASED_NAMES, PRIVILEGED_NAMES, make_model_based
+from crane_rl.baselines.observation import measurement_from_observation
 from crane_rl.control.batched_law import batched_command
 from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
-from crane_rl.control.law import DPFMeasurement
 
 #: The built-in reference policies, by name (the one list: evaluation, residual bases and the
 #: weights-only format derive theirs from it): DPF's and the model-based ones (``model_based``).
@@ -133,17 +133,8 @@ class DPFPolicy(_BatchPolicy):
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         ix = self.index
-        operator_rate = obs[ix["operator_rate"]]
-        measurement = DPFMeasurement(
-            operator_position=obs[ix["operator_position"]],
-            operator_rate=operator_rate,
-            drive_position=obs[ix["drive_position"]],
-            drive_rate=obs[ix["drive_rate"]],
-            cable_length=float(obs[ix["cable_length"]][0]),
-            platform_pose=obs[ix["ship_pose"]] if self.is_ship else np.zeros(6),
-            platform_rate=obs[ix["ship_rate"]] if self.is_ship else None,
-            platform_accel=obs[ix["ship_accel"]] if self.is_ship else None,
-        )
+        measurement = measurement_from_observation(obs, ix, self.is_ship)
+        operator_rate = measurement.operator_rate
         history = np.column_stack([obs[ix["sway_in_history"]], obs[ix["sway_out_history"]]])
         rate = self._law(measurement.cable_length).command(measurement, history)
         return np.clip((rate - operator_rate) / self.rate_max, -1.0, 1.0)
