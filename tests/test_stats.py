@@ -62,6 +62,28 @@ def test_probability_of_improvement():
         stats.probability_of_improvement(x, y[:, :3])
 
 
+def test_paired_difference_ci_cancels_the_shared_scenario_spread():
+    rng = np.random.default_rng(3)
+    y = rng.normal(scale=10.0, size=(1, 40))  # scenarios differ far more than the entries do
+    x = y + 0.1
+    point, lo, hi = stats.paired_difference_ci(x, y, n_boot=300, rng=0)
+    assert point == pytest.approx(stats.iqm(x) - stats.iqm(y))
+    assert lo == pytest.approx(0.1) and hi == pytest.approx(0.1)  # same draws for both: only the shift is left
+    # unpaired, the same shift would be lost in the scenario spread
+    _, ulo, uhi = stats.stratified_bootstrap_ci(y, n_boot=300, rng=0)
+    assert uhi - ulo > 10 * (hi - lo + 0.1)
+    # seeds of X vary: the interval covers the shift and stays above 0
+    xs = y + 0.1 + rng.normal(scale=0.05, size=(5, 40))
+    point, lo, hi = stats.paired_difference_ci(xs, y, n_boot=500, rng=1)
+    assert 0.0 < lo < 0.1 < hi
+    point, lo, hi = stats.paired_difference_ci(y, xs, n_boot=500, rng=1)  # and the reverse is below 0
+    assert hi < 0.0
+    with pytest.raises(ValueError, match="same tasks"):
+        stats.paired_difference_ci(x, y[:, :3])
+    with pytest.raises(ValueError, match="NaN"):
+        stats.paired_difference_ci(x * np.nan, y)
+
+
 def test_performance_profile():
     s = np.array([[0.0, 0.5, 1.0, 1.5]])
     np.testing.assert_allclose(stats.performance_profile(s, [-1.0, 0.25, 1.0, 2.0]), [1.0, 0.75, 0.25, 0.0])

@@ -19,6 +19,11 @@ controller has one run), columns the scenarios of a suite, aligned across entrie
   scenario: X's runs on scenario j are only compared with Y's runs on scenario j.
   :func:`probability_of_improvement_ci` bootstraps it the same two-stage way, resampling X's and Y's
   runs independently within each (shared) drawn scenario.
+- :func:`paired_difference_ci`: the difference of a statistic (the IQM) between two entries and its
+  interval, paired by scenario: every replicate draws one sample of scenarios for both entries
+  (then each entry's runs within it), so the scenario-to-scenario spread both share cancels and
+  the interval says whether X's IQM is above Y's on this distribution of seas. It is the
+  comparison the learned entries are judged by against tuned DPF.
 - :func:`performance_profile`: fraction of runs x tasks with score > tau (rliable's score
   distribution), with an optional bootstrap band.
 """
@@ -35,6 +40,7 @@ __all__ = [
     "stratified_bootstrap_ci",
     "probability_of_improvement",
     "probability_of_improvement_ci",
+    "paired_difference_ci",
     "performance_profile",
     "as_generator",
 ]
@@ -166,6 +172,35 @@ def probability_of_improvement_ci(
     alpha = 1.0 - confidence
     low, high = np.quantile(reps, [alpha / 2, 1.0 - alpha / 2])
     return float(_poi(a[None], b[None])[0]), float(low), float(high)
+
+
+def paired_difference_ci(
+    x,
+    y,
+    statistic: Statistic = "iqm",
+    n_boot: int = 2000,
+    confidence: float = 0.95,
+    rng: np.random.Generator | int | None = None,
+) -> tuple[float, float, float]:
+    """``(point, low, high)`` of ``statistic(x) - statistic(y)`` for ``x`` (n, T) and ``y`` (m, T)
+    aligned by task (scenario), with a paired percentile bootstrap: each replicate resamples the
+    scenarios once for both, then X's and Y's runs independently within each drawn scenario. An
+    interval whose low end is above 0 says X's statistic beats Y's on the scenario distribution
+    (with a deterministic Y of one run, only the scenarios and X's seeds vary)."""
+    a, b = _matrix(x, "x"), _matrix(y, "y")
+    if a.shape[1] != b.shape[1]:
+        raise ValueError(f"x and y must have the same tasks (columns): {a.shape[1]} != {b.shape[1]}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    if n_boot < 1:
+        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+    gen = as_generator(rng)
+    tasks, runs_x = _draw(gen, n_boot, a.shape[0], a.shape[1], resample_tasks=True)
+    runs_y = gen.integers(0, b.shape[0], size=(n_boot, b.shape[0], b.shape[1]))
+    reps = _apply(statistic, a[runs_x, tasks[:, None, :]]) - _apply(statistic, b[runs_y, tasks[:, None, :]])
+    alpha = 1.0 - confidence
+    low, high = np.quantile(reps, [alpha / 2, 1.0 - alpha / 2])
+    return _point(statistic, a) - _point(statistic, b), float(low), float(high)
 
 
 def performance_profile(

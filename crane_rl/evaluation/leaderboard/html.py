@@ -31,6 +31,7 @@ COLUMNS = (
     ("95% CI", "ci_low", None),
     ("P(>DPF)", "poi_vs_dpf", ".2f"),
     ("P(>tuned DPF)", "poi_vs_dpf_tuned", ".2f"),
+    ("IQM - tuned DPF", "iqm_diff_vs_dpf_tuned", "+.3f"),
     ("failed", "n_failed", "d"),
     ("median RMS sway (deg)", "median_rms_sway_deg", ".3f"),
     ("median tracking (m)", "median_tracking_rms_m", ".3f"),

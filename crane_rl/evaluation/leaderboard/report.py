@@ -62,6 +62,9 @@ CSV_COLUMNS = (
     "poi_vs_dpf_tuned",
     "poi_tuned_ci_low",
     "poi_tuned_ci_high",
+    "iqm_diff_vs_dpf_tuned",
+    "diff_tuned_ci_low",
+    "diff_tuned_ci_high",
     "n_failed",
     "n_episodes",
     "median_rms_sway_deg",
@@ -99,6 +102,13 @@ def _f(x: float, fmt: str) -> str:
     return "-" if not np.isfinite(x) else format(x, fmt)
 
 
+def _interval(r: dict, point: str, prefix: str, fmt: str) -> str:
+    """``point [low, high]`` of row ``r`` (``-`` where the suite has no tuned DPF row)."""
+    if not np.isfinite(r[point]):
+        return "-"
+    return f"{r[point]:{fmt}} [{r[prefix + '_ci_low']:{fmt}}, {r[prefix + '_ci_high']:{fmt}}]"
+
+
 _SCORE_TEXT = {
     0: (
         "**Score** (per episode, higher is better): `(1 - r) / (1 - r_DPF)` with `r = S / S_zero` on the same "
@@ -128,6 +138,10 @@ HEADROOM = (
 )
 
 
+#: the entries a comparison against tuned DPF does not count (the operator-only crane, the references)
+HEADROOM_REFERENCES = ("zero", "dpf", "dpf-tuned")
+
+
 def _headroom_line(sr: list[dict]) -> list[str]:
     """``zero 0 -> DPF 1 -> tuned DPF -> LQG -> MPC -> privileged preview`` with the suite's IQM scores."""
     by_entry = {r["entry"]: r for r in sr}
@@ -135,6 +149,22 @@ def _headroom_line(sr: list[dict]) -> list[str]:
         return []
     steps = [f"{label} {by_entry[e]['iqm_score']:.2f}" for e, label in HEADROOM if e in by_entry]
     return ["Headroom (IQM score): " + " -> ".join(steps) + ".", ""]
+
+
+def _comparison_line(sr: list[dict]) -> list[str]:
+    """Which ranked, causal entries beat tuned DPF by the paired interval, out of how many were compared
+    (every comparison at 95% may claim by chance, so the count of comparisons belongs to the claim)."""
+    compared = [
+        r for r in sr if r["ranked"] and r["entry"] not in HEADROOM_REFERENCES and np.isfinite(r["diff_tuned_ci_low"])
+    ]
+    if not compared:
+        return []
+    above = [r["entry"] for r in compared if r["diff_tuned_ci_low"] > 0.0]
+    return [
+        f"Above tuned DPF (paired 95% interval of the IQM difference above 0): {', '.join(above) or 'none'}; "
+        f"{len(compared)} ranked entr{'y' if len(compared) == 1 else 'ies'} compared.",
+        "",
+    ]
 
 
 def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
@@ -151,9 +181,10 @@ def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
     ]
     if v1:
         lines += [
-            "| entry | seeds | IQM score [95% CI] | P(>DPF) | P(>tuned DPF) | failed | median RMS sway (deg) | "
-            "median tracking (m) | sign changes / s | saturation rate / accel / travel | diverged / sway-limit |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
+            "| entry | seeds | IQM score [95% CI] | P(>DPF) | P(>tuned DPF) [95% CI] | IQM - tuned DPF [paired 95% CI] "
+            "| failed | median RMS sway (deg) | median tracking (m) | sign changes / s | "
+            "saturation rate / accel / travel | diverged / sway-limit |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
     else:
         lines += [
@@ -166,7 +197,8 @@ def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
         score = f"{r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]"
         if v1:
             lines.append(
-                f"| {r['entry']} | {seeds} | {score} | {r['poi_vs_dpf']:.2f} | {_f(r['poi_vs_dpf_tuned'], '.2f')} "
+                f"| {r['entry']} | {seeds} | {score} | {r['poi_vs_dpf']:.2f} | {_interval(r, 'poi_vs_dpf_tuned', 'poi_tuned', '.2f')} "
+                f"| {_interval(r, 'iqm_diff_vs_dpf_tuned', 'diff_tuned', '+.3f')} "
                 f"| {r['n_failed']} / {r['n_episodes']} | {r['median_rms_sway_deg']:.3f} "
                 f"| {_f(r['median_tracking_rms_m'], '.3f')} | {_f(r['median_sign_changes_per_s'], '.2f')} "
                 f"| {_f(r['mean_saturation_rate'], '.3f')} / {_f(r['mean_saturation_accel'], '.3f')} / "
@@ -216,13 +248,19 @@ def _markdown(rows: list[dict], breakdown: list[dict], notes: list[str], n_boot:
         "replicates: scenarios resampled, then seeds within each scenario; the normalisation constants stay those "
         "of the full suite, so zero's interval is [0, 0] and DPF's shows how much its IQM moves with the scenario "
         "sample). **P(>DPF)**, **P(>tuned DPF)**: probability of improvement (Mann-Whitney U / (n m) per scenario, "
-        "averaged over scenarios; ties count 1/2). Deterministic references have one run; a learned entry with "
+        "averaged over scenarios; ties count 1/2). **IQM - tuned DPF**: the entry's IQM score minus tuned DPF's with "
+        "a paired bootstrap interval (every replicate draws one sample of scenarios for both, then the entry's seeds "
+        "within it, so the spread of the seas both meet cancels); an interval above 0 is the benchmark's evidence "
+        "that an entry beats tuned DPF. Deterministic references have one run; a learned entry with "
         f"fewer than {MIN_RANKED_SEEDS} training seeds is shown but **not ranked**: its claim does not count.",
         "",
     ]
     for suite in dict.fromkeys(r["suite"] for r in rows):
-        lines += _suite_markdown(suite, [r for r in rows if r["suite"] == suite])
-        lines += _headroom_line([r for r in rows if r["suite"] == suite])
+        suite_rows = [r for r in rows if r["suite"] == suite]
+        lines += _suite_markdown(suite, suite_rows)
+        lines += _headroom_line(suite_rows)
+        if suite_rows[0]["benchmark"] == "v1":
+            lines += _comparison_line(suite_rows)
         lines += _breakdown_markdown(suite, breakdown)
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]

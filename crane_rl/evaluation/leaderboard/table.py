@@ -127,9 +127,13 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
             sc, scores["dpf"], n_boot=n_boot, rng=np.random.default_rng([seed, k, 1])
         )
         pt, ptlo, pthi = (float("nan"),) * 3
+        dt, dtlo, dthi = (float("nan"),) * 3
         if TUNED_REFERENCE in scores:
             pt, ptlo, pthi = stats.probability_of_improvement_ci(
                 sc, scores[TUNED_REFERENCE], n_boot=n_boot, rng=np.random.default_rng([seed, k, 2])
+            )
+            dt, dtlo, dthi = stats.paired_difference_ci(
+                sc, scores[TUNED_REFERENCE], "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k, 3])
             )
         deterministic = all(r.seed is None for r in rs)
 
@@ -159,6 +163,9 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
                 "poi_vs_dpf_tuned": pt,
                 "poi_tuned_ci_low": ptlo,
                 "poi_tuned_ci_high": pthi,
+                "iqm_diff_vs_dpf_tuned": dt,
+                "diff_tuned_ci_low": dtlo,
+                "diff_tuned_ci_high": dthi,
                 "n_failed": int(failed[e].sum()),
                 "n_episodes": int(failed[e].size),
                 "median_rms_sway_deg": phys("rms_sway_deg", "median"),

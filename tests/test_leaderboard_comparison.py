@@ -1,0 +1,40 @@
+"""The comparison the learned entries are judged by: the paired IQM difference against tuned DPF."""
+
+from __future__ import annotations
+
+import pytest
+
+from crane_rl.evaluation.evaluate import evaluate
+from crane_rl.evaluation.leaderboard import build_leaderboard
+from crane_rl.scoring import stats
+
+SUITE = "tower_v1_quick"
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    """zero, dpf, tuned DPF, and three model-based references as the "seeds" of one learned entry (so it is
+    ranked; the leaderboard refuses seeds with identical episodes as copies)."""
+    root = tmp_path_factory.mktemp("board")
+    for policy in ("zero", "dpf", "dpf-tuned"):
+        evaluate(policy, SUITE, out_dir=root / "eval", progress=False)
+    for seed, policy in enumerate(("lqr", "mpc", "preview-mpc")):
+        evaluate(policy, SUITE, out_dir=root / "eval", label="mine", seed_label=seed, progress=False)
+    result = build_leaderboard(root / "eval", root / "board", n_boot=200, plots=False)
+    return result, (root / "board" / "leaderboard.md").read_text()
+
+
+def test_paired_difference_against_tuned_dpf(board):
+    result, markdown = board
+    rows = {r["entry"]: r for r in result["rows"]}
+    scores = result["scores"][SUITE]
+    mine = rows["mine"]
+    assert mine["ranked"] and mine["n_seeds"] == 3
+    assert mine["iqm_diff_vs_dpf_tuned"] == pytest.approx(stats.iqm(scores["mine"]) - stats.iqm(scores["dpf-tuned"]))
+    assert mine["diff_tuned_ci_low"] <= mine["iqm_diff_vs_dpf_tuned"] <= mine["diff_tuned_ci_high"]
+    assert rows["dpf-tuned"]["iqm_diff_vs_dpf_tuned"] == 0.0  # against itself: no difference, no interval
+    assert rows["dpf-tuned"]["diff_tuned_ci_low"] == rows["dpf-tuned"]["diff_tuned_ci_high"] == 0.0
+    # the claim line names the entries whose interval is above 0, and how many were compared
+    claimed = "mine" if mine["diff_tuned_ci_low"] > 0 else "none"
+    assert f"(paired 95% interval of the IQM difference above 0): {claimed}; 1 ranked entry compared." in markdown
+    assert "IQM - tuned DPF [paired 95% CI]" in markdown
