@@ -8,14 +8,10 @@ buffers are kept, so a resume can fall back to the previous checkpoint when the 
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import os
-import platform
 import re
 import shutil
-import sys
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +19,7 @@ import yaml
 
 import crane_rl
 from crane_rl.util.atomic import write_file
-from crane_rl.util.provenance import git_state
+from crane_rl.util.provenance import provenance as shared_provenance
 
 __all__ = [
     "CHECKPOINT_RE",
@@ -78,36 +74,11 @@ def save_atomic(save_fn, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def _version(dist: str) -> str | None:
-    try:
-        return metadata.version(dist)
-    except metadata.PackageNotFoundError:
-        return None
-
-
 def provenance(seed: int) -> dict:
-    commit, dirty = git_state()
-    return {
-        "package": "crane-rl",
-        "version": crane_rl.__version__,
-        "git_commit": commit,
-        "git_dirty": dirty,
-        "seed": seed,
-        "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "command": sys.argv,
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "libraries": {
-            name: _version(dist)
-            for name, dist in [
-                ("torch", "torch"),
-                ("stable_baselines3", "stable-baselines3"),
-                ("gymnasium", "gymnasium"),
-                ("pybullet", "pybullet"),
-                ("numpy", "numpy"),
-            ]
-        },
-    }
+    """A training run's provenance.json: the shared record (:func:`crane_rl.util.provenance.provenance`)
+    with the run's seed, plus ``version``, the key the run folders and model.json's ``source`` have
+    always named the package version by."""
+    return {**shared_provenance(seed=seed), "version": crane_rl.__version__}
 
 
 def save_checkpoint(model, path: Path) -> Path:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy._core._multiarray_umath import __cpu_dispatch__
 
 from crane_rl.cli import main as cli_main
 from crane_rl.evaluation.evaluate import EvaluationError, evaluate
@@ -93,6 +94,8 @@ def test_outputs_and_provenance(quick_results):
     for key in ("crane_rl_version", "git_commit", "python", "libraries"):
         assert key in prov
     assert {"numpy", "gymnasium", "pybullet"} <= set(prov["libraries"])
+    # the CPU's SIMD targets (why rows differ in the last bit across machines): names numpy dispatches to
+    assert prov["numpy_simd"] is not None and set(prov["numpy_simd"]) <= set(__cpu_dispatch__)
     assert summary["csv_sha256"] == hashlib.sha256(r.csv_path.read_bytes()).hexdigest()
     header = r.csv_path.read_text().splitlines()[0].split(",")
     assert header[:7] == ["run", "label", "seed_label", "policy", "suite", "scenario_id", "episode_seed"]

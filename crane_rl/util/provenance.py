@@ -47,6 +47,21 @@ def library_versions() -> dict[str, str | None]:
     return versions
 
 
+def numpy_simd() -> list[str] | None:
+    """The SIMD targets numpy dispatches to on this CPU (e.g. ``["X86_V3"]`` on an AVX2 machine,
+    ``[..., "AVX512_SKX"]`` on an AVX-512 one); None where numpy does not say.
+
+    Why it is recorded: numpy picks its kernels by the CPU at run time, and kernels of different
+    widths round differently in the last bit, so a result is bit-exact only on a CPU with the same
+    targets (README, "Reproducibility"). A reader comparing two results can tell the machines apart.
+    """
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__  # noqa: PLC0415 - private, may move
+    except ImportError:
+        return None
+    return [target for target in __cpu_dispatch__ if __cpu_features__.get(target)]
+
+
 def _git(*args: str) -> str | None:
     try:
         out = subprocess.run(
@@ -85,6 +100,7 @@ def provenance(**extra: Any) -> dict[str, Any]:
         "command": list(sys.argv),
         "python": platform.python_version(),
         "platform": platform.platform(),
+        "numpy_simd": numpy_simd(),
         "libraries": library_versions(),
         **extra,
     }
