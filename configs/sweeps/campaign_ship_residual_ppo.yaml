@@ -4,6 +4,7 @@
 # (a 25 s horizon at 20 Hz: 2-3 periods of the 8-12 s ship pendulum; not measured on the ship yet).
 #   nice -n 15 crane-rl sweep configs/sweeps/campaign_ship_residual_ppo.yaml --workers 1
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
+# 64 batched envs x 256 steps per update, batch 1024, 5 epochs: results/campaign/recipe_checks.md.
 name: campaign_ship_residual_ppo
 out: runs/campaign/ship_residual_ppo
 algos: [ppo]
@@ -14,14 +15,15 @@ timesteps: 5000000
 train_args:
   residual_base: dpf-tuned
   residual_scale: 0.5
-  n_envs: 8
+  n_envs: 64
   vec_env: batched
   selection: v1-score
   eval_freq: 250000
   checkpoint_freq: 100000
   params:
     n_steps: 256
-    batch_size: 256
+    batch_size: 1024
+    n_epochs: 5
     gamma: 0.998
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.5)"
 eval:

@@ -5,7 +5,7 @@
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 # 64 batched envs x 256 steps (16384 samples per update, 5 epochs of batch 1024): with 8 envs x 256 the
 # val score drifted from 1.062 to 0.998 in 4e5 steps (the first launch of this entry, abandoned); with
-# 64 it held 1.061-1.064 over 5e5 steps at ~2700 env steps/s (PLAN.md, "Recipe"). gamma 0.995 (a 10 s
+# 64 it held 1.061-1.064 over 5e5 steps at ~2700 env steps/s (results/campaign/recipe_checks.md). gamma 0.995 (a 10 s
 # horizon at 20 Hz, 5 periods of the 2 s tower pendulum) and log_std_init -2.5: learnability.md.
 # Jobs evaluate their selected model on the val suite only: the test, ood and robust suites are
 # opened once, after the entry to compare has been chosen on val (PLAN.md).
