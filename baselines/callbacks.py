@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -137,12 +138,23 @@ class ScoreEval(BaseCallback):
 
     ``resume``: continue the run's log (rows after the resumed checkpoint are dropped) and its best
     score (``selection.json``'s, which stays valid: that policy was saved and scored).
+
+    ``on_score``: called with every validation's row once it is logged (and a new best saved); an
+    exception it raises ends the training there (``crane-rl tune`` raises Optuna's TrialPruned).
     """
 
     def __init__(
-        self, scorer: SuiteScorer, every: int, run_dir: Path, residual: dict | None, resume: bool, verbose: int = 0
+        self,
+        scorer: SuiteScorer,
+        every: int,
+        run_dir: Path,
+        residual: dict | None,
+        resume: bool,
+        verbose: int = 0,
+        on_score: Callable[[ScoreRow], None] | None = None,
     ):
         super().__init__(verbose)
+        self.on_score = on_score
         self.scorer = scorer
         self.every = int(every)
         self.run_dir = Path(run_dir)
@@ -223,3 +235,5 @@ class ScoreEval(BaseCallback):
                 f"v1 score eval at {steps} steps: IQM {row.iqm_score:.4f} (best {self.best:.4f}), "
                 f"mean return {row.mean_return:.2f}"
             )
+        if self.on_score is not None:
+            self.on_score(row)

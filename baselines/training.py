@@ -34,6 +34,7 @@ import datetime as _dt
 import json
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -54,6 +55,7 @@ from crane_rl.baselines.runfiles import (
     write_yaml,
 )
 from crane_rl.baselines.safe_model import export_model, export_weights
+from crane_rl.baselines.score_log import ScoreRow
 from crane_rl.baselines.suite_score import SuiteScorer
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training_envs import eval_scenarios, make_env, make_vec_env, val_suite
@@ -71,9 +73,12 @@ class TrainResult:
     steps_per_s: float
 
 
-def train(config: TrainConfig) -> Path:
-    """Run (or resume) one training run; returns its run folder."""
-    return run_training(config).run_dir
+def train(config: TrainConfig, *, on_score: Callable[[ScoreRow], None] | None = None) -> Path:
+    """Run (or resume) one training run; returns its run folder.
+
+    ``on_score`` (v1-score selection only): called with each validation's :class:`ScoreRow` as it is
+    logged; an exception it raises stops the training there (``crane-rl tune``'s pruning)."""
+    return run_training(config, on_score=on_score).run_dir
 
 
 def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, list[tuple[int, Path]]]:
@@ -148,21 +153,23 @@ def _load_checkpoint(cls, candidates: list[tuple[int, Path]], venv, normalize: b
     )
 
 
-def run_training(config: TrainConfig) -> TrainResult:
+def run_training(config: TrainConfig, *, on_score: Callable[[ScoreRow], None] | None = None) -> TrainResult:
     """:func:`train`, returning the in-memory model and its VecNormalize as well (tests, benchmarks).
 
     Holds the run folder's writer lock throughout (module docstring)."""
+    if on_score is not None and (config.resolved_selection != "v1-score" or config.resolved_eval_episodes == 0):
+        raise ValueError("on_score needs v1-score selection with validation episodes (TrainConfig.eval_episodes != 0)")
     run_dir = config.resolved_run_dir
     existed = run_dir.exists()
     try:
         with WriterLock(run_dir / LOCK_NAME, f"run folder {run_dir}"):
-            return _run_training_locked(config)
+            return _run_training_locked(config, on_score)
     finally:
         if not existed and run_dir.is_dir() and not any(run_dir.iterdir()):
             run_dir.rmdir()  # refused before anything was written: leave no empty folder
 
 
-def _run_training_locked(config: TrainConfig) -> TrainResult:
+def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], None] | None) -> TrainResult:
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -275,7 +282,9 @@ def _run_training_locked(config: TrainConfig) -> TrainResult:
 
         callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
         if scorer is not None:
-            callbacks.append(ScoreEval(scorer, every_eval, run_dir, residual, config.resume, config.verbose))
+            callbacks.append(
+                ScoreEval(scorer, every_eval, run_dir, residual, config.resume, config.verbose, on_score=on_score)
+            )
         if eval_env is not None:
             callbacks.append(
                 ScenarioEval(
