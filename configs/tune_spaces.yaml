@@ -1,0 +1,40 @@
+# Optuna search spaces of `crane-rl tune` (crane_rl/evaluation/tune_agent.py), one section per
+# algorithm. A key is an SB3 hyperparameter of the algorithm (as in configs/hyperparams/<algo>.yaml)
+# or one of
+#   net_arch        the hidden layers (policy_kwargs' net_arch); choices: label -> layers
+#   log_std_init    the Gaussian policy's initial log standard deviation (policy_kwargs)
+#   residual_scale  TrainConfig.residual_scale: sampled in residual studies without --residual-scale
+# and its value the distribution:
+#   {type: float, low: L, high: H}        optional log: true, step: S (not with log)
+#   {type: int, low: L, high: H}          optional log: true, step: S
+#   {type: categorical, choices: [a, b]}  or choices: {label: value, ...} (the trial records the label)
+# A hyperparameter that is not sampled keeps the packaged entry's value. PPO's batch_size is fitted
+# to the rollout: the largest divisor of n_steps * n_envs not above the sampled value (no truncated
+# mini-batch); each trial records the entry it trained with. Changing a section changes the study:
+# a study created with other spaces is refused (choose another --study-name).
+
+ppo:
+  learning_rate: {type: float, low: 1.0e-5, high: 1.0e-3, log: true}
+  n_steps: {type: categorical, choices: [64, 128, 256, 512, 1024]}
+  batch_size: {type: categorical, choices: [64, 128, 256, 512, 1024, 2048, 4096]}
+  n_epochs: {type: int, low: 1, high: 10}
+  gamma: {type: categorical, choices: [0.99, 0.995, 0.998, 0.999]}
+  gae_lambda: {type: float, low: 0.9, high: 0.99}
+  clip_range: {type: float, low: 0.1, high: 0.3}
+  ent_coef: {type: float, low: 1.0e-8, high: 1.0e-2, log: true}
+  log_std_init: {type: float, low: -3.0, high: 0.0}
+  net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256]}}
+  residual_scale: {type: float, low: 0.1, high: 1.0}
+
+sac:
+  learning_rate: {type: float, low: 1.0e-5, high: 1.0e-3, log: true}
+  batch_size: {type: categorical, choices: [64, 128, 256, 512, 1024]}
+  buffer_size: {type: categorical, choices: [10000, 100000, 1000000]}
+  learning_starts: {type: categorical, choices: [0, 1000, 10000]}
+  tau: {type: categorical, choices: [0.001, 0.005, 0.01, 0.02, 0.05]}
+  gamma: {type: categorical, choices: [0.98, 0.99, 0.995, 0.999]}
+  train_freq: {type: categorical, choices: [1, 4, 8, 16, 32]}
+  gradient_steps: {type: categorical, choices: [1, 2, 4, 8, 16]}
+  log_std_init: {type: float, low: -4.0, high: 1.0}
+  net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256], big: [400, 300]}}
+  residual_scale: {type: float, low: 0.1, high: 1.0}

@@ -1,0 +1,322 @@
+"""crane-rl tune: a CI-sized Optuna study end to end (its outputs, the objective is the run's recorded
+best score, a re-run resumes it to N trials, on a stand-in Ray too), a stale running trial failed and
+re-queued, pruning through train's on_score hook, and bad input refused before any trial."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+import types
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+optuna = pytest.importorskip("optuna")
+
+from crane_rl.baselines.hyperparams import load_hyperparams  # noqa: E402
+from crane_rl.baselines.score_log import read_scores, read_selection  # noqa: E402
+from crane_rl.cli import main as cli_main  # noqa: E402
+from crane_rl.evaluation import tune_agent  # noqa: E402
+from crane_rl.evaluation.tune_agent import (  # noqa: E402
+    default_study_name,
+    fit_batch_size,
+    load_spaces,
+    make_objective,
+    merge_policy_kwargs,
+    open_study,
+    run_tune,
+    study_settings,
+)
+
+TOWER = "crane_rl/TowerCrane-v1"
+SHORT = {"episode_s": 2.0}
+#: a CI-sized base entry: 4 batched envs, rollouts of 64 steps
+HP = {
+    TOWER: {
+        "n_timesteps": 128,
+        "policy": "MlpPolicy",
+        "n_envs": 4,
+        "normalize": "{'norm_obs': True, 'norm_reward': True}",
+        "n_steps": 16,
+        "batch_size": 64,
+        "n_epochs": 1,
+        "policy_kwargs": "dict(net_arch=[16, 16])",
+    }
+}
+SPACE = {
+    "ppo": {
+        "learning_rate": {"type": "float", "low": 1.0e-4, "high": 1.0e-3, "log": True},
+        "n_epochs": {"type": "int", "low": 1, "high": 2},
+        "batch_size": {"type": "categorical", "choices": [48, 64, 256]},  # 48 and 256 are fitted to 32 and 64
+        "net_arch": {"type": "categorical", "choices": {"tiny": [8], "small": [16, 16]}},
+        "log_std_init": {"type": "float", "low": -2.0, "high": 0.0},
+        "residual_scale": {"type": "float", "low": 0.1, "high": 1.0},
+    }
+}
+STATES = optuna.trial.TrialState
+
+
+def _inputs(tmp_path: Path, space: dict | None = None) -> tuple[Path, Path]:
+    hp, spaces = tmp_path / "hp.yaml", tmp_path / "space.yaml"
+    hp.write_text(yaml.safe_dump(HP))
+    spaces.write_text(yaml.safe_dump(space or SPACE))
+    return hp, spaces
+
+
+def _argv(tmp_path: Path, trials: int, *extra: str, timesteps: int = 128) -> list[str]:
+    hp, spaces = _inputs(tmp_path)
+    return [
+        "tune",
+        "--algo",
+        "ppo",
+        "--env",
+        TOWER,
+        "--residual",
+        "--trials",
+        str(trials),
+        "--timesteps",
+        str(timesteps),
+        "--n-envs",
+        "4",
+        "--eval-freq",
+        "64",
+        "--eval-episodes",
+        "2",
+        "--env-kwargs",
+        json.dumps(SHORT),
+        "--hyperparams",
+        str(hp),
+        "--spaces",
+        str(spaces),
+        "--out",
+        str(tmp_path / "study"),
+        *extra,
+    ]
+
+
+def _settings(tmp_path: Path) -> dict:
+    hp, spaces = _inputs(tmp_path)
+    return study_settings(
+        "ppo",
+        TOWER,
+        residual=True,
+        timesteps=128,
+        n_envs=4,
+        eval_freq=64,
+        eval_episodes=2,
+        env_kwargs=SHORT,
+        hyperparams=hp,
+        spaces=spaces,
+    )
+
+
+def _load(out: Path, name: str = "ppo-residual-TowerCrane-v1"):
+    return optuna.load_study(study_name=name, storage=f"sqlite:///{out / 'study.db'}")
+
+
+class _FakeRay(types.ModuleType):
+    """Stand-in for ray: a task runs in this process when its result is fetched."""
+
+    def __init__(self):
+        super().__init__("ray")
+        self.options, self.workers = None, []
+
+    def is_initialized(self):
+        return True
+
+    def cluster_resources(self):
+        return {"CPU": 2.0}
+
+    def remote(self, **options):
+        self.options = options
+
+        def wrap(fn):
+            return types.SimpleNamespace(remote=lambda spec: self.workers.append(spec["worker"]) or (fn, spec))
+
+        return wrap
+
+    def get(self, ref):
+        fn, spec = ref
+        return fn(spec)
+
+
+def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "study"
+    assert cli_main(_argv(tmp_path, 2)) == 0
+    study = _load(out)
+    assert [t.state for t in study.trials] == [STATES.COMPLETE] * 2
+    for t in study.trials:
+        run_dir = out / "trials" / str(t.number)
+        rows = read_scores(run_dir / "scores.csv")
+        assert t.value == read_selection(run_dir / "best")["iqm_score"] == max(r.iqm_score for r in rows)
+        assert t.intermediate_values == {r.env_steps: r.iqm_score for r in rows}
+        assert [r.env_steps for r in rows] == [0, 64, 128] and all(r.episodes == 2 for r in rows)
+        hp = yaml.safe_load((run_dir / "hyperparams.yaml").read_text())[TOWER]
+        assert hp == t.user_attrs["hyperparams"] and (16 * 4) % hp["batch_size"] == 0  # fitted: no truncated batch
+        assert hp["batch_size"] == {48: 32, 64: 64, 256: 64}[t.params["batch_size"]]
+        assert hp["policy_kwargs"].startswith(
+            f"dict(net_arch={SPACE['ppo']['net_arch']['choices'][t.params['net_arch']]}"
+        )
+        assert yaml.safe_load((run_dir / "config.yaml").read_text())["residual"]["scale"] == t.params["residual_scale"]
+        assert not (run_dir / "checkpoints").exists()
+    table = pd.read_csv(out / "trials.csv")
+    assert list(table["number"]) == [0, 1] and list(table["state"]) == ["COMPLETE"] * 2
+    assert list(table["value"]) == [t.value for t in study.trials]
+    best = max(study.trials, key=lambda t: t.value)
+    entry = load_hyperparams("ppo", TOWER, out / "best.yaml")  # a valid rl-zoo3 entry, keyed by env id
+    assert entry == {**best.user_attrs["hyperparams"], "n_timesteps": 128}
+    text = (out / "best.yaml").read_text()
+    assert f"--residual-scale {best.params['residual_scale']}" in text
+    assert "normalize: \"{'norm_obs': True, 'norm_reward': True}\"" in text  # as the packaged files quote it
+    readme = (out / "README.md").read_text()
+    assert "2 complete, 0 pruned, 0 failed" in readme and f"## Best: trial {best.number}" in readme
+    assert "crane-rl tune --algo ppo --env crane_rl/TowerCrane-v1 --residual --trials 2" in readme
+
+    # the same command again: the study is complete, no trial runs
+    assert cli_main(_argv(tmp_path, 2)) == 0
+    assert len(_load(out).trials) == 2
+    # other settings are refused, naming what differs
+    capsys.readouterr()
+    assert cli_main(_argv(tmp_path, 2, timesteps=256)) == 2
+    assert "other settings (timesteps: 128 -> 256)" in capsys.readouterr().err
+    # more trials: the study grows to exactly 3, here through the Ray backend (a stand-in ray)
+    fake = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    assert cli_main(_argv(tmp_path, 3, "--backend", "ray", "--workers", "2")) == 0
+    assert fake.options == {"num_cpus": 1, "max_retries": 0} and fake.workers == [0, 1]
+    study = _load(out)
+    assert [t.state for t in study.trials] == [STATES.COMPLETE] * 3
+    assert len(pd.read_csv(out / "trials.csv")) == 3
+    # --export-only rewrites the outputs from the storage alone
+    (out / "trials.csv").unlink()
+    assert cli_main(_argv(tmp_path, 3, "--export-only")) == 0
+    assert len(pd.read_csv(out / "trials.csv")) == 3
+
+
+@pytest.mark.filterwarnings("ignore:Heartbeat of storage")  # study.ask() here plays the killed process
+def test_stale_running_trial_is_failed_requeued_and_not_counted(tmp_path):
+    """A trial left RUNNING by a killed process (its heartbeat stopped) is failed, its parameters run
+    again as a new trial, and only finished trials count towards --trials."""
+    settings = _settings(tmp_path)
+    out = tmp_path / "study"
+    out.mkdir()
+    study = open_study(f"sqlite:///{out / 'study.db'}", default_study_name(settings), settings, heartbeat=1)
+    stale = study.ask()
+    lr = stale.suggest_float("learning_rate", 1.0e-4, 1.0e-3, log=True)
+    study._storage.record_heartbeat(stale._trial_id)
+    time.sleep(3.5)  # past the grace period of 2 heartbeats (the database's clock has whole seconds)
+    result = run_tune(settings, trials=1, out=out, heartbeat=1)
+    assert result.exit_code == 0 and result.counts["finished"] == 1
+    trials = _load(out).trials
+    assert [t.state for t in trials] == [STATES.FAIL, STATES.COMPLETE]
+    assert trials[1].params["learning_rate"] == lr and trials[1].system_attrs["failed_trial"] == 0
+    assert "1 complete, 0 pruned, 1 failed" in (out / "README.md").read_text()
+
+
+class _PruneAfterStart(optuna.pruners.BasePruner):
+    def prune(self, study, trial) -> bool:
+        return (trial.last_step or 0) > 0
+
+
+def test_pruned_trial_stops_its_training_at_the_pruned_validation(tmp_path):
+    settings = _settings(tmp_path)
+    pruner = tune_agent._pruner(settings, startup=5, warmup_evals=1)
+    assert (pruner._n_startup_trials, pruner._n_warmup_steps) == (5, 64)
+    study = optuna.create_study(direction="maximize", pruner=_PruneAfterStart())
+    study.optimize(make_objective(settings, tmp_path, verbose=0), n_trials=1)
+    trial = study.trials[0]
+    assert trial.state == STATES.PRUNED and trial.user_attrs["pruned_at_steps"] == 64
+    run_dir = tmp_path / "trials" / "0"
+    assert [r.env_steps for r in read_scores(run_dir / "scores.csv")] == [0, 64] == sorted(trial.intermediate_values)
+    assert not (run_dir / "model.zip").exists()  # stopped before the end of its 128 steps
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ({"learning_rat": {"type": "float", "low": 1e-4, "high": 1e-3}}, "unknown key 'learning_rat' for ppo"),
+        ({"gamma": {"type": "float", "lo": 0.9, "high": 0.99}}, "unknown field(s) ['lo'] for type float"),
+        ({"n_envs": {"type": "int", "low": 1, "high": 8}}, "key 'n_envs' cannot be sampled (set by --n-envs)"),
+        ({"gamma": {"type": "float", "low": 0.9, "high": 1.5}}, "hyperparameter gamma must be a number in (0, 1]"),
+        ({"n_epochs": {"type": "integer", "low": 1, "high": 3}}, "unknown type 'integer'"),
+        ({"net_arch": {"type": "categorical", "choices": [[64, 64]]}}, "choices must be a non-empty list"),
+        ({"learning_rate": {"type": "float", "low": 0.0, "high": 1e-3, "log": True}}, "a log scale needs low > 0"),
+    ],
+)
+def test_bad_search_space_is_refused_naming_the_key(tmp_path, entry, message):
+    path = tmp_path / "space.yaml"
+    path.write_text(yaml.safe_dump({"ppo": entry}))
+    with pytest.raises(ValueError) as info:
+        load_spaces(path)
+    assert message in str(info.value) and str(path) in str(info.value)
+
+
+def test_packaged_spaces_load_and_batch_size_and_policy_kwargs_helpers():
+    spaces = load_spaces()
+    assert set(spaces) == {"ppo", "sac"} and spaces["ppo"]["n_steps"]["choices"] == [64, 128, 256, 512, 1024]
+    assert fit_batch_size({"n_steps": 64, "n_envs": 64, "batch_size": 4096}) == 4096
+    assert fit_batch_size({"n_steps": 100, "n_envs": 3, "batch_size": 64}) == 60
+    assert fit_batch_size({"n_steps": 16, "n_envs": 1, "batch_size": 256}) == 16
+    assert (
+        merge_policy_kwargs("dict(net_arch=[64, 64], activation_fn=nn.Tanh)", {"net_arch": [8], "log_std_init": -1.0})
+        == "dict(net_arch=[8], activation_fn=nn.Tanh, log_std_init=-1.0)"
+    )
+    assert merge_policy_kwargs(None, {"net_arch": [8]}) == "dict(net_arch=[8])"
+    assert merge_policy_kwargs({"net_arch": [64]}, {"log_std_init": 0.5}) == {"net_arch": [64], "log_std_init": 0.5}
+
+
+def test_bad_input_is_refused_before_any_trial(tmp_path, capsys):
+    assert cli_main(_argv(tmp_path, 1, "--storage", "not a url")) == 2
+    assert "--storage 'not a url' is not an SQLAlchemy URL" in capsys.readouterr().err
+    assert cli_main(_argv(tmp_path, 1, "--storage", "postgresql://tuner:secret@127.0.0.1:1/db")) == 2
+    err = capsys.readouterr().err
+    assert "cannot open the study database" in err and "secret" not in err
+    (tmp_path / "not-a-db").write_text("text")
+    assert cli_main(_argv(tmp_path, 1, "--storage", f"sqlite:///{tmp_path / 'not-a-db'}")) == 2
+    assert "DatabaseError: (sqlite3.DatabaseError) file is not a database" in capsys.readouterr().err
+    assert cli_main(_argv(tmp_path, 1, "--storage", f"sqlite:///{tmp_path / 'missing' / 'study.db'}")) == 2
+    assert "of the SQLite database does not exist" in capsys.readouterr().err
+    stray = tmp_path / "study" / "trials" / "7"
+    stray.mkdir(parents=True)
+    assert cli_main(_argv(tmp_path, 1)) == 2
+    assert "holds folders that are not trials of study 'ppo-residual-TowerCrane-v1'" in capsys.readouterr().err
+    assert not (stray.parent / "0").exists()
+    with pytest.raises(ValueError, match="not a benchmark-v1 id"):
+        study_settings("ppo", "crane_rl/TowerCrane-v0")
+    with pytest.raises(ValueError, match="--eval-episodes must be >= 1"):
+        study_settings("ppo", TOWER, eval_episodes=0)
+
+
+def test_command_line_error_is_one_line(tmp_path):
+    """The installed command, run outside the checkout: an unknown space key is one error line, exit 2."""
+    (tmp_path / "space.yaml").write_text(yaml.safe_dump({"ppo": {"gama": {"type": "float", "low": 0.9, "high": 0.99}}}))
+    out = subprocess.run(
+        [sys.executable, "-m", "crane_rl.cli", "tune", "--algo", "ppo", "--env", TOWER, "--spaces", "space.yaml"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.startswith("crane-rl tune: error: space.yaml [ppo]: unknown key 'gama' for ppo; valid keys")
+    assert len(out.stderr.strip().splitlines()) == 1 and not (tmp_path / "runs").exists()
+
+
+@pytest.mark.slow
+def test_two_local_worker_processes_share_the_study(tmp_path):
+    """--workers 2: two spawn processes run the trials of one SQLite study, 3 finished in all."""
+    assert cli_main(_argv(tmp_path, 3, "--workers", "2")) == 0
+    trials = _load(tmp_path / "study").trials
+    assert len(trials) == 3 and all(t.state == STATES.COMPLETE for t in trials)
+    assert len({json.dumps(t.params, sort_keys=True) for t in trials}) == 3  # the workers did not repeat each other
+
+
+def test_ray_backend_connects_to_a_real_ray_only_when_installed(tmp_path, capsys):
+    pytest.importorskip("ray")
+    assert cli_main(_argv(tmp_path, 1, "--backend", "ray", "--address", "127.0.0.1:1", "--connect-timeout", "2")) == 2
+    assert "cannot connect to Ray at '127.0.0.1:1'" in capsys.readouterr().err
