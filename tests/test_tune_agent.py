@@ -236,6 +236,20 @@ def test_pruned_trial_stops_its_training_at_the_pruned_validation(tmp_path):
     assert not (run_dir / "model.zip").exists()  # stopped before the end of its 128 steps
 
 
+def test_a_worker_stops_after_three_failed_trials_in_a_row(tmp_path, monkeypatch):
+    def broken(config, on_score=None):
+        raise RuntimeError("the simulator is on fire")
+
+    monkeypatch.setattr(tune_agent, "train", broken)
+    result = run_tune(_settings(tmp_path), trials=5, out=tmp_path / "study")
+    assert result.exit_code == 1 and result.counts == {"FAIL": 3, "finished": 0}
+    assert "3 failed trials in a row" in result.errors[0] and "the simulator is on fire" in result.errors[0]
+    table = pd.read_csv(tmp_path / "study" / "trials.csv")
+    assert list(table["state"]) == ["FAIL"] * 3
+    assert (table["user_attrs_error"] == "RuntimeError: the simulator is on fire").all()
+    assert not (tmp_path / "study" / "best.yaml").exists()
+
+
 @pytest.mark.parametrize(
     "entry, message",
     [

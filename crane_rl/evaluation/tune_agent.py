@@ -610,7 +610,7 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
     optuna = _optuna()
     out = Path(out)
 
-    def objective(trial) -> float:
+    def run(trial) -> float:
         hp, scale = trial_hyperparams(trial, settings)
         run_dir = out / TRIALS / str(trial.number)
         if (run_dir / "config.yaml").exists():
@@ -657,11 +657,6 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
                 contextlib.redirect_stderr(log),
             ):
                 train(config, on_score=on_score)
-        except optuna.TrialPruned:
-            raise
-        except Exception as exc:
-            trial.set_user_attr("error", f"{type(exc).__name__}: {exc}"[:2000])
-            raise
         finally:
             shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)  # heavy (SAC's buffer); trials never resume
         score, step = recorded_best_score(
@@ -669,6 +664,15 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
         )
         trial.set_user_attr("selected_num_timesteps", step)
         return score
+
+    def objective(trial) -> float:
+        try:
+            return run(trial)
+        except optuna.TrialPruned:
+            raise
+        except Exception as exc:  # a failed trial: its error is kept with it (and in trials.csv)
+            trial.set_user_attr("error", f"{type(exc).__name__}: {exc}"[:2000])
+            raise
 
     return objective
 
