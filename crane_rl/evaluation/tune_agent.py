@@ -107,6 +107,7 @@ __all__ = [
     "fit_batch_size",
     "load_spaces",
     "make_objective",
+    "merge_policy_kwargs",
     "open_study",
     "recorded_best_score",
     "run_tune",
