@@ -153,8 +153,10 @@ def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(t
     for t in study.trials:
         run_dir = out / "trials" / str(t.number)
         rows = read_scores(run_dir / "scores.csv")
-        assert t.value == read_selection(run_dir / "best")["iqm_score"] == max(r.iqm_score for r in rows)
-        assert t.intermediate_values == {r.env_steps: r.iqm_score for r in rows}
+        # the objective is the best validation after the start (step 0 is the residual's base: no floor under it)
+        assert t.value == max(r.iqm_score for r in rows[1:]) and t.user_attrs["objective_num_timesteps"] > 0
+        assert read_selection(run_dir / "best")["iqm_score"] == max(r.iqm_score for r in rows)  # the model's choice
+        assert t.intermediate_values == {r.env_steps: r.iqm_score for r in rows[1:]}
         assert [r.env_steps for r in rows] == [0, 64, 128] and all(r.episodes == 2 for r in rows)
         hp = yaml.safe_load((run_dir / "hyperparams.yaml").read_text())[TOWER]
         assert hp == t.user_attrs["hyperparams"] and (16 * 4) % hp["batch_size"] == 0  # fitted: no truncated batch
@@ -232,7 +234,8 @@ def test_pruned_trial_stops_its_training_at_the_pruned_validation(tmp_path):
     trial = study.trials[0]
     assert trial.state == STATES.PRUNED and trial.user_attrs["pruned_at_steps"] == 64
     run_dir = tmp_path / "trials" / "0"
-    assert [r.env_steps for r in read_scores(run_dir / "scores.csv")] == [0, 64] == sorted(trial.intermediate_values)
+    assert [r.env_steps for r in read_scores(run_dir / "scores.csv")] == [0, 64]
+    assert sorted(trial.intermediate_values) == [64]  # step 0 (the untrained policy) is not reported
     assert not (run_dir / "model.zip").exists()  # stopped before the end of its 128 steps
 
 

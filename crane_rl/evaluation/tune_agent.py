@@ -14,11 +14,13 @@ selection, the trial's hyperparameters in ``<out>/trials/<number>/hyperparams.ya
 ``<out>/trials/<number>/`` (its output in ``train.log``; ``checkpoints/`` is deleted when the trial
 ends, ``best/`` and ``scores.csv`` stay). The objective, maximised, is the run's best IQM v1 score on
 the env's val suite (0 = zero policy, 1 = DPF), over the validations ``ScoreEval`` runs every
-``--eval-freq`` env steps; it is read back from ``best/selection.json`` and checked against
-``scores.csv`` and against the scores the trial was told during training. The policies train on
+``--eval-freq`` env steps *after the start*: the validation at step 0 scores the untrained policy,
+which for a residual is its base, and counting it would put the base's score under every trial (a
+residual that only loses would tie one that holds). It is read from ``scores.csv`` and checked
+against ``best/selection.json`` and against the scores the trial was told during training. The policies train on
 the training sampler's draws; test, ood and robust suites are never touched.
 
-Pruning: every validation is reported to the trial (``trial.report(score, env_steps)``); Optuna's
+Pruning: every validation after the start is reported to the trial (``trial.report(score, env_steps)``); Optuna's
 MedianPruner (no pruning before ``--pruner-startup`` trials finished, nor before
 ``--pruner-warmup-evals`` x ``--eval-freq`` env steps of a trial) stops a trial whose best score so
 far is below the median of the earlier trials' scores at the same step (``optuna.TrialPruned``, raised from ``train``'s ``on_score`` hook).
@@ -571,9 +573,10 @@ def _check(condition: bool, where: Path, what: str) -> None:
 def recorded_best_score(
     run_dir: Path, suite: str, episodes: int, timesteps: int, reported: list[ScoreRow] | None = None
 ) -> tuple[float, int]:
-    """(best IQM v1 score, its env step) of a finished trial's run, read from ``best/selection.json``
-    and checked against ``scores.csv`` (and the rows the trial was told, ``reported``): the suite,
-    the episode count, finite scores, steps rising to the budget, the selection the log's best."""
+    """(best IQM v1 score after the start, its env step) of a finished trial's run (the objective:
+    module docstring), read from ``scores.csv`` and checked against ``best/selection.json`` (and the
+    rows the trial was told, ``reported``): the suite, the episode count, finite scores, steps rising
+    to the budget, the selection the log's best."""
     run_dir = Path(run_dir)
     path = run_dir / "best" / "selection.json"
     try:
@@ -603,7 +606,10 @@ def recorded_best_score(
     if reported is not None:
         told = [(r.env_steps, r.iqm_score) for r in reported]
         _check(told == [(r.env_steps, r.iqm_score) for r in rows], log, f"differs from the scores reported {told}")
-    return score, step
+    trained = [r for r in rows if r.env_steps > 0]
+    _check(bool(trained), log, "no validation after the start")
+    top = max(trained, key=lambda r: r.iqm_score)
+    return top.iqm_score, top.env_steps
 
 
 def make_objective(settings: dict, out: Path, verbose: int = 1):
@@ -646,6 +652,8 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
 
         def on_score(row: ScoreRow) -> None:
             reported.append(row)
+            if row.env_steps == 0:
+                return  # the untrained policy (a residual's base): not the trial's result
             trial.report(row.iqm_score, row.env_steps)
             if trial.should_prune():
                 trial.set_user_attr("pruned_at_steps", row.env_steps)
@@ -663,7 +671,7 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
         score, step = recorded_best_score(
             run_dir, settings["val_suite"], settings["val_episodes"], settings["timesteps"], reported
         )
-        trial.set_user_attr("selected_num_timesteps", step)
+        trial.set_user_attr("objective_num_timesteps", step)
         return score
 
     def objective(trial) -> float:
@@ -710,9 +718,7 @@ def run_worker(spec: dict) -> dict:
         failures = failures + 1 if trial.state == optuna.trial.TrialState.FAIL else 0
         c = _counts(study)
         if trial.state == optuna.trial.TrialState.COMPLETE:
-            what = (
-                f"IQM v1 score {trial.value:.4f} (selected at {trial.user_attrs.get('selected_num_timesteps')} steps)"
-            )
+            what = f"IQM v1 score {trial.value:.4f} (at {trial.user_attrs.get('objective_num_timesteps')} steps)"
         elif trial.state == optuna.trial.TrialState.PRUNED:
             what = f"at {trial.user_attrs.get('pruned_at_steps')} env steps"
         else:
@@ -887,7 +893,7 @@ def _readme(study, settings: dict, trials, best, command: str | None) -> str:
             "",
             f"## Best: trial {best.number}, IQM v1 score {best.value:.6g}",
             "",
-            f"Selected at {best.user_attrs.get('selected_num_timesteps')} env steps; run folder "
+            f"Scored at {best.user_attrs.get('objective_num_timesteps')} env steps (the best validation after the start); run folder "
             f"`{best.user_attrs.get('run_dir')}/`; the rl-zoo3 entry is `best.yaml`.",
             "",
             "| parameter | value |",
