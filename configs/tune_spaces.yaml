@@ -1,4 +1,4 @@
-# Optuna search spaces of `crane-rl tune` (crane_rl/evaluation/tune_agent.py), one section per
+# Optuna search spaces of `crane-rl tune` (crane_rl/evaluation/tune/), one section per
 # algorithm. A key is an SB3 hyperparameter of the algorithm (as in configs/hyperparams/<algo>.yaml)
 # or one of
 #   net_arch        the hidden layers (policy_kwargs' net_arch); choices: label -> layers

@@ -18,7 +18,7 @@ from crane_rl.evaluation.evaluate import add_evaluate_parser
 from crane_rl.evaluation.leaderboard import add_leaderboard_parser
 from crane_rl.evaluation.quickstart import run_quickstart
 from crane_rl.evaluation.sweep import add_sweep_parser
-from crane_rl.evaluation.tune_agent import add_tune_agent_parser
+from crane_rl.evaluation.tune import add_tune_agent_parser
 from crane_rl.evaluation.tune_dpf import add_tune_parser
 from crane_rl.evaluation.tune_model_based import add_tune_model_based_parser
 from crane_rl.reports.controller_cost import add_controller_cost_parser

@@ -21,8 +21,7 @@ optuna = pytest.importorskip("optuna")
 from crane_rl.baselines.hyperparams import load_hyperparams  # noqa: E402
 from crane_rl.baselines.score_log import read_scores, read_selection  # noqa: E402
 from crane_rl.cli import main as cli_main  # noqa: E402
-from crane_rl.evaluation import tune_agent  # noqa: E402
-from crane_rl.evaluation.tune_agent import (  # noqa: E402
+from crane_rl.evaluation.tune import (  # noqa: E402
     default_study_name,
     fit_batch_size,
     load_spaces,
@@ -32,6 +31,8 @@ from crane_rl.evaluation.tune_agent import (  # noqa: E402
     run_tune,
     study_settings,
 )
+from crane_rl.evaluation.tune import objective as tune_objective  # noqa: E402
+from crane_rl.evaluation.tune.study import make_pruner  # noqa: E402
 
 TOWER = "crane_rl/TowerCrane-v1"
 SHORT = {"episode_s": 2.0}
@@ -227,7 +228,7 @@ class _PruneAfterStart(optuna.pruners.BasePruner):
 
 def test_pruned_trial_stops_its_training_at_the_pruned_validation(tmp_path):
     settings = _settings(tmp_path)
-    pruner = tune_agent._pruner(settings, startup=5, warmup_evals=1)
+    pruner = make_pruner(settings, startup=5, warmup_evals=1)
     assert (pruner._n_startup_trials, pruner._n_warmup_steps) == (5, 64)
     study = optuna.create_study(direction="maximize", pruner=_PruneAfterStart())
     study.optimize(make_objective(settings, tmp_path, verbose=0), n_trials=1)
@@ -243,7 +244,7 @@ def test_a_worker_stops_after_three_failed_trials_in_a_row(tmp_path, monkeypatch
     def broken(config, on_score=None):
         raise RuntimeError("the simulator is on fire")
 
-    monkeypatch.setattr(tune_agent, "train", broken)
+    monkeypatch.setattr(tune_objective, "train", broken)  # the name make_objective calls
     result = run_tune(_settings(tmp_path), trials=5, out=tmp_path / "study")
     assert result.exit_code == 1 and result.counts == {"FAIL": 3, "finished": 0}
     assert "3 failed trials in a row" in result.errors[0] and "the simulator is on fire" in result.errors[0]

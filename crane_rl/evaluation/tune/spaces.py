@@ -1,0 +1,236 @@
+"""Search spaces: ``configs/tune_spaces.yaml`` read and checked, and a trial's hyperparameters drawn from it.
+
+Every key, distribution and value a space can give is checked when the file is read (errors name the
+file, the algorithm and the key), so a bad space fails before any trial; a trial's entry is the base
+entry with the sampled values (``net_arch`` and ``log_std_init`` merged into ``policy_kwargs``, PPO's
+``batch_size`` fitted to the rollout), validated again.
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import math
+import os
+from importlib.resources import files
+from pathlib import Path
+
+from crane_rl.baselines.hyperparams import (
+    ALGOS,
+    ZOO_KEYS_UNSUPPORTED,
+    valid_hyperparam_keys,
+    validate_hyperparams,
+)
+from crane_rl.util.checks import parse_yaml
+
+__all__ = ["fit_batch_size", "load_spaces", "merge_policy_kwargs", "spaces_source", "trial_hyperparams"]
+
+#: space keys that are not SB3 arguments: (where they go, what they are)
+SPECIAL_KEYS = {
+    "net_arch": "policy_kwargs' net_arch (choices: label -> layers)",
+    "log_std_init": "policy_kwargs' log_std_init",
+    "residual_scale": "TrainConfig.residual_scale (residual studies)",
+}
+POLICY_KWARGS_KEYS = ("net_arch", "log_std_init")
+#: hyperparameters a space may not sample, and why
+NOT_SAMPLED = {
+    "n_timesteps": "the trials' budget is --timesteps",
+    "n_envs": "set by --n-envs",
+    "policy": "the policy class is the entry's",
+    "policy_kwargs": "sample net_arch and log_std_init instead",
+    "normalize": "observation normalisation is the entry's",
+    "normalize_kwargs": "observation normalisation is the entry's",
+}
+DISTRIBUTION_FIELDS = {"float": {"low", "high", "log", "step"}, "int": {"low", "high", "log", "step"}}
+
+
+def spaces_source(path):
+    """The search-space file: ``path``, or the packaged ``configs/tune_spaces.yaml`` when None."""
+    return files("crane_rl.configs") / "tune_spaces.yaml" if path is None else Path(path)
+
+
+def load_spaces(path: str | os.PathLike | None = None) -> dict[str, dict[str, dict]]:
+    """The search spaces (algo -> key -> distribution) of ``path`` (default: the packaged
+    ``configs/tune_spaces.yaml``), every key and field checked; errors name the file, the
+    algorithm and the key."""
+    source = spaces_source(path)
+    try:
+        text = source.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"search-space file not found: {source}") from None
+    data = parse_yaml(text, str(source))
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f"{source}: expected a mapping of algorithm -> search space")
+    unknown = sorted(str(k) for k in data if k not in ALGOS)
+    if unknown:
+        raise ValueError(f"{source}: unknown algorithm(s) {unknown}; valid algorithms are {list(ALGOS)}")
+    spaces = {}
+    for algo, section in data.items():
+        if not isinstance(section, dict) or not section:
+            raise ValueError(f"{source} [{algo}]: expected a mapping of key -> distribution")
+        spaces[algo] = {
+            str(key): _check_entry(algo, key, entry, f"{source} [{algo}]") for key, entry in section.items()
+        }
+    return spaces
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, str):  # YAML reads 1e-5 (no dot) as text
+        with contextlib.suppress(ValueError):
+            value = float(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{where} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _integer(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{where} must be an integer, got {value!r}")
+    return value
+
+
+def _check_entry(algo: str, key, entry, where: str) -> dict:
+    """One key's distribution, normalised: {type, low, high, log, step} or {type, choices}."""
+    valid = sorted(
+        set(SPECIAL_KEYS) | (set(valid_hyperparam_keys(algo)) - set(NOT_SAMPLED) - set(ZOO_KEYS_UNSUPPORTED))
+    )
+    if key in NOT_SAMPLED:
+        raise ValueError(f"{where}: key {key!r} cannot be sampled ({NOT_SAMPLED[key]})")
+    if key not in valid:
+        raise ValueError(f"{where}: unknown key {key!r} for {algo}; valid keys are {valid}")
+    here = f"{where} {key}"
+    if not isinstance(entry, dict) or "type" not in entry:
+        raise ValueError(f"{here}: expected a mapping with a type (float, int or categorical), got {entry!r}")
+    kind = entry["type"]
+    allowed = DISTRIBUTION_FIELDS.get(kind, {"choices"} if kind == "categorical" else None)
+    if allowed is None:
+        raise ValueError(f"{here}: unknown type {kind!r}; valid types are ['float', 'int', 'categorical']")
+    extra = sorted(str(k) for k in entry if k != "type" and k not in allowed)
+    if extra:
+        raise ValueError(f"{here}: unknown field(s) {extra} for type {kind}; valid fields are {sorted(allowed)}")
+    if kind == "categorical":
+        choices = entry.get("choices")
+        if isinstance(choices, dict) and choices and all(isinstance(k, str) for k in choices):
+            values = list(choices.values())
+        elif isinstance(choices, list) and choices and all(isinstance(c, (str, int, float, bool)) for c in choices):
+            if len(set(map(repr, choices))) != len(choices):
+                raise ValueError(f"{here}: choices repeat a value: {choices}")
+            values = list(choices)
+        else:
+            raise ValueError(
+                f"{here}: choices must be a non-empty list of numbers or strings, or a mapping of "
+                f"label -> value, got {choices!r}"
+            )
+        out = {"type": kind, "choices": choices}
+    else:
+        missing = sorted({"low", "high"} - set(entry))
+        if missing:
+            raise ValueError(f"{here}: missing field(s) {missing}")
+        convert = _number if kind == "float" else _integer
+        low, high = convert(entry["low"], f"{here} low"), convert(entry["high"], f"{here} high")
+        log = entry.get("log", False)
+        if not isinstance(log, bool):
+            raise ValueError(f"{here} log must be true or false, got {log!r}")
+        if low > high:
+            raise ValueError(f"{here}: low {low!r} is above high {high!r}")
+        if log and low <= 0:
+            raise ValueError(f"{here}: a log scale needs low > 0, got {low!r}")
+        step = entry.get("step")
+        if step is not None:
+            step = convert(step, f"{here} step")
+            if step <= 0 or log:
+                raise ValueError(f"{here}: step must be > 0 and not combined with log, got {step!r}")
+        out = {"type": kind, "low": low, "high": high, "log": log, "step": step}
+        values = [low, high]
+    for value in values:
+        _check_value(algo, key, value, here)
+    return out
+
+
+def _check_value(algo: str, key: str, value, where: str) -> None:
+    """A value the distribution can give is one the key accepts."""
+    if key == "net_arch":
+        layers = value.values() if isinstance(value, dict) else [value]
+        if not all(isinstance(v, list) and v and all(_is_width(w) for w in v) for v in layers):
+            raise ValueError(
+                f"{where}: a net_arch must be a list of layer widths (or a mapping of them), got {value!r}"
+            )
+    elif key == "log_std_init":
+        _number(value, f"{where} value")
+    elif key == "residual_scale":
+        if _number(value, f"{where} value") <= 0:
+            raise ValueError(f"{where}: residual_scale must be > 0, got {value!r}")
+    else:
+        validate_hyperparams(algo, {key: value}, where=where)
+
+
+def _is_width(w) -> bool:
+    return isinstance(w, int) and not isinstance(w, bool) and w >= 1
+
+
+def _suggest(trial, key: str, entry: dict):
+    if entry["type"] == "categorical":
+        choices = entry["choices"]
+        if isinstance(choices, dict):
+            return choices[trial.suggest_categorical(key, list(choices))]
+        return trial.suggest_categorical(key, choices)
+    if entry["type"] == "float":
+        return trial.suggest_float(key, entry["low"], entry["high"], log=entry["log"], step=entry["step"])
+    return trial.suggest_int(key, entry["low"], entry["high"], log=entry["log"], step=entry["step"] or 1)
+
+
+def merge_policy_kwargs(base, updates: dict):
+    """``policy_kwargs`` with ``updates`` set: a mapping stays one, rl-zoo3's ``dict(...)`` text stays
+    text (its other arguments, ``activation_fn=nn.Tanh`` say, kept verbatim)."""
+    if not updates:
+        return base
+    if base is None:
+        return "dict(" + ", ".join(f"{k}={v!r}" for k, v in updates.items()) + ")"
+    if isinstance(base, dict):
+        return {**base, **updates}
+    try:
+        node = ast.parse(str(base).strip(), mode="eval").body
+    except SyntaxError as exc:
+        raise ValueError(f"cannot parse policy_kwargs {base!r}: {exc}") from None
+    values = {k: ast.parse(repr(v), mode="eval").body for k, v in updates.items()}
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:
+        keywords = {kw.arg: kw.value for kw in node.keywords} | values
+        node.keywords = [ast.keyword(arg=k, value=v) for k, v in keywords.items()]
+    elif isinstance(node, ast.Dict) and all(isinstance(k, ast.Constant) for k in node.keys):
+        items = {k.value: v for k, v in zip(node.keys, node.values)} | values
+        node.keys, node.values = [ast.Constant(k) for k in items], list(items.values())
+    else:
+        raise ValueError(f"policy_kwargs {base!r} is neither dict(...) nor a {{...}} literal")
+    return ast.unparse(node)
+
+
+def fit_batch_size(hp: dict) -> int:
+    """PPO: the largest divisor of the rollout (``n_steps * n_envs``) not above ``batch_size`` (>= 2
+    where one exists), so every mini-batch is whole (SB3 warns of a truncated one otherwise)."""
+    rollout = int(hp.get("n_steps", 2048)) * int(hp.get("n_envs", 1))
+    wanted = min(int(hp.get("batch_size", 64)), rollout)
+    return next((d for d in range(wanted, 1, -1) if rollout % d == 0), rollout)
+
+
+def trial_hyperparams(trial, settings: dict) -> tuple[dict, float | None]:
+    """(the trial's whole hyperparameter entry, its residual scale or None): the base entry with the
+    sampled values, the trial budget and n_envs; validated."""
+    hp = dict(settings["base_hyperparams"])
+    hp.update(n_timesteps=settings["timesteps"], n_envs=settings["n_envs"])
+    scale = settings["residual_scale"] if settings["residual"] else None
+    policy = {}
+    for key, entry in settings["space"].items():
+        value = _suggest(trial, key, entry)
+        if key == "residual_scale":
+            scale = float(value)
+        elif key in POLICY_KWARGS_KEYS:
+            policy[key] = value
+        else:
+            hp[key] = value
+    hp["policy_kwargs"] = merge_policy_kwargs(hp.get("policy_kwargs"), policy)
+    if hp["policy_kwargs"] is None:
+        del hp["policy_kwargs"]
+    if settings["algo"] == "ppo":
+        hp["batch_size"] = fit_batch_size(hp)
+    validate_hyperparams(settings["algo"], hp, where=f"trial {trial.number}")
+    return hp, scale
