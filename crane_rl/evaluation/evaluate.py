@@ -128,6 +128,8 @@ _NOT_EPISODE_CODE = (
     "evaluation/sweep/",
     "evaluation/quickstart.py",
     "evaluation/tune_dpf.py",
+    "evaluation/tune_model_based.py",
+    "evaluation/tune/",
     "evaluation/in_process.py",
     "evaluation/dataset.py",
 )
