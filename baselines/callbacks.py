@@ -136,6 +136,11 @@ class ScoreEval(BaseCallback):
     ``selection.json`` naming its step and score), every score to ``<run_dir>/scores.csv``
     (:mod:`crane_rl.baselines.score_log`).
 
+    The validation at the start is logged (the curve's first point) but never selected: it scores the
+    untrained policy, which for a residual run is its base exactly (the residual starts at zero), so
+    selecting it would publish the base under a learned entry's name (the leaderboard refuses such a
+    copy). The selection is the best validation after the start, as ``crane-rl tune``'s objective.
+
     ``resume``: continue the run's log (rows after the resumed checkpoint are dropped) and its best
     score (``selection.json``'s, which stays valid: that policy was saved and scored).
 
@@ -177,8 +182,10 @@ class ScoreEval(BaseCallback):
         if self.resume:
             self.rows = [r for r in read_scores(self.run_dir / SCORE_LOG) if r.env_steps <= steps]
             selection = read_selection(self.best_dir)
-            scores = [r.iqm_score for r in self.rows] + ([selection["iqm_score"]] if selection else [])
-            self.best = max(scores, default=-math.inf)
+            if selection and selection.get("num_timesteps", 0) > 0:
+                self.best = max([r.iqm_score for r in self.rows if r.env_steps > 0] + [selection["iqm_score"]])
+            # else nothing after the start was selected yet (or an older run selected its start): the
+            # next validation is saved
         self._wall0 = self.rows[-1].wall_s if self.rows else 0.0
         self._t0 = time.perf_counter()
         self._mark = steps // self.every
@@ -212,7 +219,7 @@ class ScoreEval(BaseCallback):
         write_scores(self.run_dir / SCORE_LOG, self.rows)
         self.logger.record("eval/v1_iqm_score", row.iqm_score)
         self.logger.record("eval/mean_return", row.mean_return)
-        if row.iqm_score > self.best:
+        if steps > 0 and row.iqm_score > self.best:
             self.best = row.iqm_score
             self.best_dir.mkdir(parents=True, exist_ok=True)
             vn = self.model.get_vec_normalize_env()

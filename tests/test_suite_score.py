@@ -119,7 +119,9 @@ def test_v1_selection_logs_selects_resumes_and_exports(tmp_path):
     assert [r.env_steps for r in rows] == [0, 128, 256] and all(r.episodes == 2 for r in rows)
     assert rows[0].iqm_score == pytest.approx(1.0, abs=1e-12)  # the zero-initialised residual is DPF
     selection = read_selection(run_dir / "best")
-    assert selection["selected_by"] == "v1-score" and selection["iqm_score"] == max(r.iqm_score for r in rows)
+    # the start (the base itself) is logged but never selected: the best validation after it is
+    assert selection["selected_by"] == "v1-score" and selection["num_timesteps"] > 0
+    assert selection["iqm_score"] == max(r.iqm_score for r in rows[1:])
     # a kill after a later evaluation than the last checkpoint: the resumed log drops that row
     write_scores(run_dir / "scores.csv", [*rows, replace(rows[-1], env_steps=300, iqm_score=-5.0)])
     train(replace(config, resume=True, timesteps=512))
