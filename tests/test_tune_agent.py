@@ -156,7 +156,7 @@ def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(t
         rows = read_scores(run_dir / "scores.csv")
         # the objective is the best validation after the start (step 0 is the residual's base: no floor under it)
         assert t.value == max(r.iqm_score for r in rows[1:]) and t.user_attrs["objective_num_timesteps"] > 0
-        assert read_selection(run_dir / "best")["iqm_score"] == max(r.iqm_score for r in rows)  # the model's choice
+        assert read_selection(run_dir / "best")["iqm_score"] == t.value  # the model selection's rule
         assert t.intermediate_values == {r.env_steps: r.iqm_score for r in rows[1:]}
         assert [r.env_steps for r in rows] == [0, 64, 128] and all(r.episodes == 2 for r in rows)
         hp = yaml.safe_load((run_dir / "hyperparams.yaml").read_text())[TOWER]

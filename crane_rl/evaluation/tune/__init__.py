@@ -16,8 +16,9 @@ ends, ``best/`` and ``scores.csv`` stay). The objective, maximised, is the run's
 the env's val suite (0 = zero policy, 1 = DPF), over the validations ``ScoreEval`` runs every
 ``--eval-freq`` env steps *after the start*: the validation at step 0 scores the untrained policy,
 which for a residual is its base, and counting it would put the base's score under every trial (a
-residual that only loses would tie one that holds). It is read from ``scores.csv`` and checked
-against ``best/selection.json`` and against the scores the trial was told during training. The policies train on
+residual that only loses would tie one that holds; the model selection never takes it either). It is
+read from ``best/selection.json`` and checked against ``scores.csv`` and against the scores the trial
+was told during training. The policies train on
 the training sampler's draws; test, ood and robust suites are never touched.
 
 Pruning: every validation after the start is reported to the trial (``trial.report(score, env_steps)``); Optuna's

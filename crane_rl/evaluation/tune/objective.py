@@ -35,9 +35,9 @@ def recorded_best_score(
     run_dir: Path, suite: str, episodes: int, timesteps: int, reported: list[ScoreRow] | None = None
 ) -> tuple[float, int]:
     """(best IQM v1 score after the start, its env step) of a finished trial's run (the objective:
-    the package docstring), read from ``scores.csv`` and checked against ``best/selection.json`` (and the
-    rows the trial was told, ``reported``): the suite, the episode count, finite scores, steps rising
-    to the budget, the selection the log's best."""
+    the package docstring), read from ``best/selection.json`` and checked against ``scores.csv`` (and
+    the rows the trial was told, ``reported``): the suite, the episode count, finite scores, steps
+    rising to the budget, the selection the log's best after the start (the model selection's rule)."""
     run_dir = Path(run_dir)
     path = run_dir / "best" / "selection.json"
     try:
@@ -61,16 +61,16 @@ def recorded_best_score(
     )
     _check(all(r.episodes == episodes for r in rows), log, f"not every validation scored {episodes} episodes")
     _check(all(math.isfinite(r.iqm_score) for r in rows), log, "a score is not finite")
-    best = max(r.iqm_score for r in rows)
-    _check(best == score, path, f"iqm_score {score!r} is not {log.name}'s best {best!r}")
+    trained = [r for r in rows if r.env_steps > 0]
+    _check(bool(trained), log, "no validation after the start")
+    best = max(r.iqm_score for r in trained)  # the selection never takes the start (ScoreEval)
+    _check(step > 0, path, f"num_timesteps {step} selects the start")
+    _check(best == score, path, f"iqm_score {score!r} is not {log.name}'s best after the start {best!r}")
     _check(any(r.env_steps == step and r.iqm_score == score for r in rows), path, f"no validation at {step} scored it")
     if reported is not None:
         told = [(r.env_steps, r.iqm_score) for r in reported]
         _check(told == [(r.env_steps, r.iqm_score) for r in rows], log, f"differs from the scores reported {told}")
-    trained = [r for r in rows if r.env_steps > 0]
-    _check(bool(trained), log, "no validation after the start")
-    top = max(trained, key=lambda r: r.iqm_score)
-    return top.iqm_score, top.env_steps
+    return score, step
 
 
 def make_objective(settings: dict, out: Path, verbose: int = 1):
