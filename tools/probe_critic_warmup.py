@@ -37,21 +37,20 @@ def frozen_actor_checkpoint(warmup_rollouts: int) -> type:
     import crane_rl.baselines.callbacks as callbacks  # SB3 underneath: imported only to train
 
     class FrozenActorCheckpoint(callbacks.AtomicCheckpoint):
-        rollouts = 0
-
         def _actor(self) -> list:
             policy = self.model.policy
             return [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std]
 
         def _on_training_start(self) -> None:
             super()._on_training_start()
+            self.rollouts = 0
             for p in self._actor():
                 p.requires_grad_(warmup_rollouts == 0)
 
         def _on_rollout_end(self) -> None:  # runs before the update of this rollout
             super()._on_rollout_end()
-            FrozenActorCheckpoint.rollouts += 1
-            if FrozenActorCheckpoint.rollouts > warmup_rollouts:
+            self.rollouts += 1
+            if self.rollouts > warmup_rollouts:
                 for p in self._actor():
                     p.requires_grad_(True)
 

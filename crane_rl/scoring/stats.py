@@ -95,6 +95,13 @@ def _point(statistic: Statistic, a: np.ndarray) -> float:
     return float(_apply(statistic, a[None])[0])
 
 
+def _check_bootstrap(n_boot: int, confidence: float) -> None:
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    if n_boot < 1:
+        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+
+
 def _draw(rng: np.random.Generator, n_boot: int, n_runs: int, n_tasks: int, resample_tasks: bool):
     tasks = (
         rng.integers(0, n_tasks, size=(n_boot, n_tasks))
@@ -116,10 +123,7 @@ def stratified_bootstrap_ci(
     """``(point, low, high)``: the statistic of ``scores`` (n_runs, n_tasks) and its percentile
     bootstrap interval (see the module docstring for the resampling scheme)."""
     a = _matrix(scores)
-    if not 0.0 < confidence < 1.0:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
-    if n_boot < 1:
-        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+    _check_bootstrap(n_boot, confidence)
     gen = as_generator(rng)
     n_runs, n_tasks = a.shape
     tasks, runs = _draw(gen, n_boot, n_runs, n_tasks, resample_tasks)
@@ -190,10 +194,7 @@ def paired_difference_ci(
     a, b = _matrix(x, "x"), _matrix(y, "y")
     if a.shape[1] != b.shape[1]:
         raise ValueError(f"x and y must have the same tasks (columns): {a.shape[1]} != {b.shape[1]}")
-    if not 0.0 < confidence < 1.0:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
-    if n_boot < 1:
-        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+    _check_bootstrap(n_boot, confidence)
     gen = as_generator(rng)
     tasks, runs_x = _draw(gen, n_boot, a.shape[0], a.shape[1], resample_tasks=True)
     runs_y = gen.integers(0, b.shape[0], size=(n_boot, b.shape[0], b.shape[1]))

@@ -32,7 +32,13 @@ import numpy as np
 
 from crane_rl.evaluation.leaderboard.html import leaderboard_html
 from crane_rl.evaluation.leaderboard.runs import LeaderboardError, collect
-from crane_rl.evaluation.leaderboard.table import MIN_RANKED_SEEDS, TUNED_REFERENCE, rank_note, suite_table
+from crane_rl.evaluation.leaderboard.table import (
+    MIN_RANKED_SEEDS,
+    REFERENCES,
+    TUNED_REFERENCE,
+    rank_note,
+    suite_table,
+)
 from crane_rl.evaluation.leaderboard.verify import verify_runs
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
@@ -138,10 +144,6 @@ HEADROOM = (
 )
 
 
-#: the entries a comparison against tuned DPF does not count (the operator-only crane, the references)
-HEADROOM_REFERENCES = ("zero", "dpf", "dpf-tuned")
-
-
 def _headroom_line(sr: list[dict]) -> list[str]:
     """``zero 0 -> DPF 1 -> tuned DPF -> LQG -> MPC -> privileged preview`` with the suite's IQM scores."""
     by_entry = {r["entry"]: r for r in sr}
@@ -155,7 +157,9 @@ def _comparison_line(sr: list[dict]) -> list[str]:
     """Which ranked, causal entries beat tuned DPF by the paired interval, out of how many were compared
     (every comparison at 95% may claim by chance, so the count of comparisons belongs to the claim)."""
     compared = [
-        r for r in sr if r["ranked"] and r["entry"] not in HEADROOM_REFERENCES and np.isfinite(r["diff_tuned_ci_low"])
+        r
+        for r in sr
+        if r["ranked"] and r["entry"] not in (*REFERENCES, TUNED_REFERENCE) and np.isfinite(r["diff_tuned_ci_low"])
     ]
     if not compared:
         return []
