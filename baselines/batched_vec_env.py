@@ -6,8 +6,9 @@ bootstrapping reads); Gymnasium's batched env resets on the next step. The adapt
 sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize`` and the SB3 algorithms
 see the usual contract; a finished episode's ``info["episode"]`` carries its return, length and
 time as SB3's ``Monitor`` reports them (the training loop logs those). ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
-A residual run (``residual={"base": name, "scale": s}``) applies ``clip(a_base + s * a, -1, 1)``
-with the built-in base policy acting on the whole batch of RAW observations in one call, as
+A residual run (``residual={"base": name, "scale": s[, "filter_s": tau]}``) applies
+``clip(a_base + s * r, -1, 1)`` (``r`` the action, low-passed with time constant tau) with the
+built-in base policy acting on the whole batch of RAW observations in one call, as
 ``crane_rl.baselines.residual.ResidualActionWrapper`` does per env (below any VecNormalize).
 Only SB3 users import this module (nothing in the package does), so it imports SB3 at the top.
 """
@@ -22,18 +23,21 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
 
 from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.residual import filter_gain, low_pass
 from crane_rl.envs.batched.vector_env import BatchedCraneEnv
 
 
 class BatchedVecEnv(VecEnv):
     """``VecEnv`` view of a :class:`BatchedCraneEnv`."""
 
-    def __init__(self, env: BatchedCraneEnv, base_policy=None, scale: float = 0.5):
+    def __init__(self, env: BatchedCraneEnv, base_policy=None, scale: float = 0.5, filter_s: float = 0.0):
         self.env = env
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         if base_policy is not None and not (np.isfinite(scale) and scale > 0):
             raise ValueError(f"residual scale must be a positive number, got {scale!r}")
         self.base_policy, self.scale = base_policy, float(scale)
+        self.gain = filter_gain(filter_s, env.control_dt)
+        self._filtered: np.ndarray | None = None
         self._obs: np.ndarray | None = None
         self._episode_start = np.ones(env.num_envs, dtype=bool)  # for stateful bases (the LQG's filter)
         self._actions: np.ndarray | None = None
@@ -54,8 +58,9 @@ class BatchedVecEnv(VecEnv):
         actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
         if self.base_policy is not None:
             base, _ = self.base_policy.predict(self._obs, episode_start=self._episode_start, deterministic=True)
+            self._filtered = low_pass(self._filtered, actions, self.gain, self._episode_start)
             self._episode_start[:] = False
-            actions = np.clip(np.asarray(base, dtype=np.float64) + self.scale * actions, -1.0, 1.0)
+            actions = np.clip(np.asarray(base, dtype=np.float64) + self.scale * self._filtered, -1.0, 1.0)
         self._actions = actions
 
     def step_wait(self):
@@ -113,4 +118,5 @@ def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if residual is None:
         return BatchedVecEnv(batched)
-    return BatchedVecEnv(batched, make_reference(residual["base"], batched), residual["scale"])
+    base = make_reference(residual["base"], batched)
+    return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0))

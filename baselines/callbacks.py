@@ -18,8 +18,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: TID253 - see the docstring
 
-from crane_rl.baselines.policies import make_reference
-from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import save_atomic, save_checkpoint, write_json
 from crane_rl.baselines.score_log import SCORE_LOG, SELECTION_FILE, ScoreRow, read_scores, read_selection, write_scores
 from crane_rl.baselines.suite_score import SuiteScorer
@@ -173,12 +172,7 @@ class ScoreEval(BaseCallback):
         steps = self.model.num_timesteps
         self._env = self.scorer.make_env()
         learned = _CurrentPolicy(self.model)
-        if self.residual:
-            base = make_reference(self.residual["base"], self._env)
-            space = self.model.action_space
-            self._policy = ResidualPolicy(base, learned, self.residual["scale"], space.low, space.high)
-        else:
-            self._policy = learned
+        self._policy = compose_residual(self.residual, learned, self._env) if self.residual else learned
         if self.resume:
             self.rows = [r for r in read_scores(self.run_dir / SCORE_LOG) if r.env_steps <= steps]
             selection = read_selection(self.best_dir)

@@ -16,8 +16,7 @@ import numpy as np
 import yaml
 
 from crane_rl.baselines.hyperparams import ALGOS, algo_class
-from crane_rl.baselines.policies import make_reference
-from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import CHECKPOINT_RE
 
 __all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained"]
@@ -120,6 +119,5 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
             raise ValueError(
                 f"{model_path} is a residual policy on {residual['base']!r}; pass the env to build its base policy"
             )
-        base = make_reference(residual["base"], env)
-        return ResidualPolicy(base, policy, residual["scale"], env.action_space.low, env.action_space.high)
+        return compose_residual(residual, policy, env)
     return policy

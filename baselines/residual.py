@@ -1,8 +1,8 @@
 """Residual policies on top of a base controller (README, "Policies").
 
-The applied action is ``clip(a_base + scale * a_residual, -1, 1)``: ``a_base`` comes from a base
-policy (normally DPF) evaluated on the RAW observation, ``a_residual`` is what the learner
-outputs. :class:`ResidualActionWrapper` puts the base policy inside the environment, so any SB3
+The applied action is ``clip(a_base + scale * r, -1, 1)``: ``a_base`` comes from a base policy
+(normally DPF) evaluated on the RAW observation, and ``r`` is what the learner outputs, or, with a
+filter (``filter_s`` > 0 in the residual spec), that output low-passed (:func:`low_pass`). :class:`ResidualActionWrapper` puts the base policy inside the environment, so any SB3
 algorithm learns the residual unchanged; it sits *below* ``VecNormalize``, so the base policy
 always sees un-normalised observations.
 
@@ -23,11 +23,63 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["BasePolicy", "ResidualActionWrapper", "ResidualPolicy", "zero_init_residual"]
+from crane_rl.baselines.policies import make_reference
+
+__all__ = [
+    "BasePolicy",
+    "ResidualActionWrapper",
+    "ResidualPolicy",
+    "compose_residual",
+    "filter_gain",
+    "low_pass",
+    "zero_init_residual",
+]
 
 
 class BasePolicy(Protocol):
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+def filter_gain(filter_s: float, dt: float) -> float:
+    """The weight of a new sample in the residual's first-order low-pass: ``1 - exp(-dt / filter_s)``.
+
+    ``filter_s`` is the filter's time constant (s); 0 means no filter (gain 1). Why a filter: the
+    residual network maps each noisy measurement to its output sample by sample, so its output's
+    sign flips with the sensor noise and the correction chatters (benchmark v1's sign changes per
+    second); the base controllers filter their measurement (DPF's moving average, the LQG's Kalman
+    filter), and this is the residual's counterpart. Its cost is a lag of about ``filter_s``, small
+    against the pendulum periods (tower about 2 s, ship 8-12 s) for the time constants used here.
+    """
+    if (
+        isinstance(filter_s, bool)
+        or not isinstance(filter_s, (int, float))
+        or not np.isfinite(filter_s)
+        or filter_s < 0
+    ):
+        raise ValueError(f"residual filter time constant must be a number >= 0 (s), got {filter_s!r}")
+    if not np.isfinite(dt) or dt <= 0:
+        raise ValueError(f"control period must be a positive number (s), got {dt!r}")
+    return 1.0 if filter_s == 0 else float(-np.expm1(-dt / filter_s))
+
+
+def low_pass(previous: np.ndarray | None, residual: np.ndarray, gain: float, episode_start) -> np.ndarray:
+    """One step of the residual's low-pass, ``y = y_prev + gain * (r - y_prev)``, rows = envs.
+
+    Rows whose episode starts (``episode_start``, one flag per row, or None: none) start from
+    ``y_prev = 0``: the filter holds no state across episodes. ``gain`` 1 returns ``residual``
+    itself (no filter, bit for bit)."""
+    residual = np.asarray(residual, dtype=np.float64)
+    if gain == 1.0:
+        return residual
+    rows = residual.reshape(-1, residual.shape[-1])
+    prev = np.zeros_like(rows) if previous is None else np.asarray(previous, dtype=np.float64).reshape(rows.shape)
+    if episode_start is not None:
+        prev = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1), 0.0, prev)
+    return (prev + gain * (rows - prev)).reshape(residual.shape)
+
+
+def _control_dt(env) -> float:
+    return float(getattr(env, "unwrapped", env).control_dt)
 
 
 def _check_box(space: gym.Space) -> None:
@@ -36,14 +88,17 @@ def _check_box(space: gym.Space) -> None:
 
 
 class ResidualActionWrapper(gym.Wrapper):
-    """Superimpose the learner's action on a base policy's: ``clip(a_base + scale * a, low, high)``.
+    """Superimpose the learner's action on a base policy's: ``clip(a_base + scale * r, low, high)``.
 
     ``base_policy`` is any object with SB3's ``predict``; it gets the raw observation the wrapped
     env returned last (its recurrent state, if any, is carried across steps and reset with the
-    episode). ``info`` carries ``base_action``, ``residual_action`` and ``applied_action``.
+    episode). ``r`` is the learner's action, low-passed when ``filter_s`` > 0 (:func:`filter_gain`;
+    the filter's state is not in the observation: the learner sees its own lag only through the
+    crane's response). ``info`` carries ``base_action``, ``residual_action`` (the learner's) and
+    ``applied_action``.
     """
 
-    def __init__(self, env: gym.Env, base_policy: BasePolicy, scale: float = 0.5):
+    def __init__(self, env: gym.Env, base_policy: BasePolicy, scale: float = 0.5, filter_s: float = 0.0):
         super().__init__(env)
         _check_box(env.action_space)
         if not np.isfinite(scale) or scale <= 0:
@@ -52,14 +107,17 @@ class ResidualActionWrapper(gym.Wrapper):
             raise ValueError(f"base policy {base_policy!r} has no predict(obs, state, episode_start, deterministic)")
         self.base_policy = base_policy
         self.scale = float(scale)
+        self.gain = filter_gain(filter_s, _control_dt(env))
         self._obs = None
         self._base_state = None
+        self._filtered = None
         self._episode_start = True
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
         self._obs = obs
         self._base_state = None
+        self._filtered = None
         self._episode_start = True
         return obs, info
 
@@ -76,7 +134,8 @@ class ResidualActionWrapper(gym.Wrapper):
         if residual.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got shape {residual.shape}")
         base = self.base_action(self._obs)
-        applied = np.clip(base + self.scale * residual, self.action_space.low, self.action_space.high)
+        self._filtered = low_pass(self._filtered, residual, self.gain, None)
+        applied = np.clip(base + self.scale * self._filtered, self.action_space.low, self.action_space.high)
         applied = applied.astype(self.action_space.dtype)
         self._episode_start = False
         obs, reward, terminated, truncated, info = self.env.step(applied)
@@ -91,17 +150,21 @@ class ResidualPolicy:
 
     ``residual`` answers ``predict`` on the same raw observations (e.g. a ``load_trained``
     wrapper that normalises internally). Single observations (D,) and batches (N, D) both work.
+    ``gain`` < 1 low-passes the residual's output as in training (:func:`low_pass`); its state is
+    carried in the returned ``state``, so callers pass ``state`` and ``episode_start`` back, as they
+    do for a stateful base (the LQG's filter).
     """
 
-    def __init__(self, base_policy: BasePolicy, residual: BasePolicy, scale: float, low, high):
+    def __init__(self, base_policy: BasePolicy, residual: BasePolicy, scale: float, low, high, gain: float = 1.0):
         self.base_policy = base_policy
         self.residual = residual
         self.scale = float(scale)
+        self.gain = float(gain)
         self.low = np.asarray(low, dtype=np.float64)
         self.high = np.asarray(high, dtype=np.float64)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        base_state, res_state = state if state is not None else (None, None)
+        base_state, res_state, filtered = state if state is not None else (None, None, None)
         base, base_state = self.base_policy.predict(
             obs, state=base_state, episode_start=episode_start, deterministic=True
         )
@@ -109,9 +172,23 @@ class ResidualPolicy:
             obs, state=res_state, episode_start=episode_start, deterministic=deterministic
         )
         base = np.asarray(base, dtype=np.float64)
-        action = np.clip(base + self.scale * np.asarray(res, dtype=np.float64).reshape(base.shape), self.low, self.high)
-        new_state = None if base_state is None and res_state is None else (base_state, res_state)
-        return action.astype(np.float32), new_state
+        res = np.asarray(res, dtype=np.float64).reshape(base.shape)
+        filtered = low_pass(filtered, res, self.gain, episode_start) if self.gain != 1.0 else None
+        action = np.clip(base + self.scale * (res if filtered is None else filtered), self.low, self.high)
+        stateless = base_state is None and res_state is None and filtered is None
+        return action.astype(np.float32), None if stateless else (base_state, res_state, filtered)
+
+
+def compose_residual(spec: dict, learned: BasePolicy, env) -> ResidualPolicy:
+    """The evaluation policy of a residual model: its built-in base, built for ``env``, plus ``learned``.
+
+    ``spec`` is the model's residual record, ``{"base": name, "scale": s}`` and, for a filtered
+    residual, ``"filter_s"``; ``env`` a single env, a batched env or lockstep envs (the action
+    bounds and the control period are read off it)."""
+    space = getattr(env, "single_action_space", env.action_space)
+    gain = filter_gain(spec.get("filter_s", 0.0), _control_dt(env))
+    base = make_reference(spec["base"], env)
+    return ResidualPolicy(base, learned, spec["scale"], space.low, space.high, gain)
 
 
 def _zero_linear(layer) -> None:

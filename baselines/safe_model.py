@@ -54,8 +54,8 @@ from gymnasium import spaces
 
 import crane_rl
 from crane_rl.baselines.loading import load_run_files, load_sb3_model
-from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES, make_reference
-from crane_rl.baselines.residual import ResidualPolicy
+from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
+from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.score_log import read_selection
 from crane_rl.envs.base import ACTION_MODES
 from crane_rl.util.atomic import write_file
@@ -301,7 +301,7 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
     if residual is not None:
         if not isinstance(residual, dict):
             raise _fail(path, 'residual must be null or {"base": ..., "scale": ...}')
-        _check_keys(f"{path} [residual]", residual, ("base", "scale"))
+        _check_keys(f"{path} [residual]", residual, ("base", "scale"), optional=("filter_s",))
         if residual["base"] not in RESIDUAL_BASES:
             raise _fail(
                 path,
@@ -310,6 +310,8 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
             )
         if not _is_number(residual["scale"]) or residual["scale"] <= 0:
             raise _fail(path, f"residual scale must be a positive number, got {residual['scale']!r}")
+        if "filter_s" in residual and not (_is_number(residual["filter_s"]) and residual["filter_s"] >= 0):
+            raise _fail(path, f"residual filter_s must be a number >= 0 (s), got {residual['filter_s']!r}")
     action_mode = manifest.get("action_mode", DEFAULT_ACTION_MODE)
     if action_mode not in ACTION_MODES:
         raise _fail(path, f"action_mode {action_mode!r} is not one of {list(ACTION_MODES)}")
@@ -550,8 +552,7 @@ def load_weights(folder: str | os.PathLike, env=None, device: str = "cpu"):
             raise _fail(
                 policy.path, f"a residual policy on {residual['base']!r}: pass the env to build its base policy"
             )
-        base = make_reference(residual["base"], env)
-        return ResidualPolicy(base, policy, residual["scale"], env.action_space.low, env.action_space.high)
+        return compose_residual(residual, policy, env)
     return policy
 
 
@@ -709,7 +710,11 @@ def export_model(
                 f"residual base {residual.get('base')!r} is not a built-in policy "
                 f"{list(RESIDUAL_BASES)}; the weights-only format cannot reference other models"
             )
-        residual = {"base": str(residual["base"]), "scale": float(residual["scale"])}
+        residual = {
+            "base": str(residual["base"]),
+            "scale": float(residual["scale"]),
+            **({"filter_s": float(residual["filter_s"])} if residual.get("filter_s") else {}),
+        }
     check_export_target(out, overwrite)
 
     obs_space, act_space = model.observation_space, model.action_space

@@ -2,7 +2,8 @@
 
 Usage::
 
-    crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]]
+    crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]
+                   [--residual-filter-s 0]]
                    [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched}] [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
                    [--selection {v1-score,return}]
@@ -74,6 +75,12 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--residual-base", default="dpf", choices=RESIDUAL_BASE_NAMES, help="built-in base policy (default: dpf)"
     )
     p.add_argument("--residual-scale", type=float, default=0.5, help="residual scale (default: 0.5)")
+    p.add_argument(
+        "--residual-filter-s",
+        type=float,
+        default=0.0,
+        help="time constant (s) of a first-order low-pass on the residual's output (default: 0, none)",
+    )
     p.add_argument("--timesteps", type=int, help="total env steps (default: the YAML's n_timesteps)")
     p.add_argument("--n-envs", type=int, help="parallel envs (default: the YAML's n_envs)")
     p.add_argument(

@@ -47,6 +47,8 @@ class TrainConfig:
     residual_base: str = "dpf"
     """a built-in causal reference policy (``RESIDUAL_BASE_NAMES``)"""
     residual_scale: float = 0.5
+    residual_filter_s: float = 0.0
+    """time constant (s) of the residual's first-order low-pass (0: none; ``residual.filter_gain``)"""
     timesteps: int | None = None
     """total env steps (None: the hyperparameter file's ``n_timesteps``)"""
     n_envs: int | None = None
@@ -115,6 +117,10 @@ class TrainConfig:
         if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
             _fail("residual_scale", "a positive number", scale)
         object.__setattr__(self, "residual_scale", float(scale))
+        tau = self.residual_filter_s
+        if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau < 0:
+            _fail("residual_filter_s", "a number >= 0 (s)", tau)
+        object.__setattr__(self, "residual_filter_s", float(tau))
         if self.vec_env not in VEC_ENVS:
             _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
         for name in ("params", "env_kwargs"):
@@ -156,8 +162,12 @@ class TrainConfig:
 
     @property
     def residual_spec(self) -> dict | None:
-        """``{"base": ..., "scale": ...}`` for a residual run (as config.yaml records it), else None."""
-        return {"base": self.residual_base, "scale": self.residual_scale} if self.residual else None
+        """``{"base": ..., "scale": ...}`` for a residual run (as config.yaml records it), else None;
+        with ``"filter_s"`` when the residual is filtered (unfiltered runs keep the record they had)."""
+        if not self.residual:
+            return None
+        spec = {"base": self.residual_base, "scale": self.residual_scale}
+        return {**spec, "filter_s": self.residual_filter_s} if self.residual_filter_s else spec
 
 
 def default_selection(env_id: str) -> str:

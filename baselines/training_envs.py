@@ -85,7 +85,7 @@ def check_env_id(env_id: str) -> None:
 def make_env(
     env_id: str, env_kwargs: dict | None = None, residual: dict | None = None, scenarios: list[dict] | None = None
 ):
-    """One env with episode statistics; ``residual`` = {"base": name, "scale": s}; ``scenarios`` = eval resets.
+    """One env with episode statistics; ``residual`` = {"base": name, "scale": s[, "filter_s": tau]}; ``scenarios`` = eval resets.
 
     The residual's base is a built-in reference policy (``make_reference``: numpy only, so
     subprocess workers stay free of torch), evaluated on the raw observation below any normalisation.
@@ -93,7 +93,7 @@ def make_env(
     env = gym.make(env_id, **(env_kwargs or {}))
     if residual:
         base = make_reference(residual["base"], env)
-        env = ResidualActionWrapper(env, base, scale=residual["scale"])
+        env = ResidualActionWrapper(env, base, scale=residual["scale"], filter_s=residual.get("filter_s", 0.0))
     if scenarios is not None:
         from stable_baselines3.common.monitor import Monitor
 

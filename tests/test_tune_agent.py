@@ -327,11 +327,14 @@ def test_command_line_error_is_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_two_local_worker_processes_share_the_study(tmp_path):
-    """--workers 2: two spawn processes run the trials of one SQLite study, 3 finished in all."""
+    """--workers 2: two spawn processes run the trials of one SQLite study, 3 finished, or 4.
+
+    Checking the count and claiming a trial are two steps, so two workers that both see 2 finished
+    both start one (the package docstring: at most workers - 1 more than --trials)."""
     assert cli_main(_argv(tmp_path, 3, "--workers", "2")) == 0
     trials = _load(tmp_path / "study").trials
-    assert len(trials) == 3 and all(t.state == STATES.COMPLETE for t in trials)
-    assert len({json.dumps(t.params, sort_keys=True) for t in trials}) == 3  # the workers did not repeat each other
+    assert len(trials) in (3, 4) and all(t.state == STATES.COMPLETE for t in trials)
+    assert len({json.dumps(t.params, sort_keys=True) for t in trials}) == len(trials)  # no worker repeated another
 
 
 def test_ray_backend_connects_to_a_real_ray_only_when_installed(tmp_path, capsys):

@@ -33,7 +33,7 @@ packaged entry's values (``configs/hyperparams/<algo>.yaml``, or ``--hyperparams
 
 Storage: an Optuna RDB storage, any SQLAlchemy URL (``--storage postgresql://USER:PASSWORD@HOST/DB``
 lets several machines share one study); default ``sqlite:///<out>/study.db`` (embedded). Re-running
-the same command resumes the study (``load_if_exists``) and runs trials until it holds ``--trials``
+the same command resumes the study (``load_if_exists``) and runs trials until it holds at least ``--trials``
 finished (complete + pruned) ones; a study created with other settings (algo, env, budget, spaces,
 base hyperparameters, ...) is refused. Every process beats a heartbeat (``--heartbeat`` s) for its
 running trial: a trial whose process was killed is failed once its heartbeat is 2 x ``--heartbeat``
@@ -46,7 +46,11 @@ Parallelism: ``--workers N`` processes, each running trials against the shared s
 ``--address`` as ``crane-rl sweep`` connects to it: every node needs crane-rl, ``<out>`` on a
 shared file system, and a storage all of them reach; prefer a PostgreSQL URL to SQLite there).
 Each worker's sampler is seeded from ``--seed``, its index and the study's trial count, and lies
-about running trials (TPE's constant liar), so workers do not repeat each other.
+about running trials (TPE's constant liar), so workers do not repeat each other. A worker counts the
+finished and running trials before it claims one, and the two steps are not one transaction: workers
+that count at the same moment can each start a trial, so a study run by N workers can end with up to
+N - 1 finished trials more than ``--trials`` (real trials, kept; Optuna's MaxTrialsCallback has the
+same property).
 
 Outputs (rewritten atomically after every trial; ``--export-only`` only rewrites them from the
 storage): ``<out>/trials.csv`` (the study's trials), ``<out>/best.yaml`` (the best trial's

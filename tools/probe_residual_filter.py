@@ -1,0 +1,47 @@
+"""Probe: trained residual models with a low-pass on the residual's output, scored on a val suite.
+
+    python tools/probe_residual_filter.py tower_v1_val results/models/ppo-residual-tuned/tower/seed0 [...]
+
+For each model (a weights-only folder of a residual run) and each filter time constant, the IQM v1
+score on the suite and the median sign changes / total variation of the correction per second,
+with the references for scale. The filter is applied after training (the model never saw it): a
+probe of how much of the residual's chatter is sample-to-sample noise, not a leaderboard entry.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import gymnasium as gym
+import numpy as np
+
+import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.residual import compose_residual
+from crane_rl.baselines.safe_model import load_weights
+from crane_rl.baselines.suite_score import SuiteScorer
+
+TIME_CONSTANTS_S = (0.0, 0.05, 0.1, 0.2, 0.4)
+
+
+def _row(name: str, result) -> str:
+    signs = np.median([e["sign_changes_per_s"] for e in result.episodes])
+    tv = np.median([e["correction_tv_per_s"] for e in result.episodes])
+    return f"| {name} | {result.iqm_score:.4f} | {signs:.2f} | {tv:.3f} |"
+
+
+def main(suite: str, models: list[str]) -> None:
+    scorer = SuiteScorer(suite)
+    env = scorer.make_env()
+    print("| policy | IQM v1 score | median sign changes / s | median correction TV / s |\n|---|---|---|---|")
+    for ref in ("dpf", "dpf-tuned", "lqr"):
+        print(_row(ref, scorer.score(make_reference(ref, env), env)), flush=True)
+    for folder in models:
+        learned = load_weights(folder, gym.make(scorer.suite.env_id)).residual
+        for tau in TIME_CONSTANTS_S:
+            spec = {**learned.manifest["residual"], "filter_s": tau}
+            print(_row(f"{folder} filter {tau} s", scorer.score(compose_residual(spec, learned, env), env)), flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2:])
