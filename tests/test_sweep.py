@@ -7,7 +7,6 @@ import json
 import socket
 import sys
 import threading
-import types
 from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
@@ -112,49 +111,13 @@ def test_failed_job_is_reported_does_not_stop_others_and_is_retried(tmp_path, ca
     assert good.stat().st_mtime_ns == stamp and not (bad / "failed.json").exists()
 
 
-class _FakeRef:
-    def __init__(self, fn, spec):
-        self.fn, self.spec = fn, spec
-
-
-class _FakeRay(types.ModuleType):
-    """Stand-in for ray: tasks run in this process when their result is fetched; ``crash`` ids fail."""
-
-    def __init__(self, crash=()):
-        super().__init__("ray")
-        self.crash, self.options, self.submitted = set(crash), None, []
-
-    def is_initialized(self):
-        return True
-
-    def cluster_resources(self):
-        return {"CPU": 2.0}
-
-    def remote(self, **options):
-        self.options = options
-
-        def wrap(fn):
-            return types.SimpleNamespace(remote=lambda spec: self.submitted.append(spec["id"]) or _FakeRef(fn, spec))
-
-        return wrap
-
-    def wait(self, refs, num_returns=1, timeout=None):
-        return refs[:num_returns], refs[num_returns:]
-
-    def get(self, ref):
-        if ref.spec["id"] in self.crash:
-            raise RuntimeError("WorkerCrashedError: the worker died unexpectedly")
-        return ref.fn(ref.spec)
-
-
-def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task(tmp_path, monkeypatch):
+def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task(tmp_path, fake_ray):
     cfg_path = _config(tmp_path, algos=["ppo"])
     cfg = load_sweep_config(cfg_path)
     spec = job_specs(cfg)[0]
     # an interrupted run: half the budget, checkpointed, not exported
     train(replace(train_config(spec), timesteps=64, export_weights=None))
-    fake = _FakeRay(crash={IDS[1]})
-    monkeypatch.setitem(sys.modules, "ray", fake)
+    fake = fake_ray("id", crash={IDS[1]})
     result = run_sweep(cfg, backend="ray", address="auto")
     assert fake.options == {"num_cpus": 1, "max_retries": 0} and fake.submitted == IDS[:2]
     assert result.exit_code == 1 and [r["status"] for r in result.records] == ["done", "failed"]

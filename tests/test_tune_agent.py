@@ -8,7 +8,6 @@ import json
 import subprocess
 import sys
 import time
-import types
 from pathlib import Path
 
 import pandas as pd
@@ -120,33 +119,7 @@ def _load(out: Path, name: str = "ppo-residual-TowerCrane-v1"):
     return optuna.load_study(study_name=name, storage=f"sqlite:///{out / 'study.db'}")
 
 
-class _FakeRay(types.ModuleType):
-    """Stand-in for ray: a task runs in this process when its result is fetched."""
-
-    def __init__(self):
-        super().__init__("ray")
-        self.options, self.workers = None, []
-
-    def is_initialized(self):
-        return True
-
-    def cluster_resources(self):
-        return {"CPU": 2.0}
-
-    def remote(self, **options):
-        self.options = options
-
-        def wrap(fn):
-            return types.SimpleNamespace(remote=lambda spec: self.workers.append(spec["worker"]) or (fn, spec))
-
-        return wrap
-
-    def get(self, ref):
-        fn, spec = ref
-        return fn(spec)
-
-
-def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(tmp_path, monkeypatch, capsys):
+def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(tmp_path, fake_ray, capsys):
     out = tmp_path / "study"
     assert cli_main(_argv(tmp_path, 2)) == 0
     study = _load(out)
@@ -188,10 +161,9 @@ def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(t
     assert cli_main(_argv(tmp_path, 2, timesteps=256)) == 2
     assert "other settings (timesteps: 128 -> 256)" in capsys.readouterr().err
     # more trials: the study grows to exactly 3, here through the Ray backend (a stand-in ray)
-    fake = _FakeRay()
-    monkeypatch.setitem(sys.modules, "ray", fake)
+    fake = fake_ray("worker")
     assert cli_main(_argv(tmp_path, 3, "--backend", "ray", "--workers", "2")) == 0
-    assert fake.options == {"num_cpus": 1, "max_retries": 0} and fake.workers == [0, 1]
+    assert fake.options == {"num_cpus": 1, "max_retries": 0} and fake.submitted == [0, 1]
     study = _load(out)
     assert [t.state for t in study.trials] == [STATES.COMPLETE] * 3
     assert len(pd.read_csv(out / "trials.csv")) == 3
