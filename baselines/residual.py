@@ -152,10 +152,21 @@ class ResidualPolicy:
     wrapper that normalises internally). Single observations (D,) and batches (N, D) both work.
     ``gain`` < 1 low-passes the residual's output as in training (:func:`low_pass`); its state is
     carried in the returned ``state``, so callers pass ``state`` and ``episode_start`` back, as they
-    do for a stateful base (the LQG's filter).
+    do for a stateful base (the LQG's filter). ``spec``: the model's residual record, if known (the
+    evaluation writes it into its summary, so the leaderboard can compare the entry with its base).
     """
 
-    def __init__(self, base_policy: BasePolicy, residual: BasePolicy, scale: float, low, high, gain: float = 1.0):
+    def __init__(
+        self,
+        base_policy: BasePolicy,
+        residual: BasePolicy,
+        scale: float,
+        low,
+        high,
+        gain: float = 1.0,
+        spec: dict | None = None,
+    ):
+        self.spec = None if spec is None else dict(spec)
         self.base_policy = base_policy
         self.residual = residual
         self.scale = float(scale)
@@ -188,7 +199,7 @@ def compose_residual(spec: dict, learned: BasePolicy, env) -> ResidualPolicy:
     space = getattr(env, "single_action_space", env.action_space)
     gain = filter_gain(spec.get("filter_s", 0.0), _control_dt(env))
     base = make_reference(spec["base"], env)
-    return ResidualPolicy(base, learned, spec["scale"], space.low, space.high, gain)
+    return ResidualPolicy(base, learned, spec["scale"], space.low, space.high, gain, spec)
 
 
 def _zero_linear(layer) -> None:

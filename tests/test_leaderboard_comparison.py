@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from crane_rl.evaluation.evaluate import evaluate
@@ -20,6 +22,11 @@ def board(tmp_path_factory):
         evaluate(policy, SUITE, out_dir=root / "eval", progress=False)
     for seed, policy in enumerate(("lqr", "mpc", "preview-mpc")):
         evaluate(policy, SUITE, out_dir=root / "eval", label="mine", seed_label=seed, progress=False)
+    for seed in range(3):  # "mine" plays a residual on tuned DPF (crane-rl evaluate records a model's residual)
+        path = root / "eval" / SUITE / f"mine-seed{seed}.json"
+        summary = json.loads(path.read_text())
+        assert summary["residual"] is None
+        path.write_text(json.dumps({**summary, "residual": {"base": "dpf-tuned", "scale": 0.5}}))
     result = build_leaderboard(root / "eval", root / "board", n_boot=200, plots=False)
     return result, (root / "board" / "leaderboard.md").read_text()
 
@@ -38,3 +45,17 @@ def test_paired_difference_against_tuned_dpf(board):
     claimed = "mine" if mine["diff_tuned_ci_low"] > 0 else "none"
     assert f"(paired 95% interval of the IQM difference above 0): {claimed}; 1 ranked entry compared." in markdown
     assert "IQM - tuned DPF [paired 95% CI]" in markdown
+
+
+def test_a_residual_entry_is_compared_with_its_own_base(board):
+    """The difference from the recorded base is the paired one; a reference has no base."""
+    result, markdown = board
+    rows = {r["entry"]: r for r in result["rows"]}
+    mine = rows["mine"]
+    assert mine["residual_base"] == "dpf-tuned"
+    assert mine["iqm_diff_vs_base"] == mine["iqm_diff_vs_dpf_tuned"]  # the base here is tuned DPF
+    assert mine["diff_base_ci_low"] <= mine["iqm_diff_vs_base"] <= mine["diff_base_ci_high"]
+    assert rows["dpf"]["residual_base"] == "" and rows["dpf"]["iqm_diff_vs_base"] != rows["dpf"]["iqm_diff_vs_base"]
+    d = mine["iqm_diff_vs_base"]
+    line = "Residual entries against their own base (IQM difference [paired 95% CI]): mine on dpf-tuned "
+    assert f"{line}{d:+.3f} [{mine['diff_base_ci_low']:+.3f}, {mine['diff_base_ci_high']:+.3f}]." in markdown

@@ -22,6 +22,7 @@ from crane_rl.baselines.residual import (  # noqa: E402
 )
 from crane_rl.baselines.safe_model import load_weights  # noqa: E402
 from crane_rl.cli import main as cli_main  # noqa: E402
+from crane_rl.evaluation.evaluate import evaluate  # noqa: E402
 
 TOWER_V1 = "crane_rl/TowerCrane-v1"
 SPEC = {"base": "lqr", "scale": 0.5, "filter_s": 0.2}
@@ -113,3 +114,6 @@ def test_a_filtered_residual_run_records_the_filter_and_reloads_with_it(tmp_path
     assert manifest["residual"] == SPEC | {"base": "dpf"}
     assert load_weights(weights, env).gain == pytest.approx(expected)
     assert load_trained(run_dir, env).gain == pytest.approx(expected)
+    # the evaluation records the model's residual, for the leaderboard's comparison with its base
+    result = evaluate(str(weights), "tower_v1_quick", out_dir=tmp_path / "eval", progress=False)
+    assert result.summary["residual"] == manifest["residual"]

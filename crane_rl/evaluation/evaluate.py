@@ -561,6 +561,7 @@ def _evaluate_locked(
         "seed_label": seed_label,
         "policy": policy,
         "policy_sha256": policy_sha256(policy_path) if policy_path.exists() else None,
+        "residual": getattr(pol, "spec", None),
         "suite": s.name,
         "suite_hash": s.hash,
         "env_id": s.env_id,

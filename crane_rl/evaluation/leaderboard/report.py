@@ -71,6 +71,10 @@ CSV_COLUMNS = (
     "iqm_diff_vs_dpf_tuned",
     "diff_tuned_ci_low",
     "diff_tuned_ci_high",
+    "residual_base",
+    "iqm_diff_vs_base",
+    "diff_base_ci_low",
+    "diff_base_ci_high",
     "n_failed",
     "n_episodes",
     "median_rms_sway_deg",
@@ -171,6 +175,19 @@ def _comparison_line(sr: list[dict]) -> list[str]:
     ]
 
 
+def _residual_line(sr: list[dict]) -> list[str]:
+    """Each residual entry against its own base, paired: what its learned part adds (the base may be
+    far above or below tuned DPF, so the comparison with tuned DPF alone does not say it)."""
+    parts = [
+        f"{r['entry']} on {r['residual_base']} {_interval(r, 'iqm_diff_vs_base', 'diff_base', '+.3f')}"
+        for r in sr
+        if np.isfinite(r["iqm_diff_vs_base"])
+    ]
+    if not parts:
+        return []
+    return ["Residual entries against their own base (IQM difference [paired 95% CI]): " + "; ".join(parts) + ".", ""]
+
+
 def _suite_markdown(suite: str, sr: list[dict]) -> list[str]:
     spec = load_suite(suite)
     v1 = sr[0]["benchmark"] == "v1"
@@ -264,7 +281,7 @@ def _markdown(rows: list[dict], breakdown: list[dict], notes: list[str], n_boot:
         lines += _suite_markdown(suite, suite_rows)
         lines += _headroom_line(suite_rows)
         if suite_rows[0]["benchmark"] == "v1":
-            lines += _comparison_line(suite_rows)
+            lines += _comparison_line(suite_rows) + _residual_line(suite_rows)
         lines += _breakdown_markdown(suite, breakdown)
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]

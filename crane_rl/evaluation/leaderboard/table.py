@@ -57,6 +57,16 @@ def _matrix(runs: list[Run], key: str, ids: list[str]) -> np.ndarray:
     )
 
 
+def residual_base(runs: list[Run]) -> str:
+    """The base policy an entry's summaries record it as a residual on (``crane-rl evaluate`` writes
+    the model's residual record); ``""`` for no residual, an unreadable record or seeds that disagree."""
+    bases = set()
+    for r in runs:
+        record = r.summary.get("residual")
+        bases.add(str(record.get("base") or "") if isinstance(record, dict) else "")
+    return bases.pop() if len(bases) == 1 else ""
+
+
 def _summary(x: np.ndarray, how: str) -> float:
     x = x[np.isfinite(x)]
     if not x.size:
@@ -135,6 +145,12 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
             dt, dtlo, dthi = stats.paired_difference_ci(
                 sc, scores[TUNED_REFERENCE], "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k, 3])
             )
+        base = residual_base(rs)
+        db, dblo, dbhi = (float("nan"),) * 3
+        if base in scores and base != e:  # what the learned part adds to its base, paired
+            db, dblo, dbhi = stats.paired_difference_ci(
+                sc, scores[base], "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k, 4])
+            )
         deterministic = all(r.seed is None for r in rs)
 
         def phys(key: str, how: str, rs: list[Run] = rs) -> float:
@@ -166,6 +182,10 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
                 "iqm_diff_vs_dpf_tuned": dt,
                 "diff_tuned_ci_low": dtlo,
                 "diff_tuned_ci_high": dthi,
+                "residual_base": base,
+                "iqm_diff_vs_base": db,
+                "diff_base_ci_low": dblo,
+                "diff_base_ci_high": dbhi,
                 "n_failed": int(failed[e].sum()),
                 "n_episodes": int(failed[e].size),
                 "median_rms_sway_deg": phys("rms_sway_deg", "median"),
