@@ -32,6 +32,7 @@ COLUMNS = (
     ("P(>DPF)", "poi_vs_dpf", ".2f"),
     ("P(>tuned DPF)", "poi_vs_dpf_tuned", ".2f"),
     ("IQM - tuned DPF", "iqm_diff_vs_dpf_tuned", "+.3f"),
+    ("IQM - own base (residual)", "iqm_diff_vs_base", "+.3f"),
     ("failed", "n_failed", "d"),
     ("median RMS sway (deg)", "median_rms_sway_deg", ".3f"),
     ("median tracking (m)", "median_tracking_rms_m", ".3f"),
