@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -28,11 +31,11 @@ def board(tmp_path_factory):
         assert summary["residual"] is None
         path.write_text(json.dumps({**summary, "residual": {"base": "dpf-tuned", "scale": 0.5}}))
     result = build_leaderboard(root / "eval", root / "board", n_boot=200, plots=False)
-    return result, (root / "board" / "leaderboard.md").read_text()
+    return result, (root / "board" / "leaderboard.md").read_text(), root / "eval"
 
 
 def test_paired_difference_against_tuned_dpf(board):
-    result, markdown = board
+    result, markdown, _ = board
     rows = {r["entry"]: r for r in result["rows"]}
     scores = result["scores"][SUITE]
     mine = rows["mine"]
@@ -49,7 +52,7 @@ def test_paired_difference_against_tuned_dpf(board):
 
 def test_a_residual_entry_is_compared_with_its_own_base(board):
     """The difference from the recorded base is the paired one; a reference has no base."""
-    result, markdown = board
+    result, markdown, _ = board
     rows = {r["entry"]: r for r in result["rows"]}
     mine = rows["mine"]
     assert mine["residual_base"] == "dpf-tuned"
@@ -59,3 +62,15 @@ def test_a_residual_entry_is_compared_with_its_own_base(board):
     d = mine["iqm_diff_vs_base"]
     line = "Residual entries against their own base (IQM difference [paired 95% CI]): mine on dpf-tuned "
     assert f"{line}{d:+.3f} [{mine['diff_base_ci_low']:+.3f}, {mine['diff_base_ci_high']:+.3f}]." in markdown
+
+
+def test_the_paired_difference_tool_reads_the_same_score_matrices(board, tmp_path):
+    """tools/paired_difference.py: any entry against any other, on the leaderboard's checked results."""
+    result, _, results_dir = board
+    tool = Path(__file__).resolve().parents[1] / "tools" / "paired_difference.py"
+    argv = [sys.executable, str(tool), "mine", "dpf", "--results", str(results_dir)]
+    out = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    scores = result["scores"][SUITE]
+    mine, d = stats.iqm(scores["mine"]), stats.iqm(scores["mine"]) - stats.iqm(scores["dpf"])
+    assert out.stdout.strip().splitlines()[-1].startswith(f"| {SUITE} | {mine:.4f} | 1.0000 | {d:+.4f} [")
