@@ -45,7 +45,7 @@ def test_paired_difference_against_tuned_dpf(board):
     assert rows["dpf-tuned"]["iqm_diff_vs_dpf_tuned"] == 0.0  # against itself: no difference, no interval
     assert rows["dpf-tuned"]["diff_tuned_ci_low"] == rows["dpf-tuned"]["diff_tuned_ci_high"] == 0.0
     # the claim line names the entries whose interval is above 0, and how many were compared
-    claimed = "mine" if mine["diff_tuned_ci_low"] > 0 else "none"
+    claimed = "mine (3 seeds, short of the 5 a claim needs)" if mine["diff_tuned_ci_low"] > 0 else "none"
     assert f"(paired 95% interval of the IQM difference above 0): {claimed}; 1 ranked entry compared." in markdown
     assert "IQM - tuned DPF [paired 95% CI]" in markdown
 

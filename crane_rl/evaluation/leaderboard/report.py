@@ -33,6 +33,7 @@ import numpy as np
 from crane_rl.evaluation.leaderboard.html import leaderboard_html
 from crane_rl.evaluation.leaderboard.runs import LeaderboardError, collect
 from crane_rl.evaluation.leaderboard.table import (
+    CLAIM_SEEDS,
     MIN_RANKED_SEEDS,
     REFERENCES,
     TUNED_REFERENCE,
@@ -157,6 +158,13 @@ def _headroom_line(sr: list[dict]) -> list[str]:
     return ["Headroom (IQM score): " + " -> ".join(steps) + ".", ""]
 
 
+def _claimant(r: dict) -> str:
+    """An entry's name in the claim line, marked when it has fewer training seeds than a claim needs."""
+    if r["seeds"] == "-" or r["n_seeds"] >= CLAIM_SEEDS:  # "-": a deterministic policy, no training seeds
+        return r["entry"]
+    return f"{r['entry']} ({r['n_seeds']} seeds, short of the {CLAIM_SEEDS} a claim needs)"
+
+
 def _comparison_line(sr: list[dict]) -> list[str]:
     """Which ranked, causal entries beat tuned DPF by the paired interval, out of how many were compared
     (every comparison at 95% may claim by chance, so the count of comparisons belongs to the claim)."""
@@ -167,7 +175,7 @@ def _comparison_line(sr: list[dict]) -> list[str]:
     ]
     if not compared:
         return []
-    above = [r["entry"] for r in compared if r["diff_tuned_ci_low"] > 0.0]
+    above = [_claimant(r) for r in compared if r["diff_tuned_ci_low"] > 0.0]
     return [
         f"Above tuned DPF (paired 95% interval of the IQM difference above 0): {', '.join(above) or 'none'}; "
         f"{len(compared)} ranked entr{'y' if len(compared) == 1 else 'ies'} compared.",

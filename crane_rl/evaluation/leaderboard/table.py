@@ -26,6 +26,8 @@ REFERENCES = ("zero", "dpf")
 TUNED_REFERENCE = "dpf-tuned"
 #: a learned entry is ranked (its claim counts) with at least this many training seeds
 MIN_RANKED_SEEDS = 3
+#: a learned entry that claims to beat a reference needs at least this many (the campaign protocol)
+CLAIM_SEEDS = 5
 #: the scenario field the score is broken down by, per crane
 BREAKDOWN_KEY = {"ship": "sea_state", "tower": "task"}
 
