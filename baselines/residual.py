@@ -2,9 +2,10 @@
 
 The applied action is ``clip(a_base + scale * r, -1, 1)``: ``a_base`` comes from a base policy
 (normally DPF) evaluated on the RAW observation, and ``r`` is what the learner outputs, or, with a
-filter (``filter_s`` > 0 in the residual spec), that output low-passed (:func:`low_pass`). :class:`ResidualActionWrapper` puts the base policy inside the environment, so any SB3
-algorithm learns the residual unchanged; it sits *below* ``VecNormalize``, so the base policy
-always sees un-normalised observations.
+filter (``filter_s`` > 0 in the residual spec), that output low-passed (:func:`low_pass`).
+:class:`ResidualActionWrapper` puts the base policy inside the environment, so any SB3 algorithm
+learns the residual unchanged; it sits *below* ``VecNormalize``, so the base policy always sees
+un-normalised observations. :func:`compose_residual` builds the same composition for evaluation.
 
 :func:`zero_init_residual` zero-initialises the actor's output layer of a fresh SB3 model, so its
 deterministic action is exactly 0 and training starts from the base policy:
