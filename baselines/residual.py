@@ -30,6 +30,7 @@ __all__ = [
     "BasePolicy",
     "ResidualActionWrapper",
     "ResidualPolicy",
+    "check_filter_s",
     "compose_residual",
     "filter_gain",
     "low_pass",
@@ -39,6 +40,22 @@ __all__ = [
 
 class BasePolicy(Protocol):
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+def check_filter_s(filter_s: Any) -> float:
+    """The residual filter's time constant as a float; ValueError unless it is a finite number >= 0 (s).
+
+    The one check behind every place a time constant enters: the training config, a weights file's
+    residual record and :func:`filter_gain`.
+    """
+    if (
+        isinstance(filter_s, bool)
+        or not isinstance(filter_s, (int, float))
+        or not np.isfinite(filter_s)
+        or filter_s < 0
+    ):
+        raise ValueError(f"residual filter time constant must be a number >= 0 (s), got {filter_s!r}")
+    return float(filter_s)
 
 
 def filter_gain(filter_s: float, dt: float) -> float:
@@ -51,13 +68,7 @@ def filter_gain(filter_s: float, dt: float) -> float:
     filter), and this is the residual's counterpart. Its cost is a lag of about ``filter_s``, small
     against the pendulum periods (tower about 2 s, ship 8-12 s) for the time constants used here.
     """
-    if (
-        isinstance(filter_s, bool)
-        or not isinstance(filter_s, (int, float))
-        or not np.isfinite(filter_s)
-        or filter_s < 0
-    ):
-        raise ValueError(f"residual filter time constant must be a number >= 0 (s), got {filter_s!r}")
+    filter_s = check_filter_s(filter_s)
     if not np.isfinite(dt) or dt <= 0:
         raise ValueError(f"control period must be a positive number (s), got {dt!r}")
     return 1.0 if filter_s == 0 else float(-np.expm1(-dt / filter_s))

@@ -55,7 +55,7 @@ from gymnasium import spaces
 import crane_rl
 from crane_rl.baselines.loading import load_run_files, load_sb3_model
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
-from crane_rl.baselines.residual import compose_residual
+from crane_rl.baselines.residual import check_filter_s, compose_residual
 from crane_rl.baselines.score_log import read_selection
 from crane_rl.envs.base import ACTION_MODES
 from crane_rl.util.atomic import write_file
@@ -310,8 +310,10 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
             )
         if not _is_number(residual["scale"]) or residual["scale"] <= 0:
             raise _fail(path, f"residual scale must be a positive number, got {residual['scale']!r}")
-        if "filter_s" in residual and not (_is_number(residual["filter_s"]) and residual["filter_s"] >= 0):
-            raise _fail(path, f"residual filter_s must be a number >= 0 (s), got {residual['filter_s']!r}")
+        try:
+            check_filter_s(residual.get("filter_s", 0.0))
+        except ValueError:
+            raise _fail(path, f"residual filter_s must be a number >= 0 (s), got {residual['filter_s']!r}") from None
     action_mode = manifest.get("action_mode", DEFAULT_ACTION_MODE)
     if action_mode not in ACTION_MODES:
         raise _fail(path, f"action_mode {action_mode!r} is not one of {list(ACTION_MODES)}")

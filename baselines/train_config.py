@@ -22,6 +22,7 @@ from typing import Any
 
 from crane_rl.baselines.hyperparams import ALGOS
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
+from crane_rl.baselines.residual import check_filter_s
 from crane_rl.baselines.runfiles import default_run_dir
 from crane_rl.baselines.training_envs import check_env_id, val_suite
 from crane_rl.scoring.versions import benchmark_version
@@ -117,10 +118,10 @@ class TrainConfig:
         if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
             _fail("residual_scale", "a positive number", scale)
         object.__setattr__(self, "residual_scale", float(scale))
-        tau = self.residual_filter_s
-        if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau < 0:
-            _fail("residual_filter_s", "a number >= 0 (s)", tau)
-        object.__setattr__(self, "residual_filter_s", float(tau))
+        try:
+            object.__setattr__(self, "residual_filter_s", check_filter_s(self.residual_filter_s))
+        except ValueError:
+            _fail("residual_filter_s", "a number >= 0 (s)", self.residual_filter_s)
         if self.vec_env not in VEC_ENVS:
             _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
         for name in ("params", "env_kwargs"):

@@ -11,6 +11,8 @@ import pytest
 
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
+from crane_rl.evaluation.leaderboard.runs import Run
+from crane_rl.evaluation.leaderboard.table import residual_base
 from crane_rl.scoring import stats
 
 SUITE = "tower_v1_quick"
@@ -74,3 +76,19 @@ def test_the_paired_difference_tool_reads_the_same_score_matrices(board, tmp_pat
     scores = result["scores"][SUITE]
     mine, d = stats.iqm(scores["mine"]), stats.iqm(scores["mine"]) - stats.iqm(scores["dpf"])
     assert out.stdout.strip().splitlines()[-1].startswith(f"| {SUITE} | {mine:.4f} | 1.0000 | {d:+.4f} [")
+
+
+@pytest.mark.parametrize(
+    "records",
+    [
+        [{"base": "dpf-tuned"}, "dpf-tuned", {"base": "dpf-tuned"}],  # a record that is not an object
+        [{"base": "dpf-tuned"}, {"base": "lqr"}, {"base": "dpf-tuned"}],  # seeds that disagree on their base
+        [{"base": "dpf-tuned"}, {"scale": 0.5}, {"base": "dpf-tuned"}],  # a record without its base
+    ],
+)
+def test_a_tampered_residual_record_gives_no_base(records):
+    """The base comes from files anyone can edit: one unreadable or disagreeing seed voids it, so no
+    entry is compared with a base it was not trained on."""
+    runs = [Run(Path("x"), f"mine-seed{k}", "mine", k, SUITE, {"residual": rec}) for k, rec in enumerate(records)]
+    assert residual_base(runs) == ""
+    assert residual_base(runs[:1] + runs[2:]) == "dpf-tuned"

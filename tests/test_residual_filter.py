@@ -20,7 +20,7 @@ from crane_rl.baselines.residual import (  # noqa: E402
     filter_gain,
     low_pass,
 )
-from crane_rl.baselines.safe_model import load_weights  # noqa: E402
+from crane_rl.baselines.safe_model import WeightsFormatError, load_weights  # noqa: E402
 from crane_rl.cli import main as cli_main  # noqa: E402
 from crane_rl.evaluation.evaluate import evaluate  # noqa: E402
 
@@ -117,3 +117,11 @@ def test_a_filtered_residual_run_records_the_filter_and_reloads_with_it(tmp_path
     # the evaluation records the model's residual, for the leaderboard's comparison with its base
     result = evaluate(str(weights), "tower_v1_quick", out_dir=tmp_path / "eval", progress=False)
     assert result.summary["residual"] == manifest["residual"]
+
+    # a tampered time constant in model.json is refused by name, not silently applied
+    for bad in (-0.2, "0.2", None):
+        (weights / "model.json").write_text(
+            json.dumps({**manifest, "residual": {**manifest["residual"], "filter_s": bad}})
+        )
+        with pytest.raises(WeightsFormatError, match="filter_s"):
+            load_weights(weights, env)

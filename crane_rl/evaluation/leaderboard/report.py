@@ -160,7 +160,7 @@ def _headroom_line(sr: list[dict]) -> list[str]:
 
 def _claimant(r: dict) -> str:
     """An entry's name in the claim line, marked when it has fewer training seeds than a claim needs."""
-    if r["seeds"] == "-" or r["n_seeds"] >= CLAIM_SEEDS:  # "-": a deterministic policy, no training seeds
+    if r["deterministic"] or r["n_seeds"] >= CLAIM_SEEDS:  # a deterministic policy has no training seeds
         return r["entry"]
     return f"{r['entry']} ({r['n_seeds']} seeds, short of the {CLAIM_SEEDS} a claim needs)"
 

@@ -167,6 +167,7 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
                 "entry": e,
                 "n_seeds": sc.shape[0],
                 "seeds": " ".join("-" if r.seed is None else str(r.seed) for r in _by_seed(rs)),
+                "deterministic": deterministic,
                 "ranked": bool((deterministic or len(rs) >= MIN_RANKED_SEEDS) and e not in PRIVILEGED_NAMES),
                 "privileged": e in PRIVILEGED_NAMES,
                 "n_scenarios": sc.shape[1],
