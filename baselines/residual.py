@@ -206,7 +206,7 @@ def compose_residual(spec: dict, learned: BasePolicy, env) -> ResidualPolicy:
     """The evaluation policy of a residual model: its built-in base, built for ``env``, plus ``learned``.
 
     ``spec`` is the model's residual record, ``{"base": name, "scale": s}`` and, for a filtered
-    residual, ``"filter_s"``; ``env`` a single env, a batched env or lockstep envs (the action
+    residual, ``"filter_s"``; ``env`` a single env or a batched env (the action
     bounds and the control period are read off it)."""
     space = getattr(env, "single_action_space", env.action_space)
     gain = filter_gain(spec.get("filter_s", 0.0), _control_dt(env))

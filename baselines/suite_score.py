@@ -7,9 +7,8 @@ score needs each validation episode's v1 metrics and the zero and DPF references
 same scenarios, so :class:`SuiteScorer` runs the references once (deterministic) and then scores
 any policy against them, every scenario of the suite at once on the batched NumPy backend
 (``crane_rl.envs.batched``, pinned to the PyBullet envs to ~1e-13 deg): 64 tower episodes take
-about a second. A policy for ``action_mode="target_offset"`` (which the batched backend does not
-implement) runs on PyBullet envs stepped in lockstep (:class:`LockstepEnvs`); the references always
-run on the benchmark's rate-mode env, as the leaderboard's do.
+about a second. A policy runs in its own action mode (``rate`` or ``target_offset``); the
+references always run on the benchmark's rate-mode env, as the leaderboard's do.
 
 Every number is the leaderboard's: the per-episode metrics are ``crane_rl.scoring.metrics_v1``'s
 on the same per-step records, the normalisation and the failure rule those of
@@ -23,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -34,7 +32,7 @@ from crane_rl.scoring import metrics_v1, stats
 from crane_rl.scoring.versions import benchmark_version
 from crane_rl.tasks.suites import Suite, load_suite
 
-__all__ = ["LockstepEnvs", "SuiteResult", "SuiteScorer", "run_suite"]
+__all__ = ["SuiteResult", "SuiteScorer", "run_suite"]
 
 #: the per-step ``info`` keys the v1 metrics read (``metrics._STEP_KEYS`` and ``metrics_v1``'s own)
 STEP_KEYS = (
@@ -72,55 +70,11 @@ class SuiteResult:
         return float(np.mean(self.returns))
 
 
-class LockstepEnvs:
-    """PyBullet envs of one id stepped together, with the batched backend's reset/step interface.
-
-    Only what :func:`run_suite` needs: ``reset(seed=[...], options={"scenario": [...]})`` pins one
-    scenario per env, ``step`` returns stacked arrays and an ``info`` dict of arrays. For the
-    action modes the batched backend does not implement."""
-
-    def __init__(self, env_id: str, num_envs: int, **env_kwargs: Any):
-        self.envs = [gym.make(env_id, **env_kwargs) for _ in range(num_envs)]
-        self.num_envs = num_envs
-        self.unwrapped = self.envs[0].unwrapped  # obs layout, crane, control period (as the batched env has them)
-        self.control_dt = self.unwrapped.control_dt
-        self.crane = self.unwrapped.crane
-
-    def reset(self, *, seed: list[int], options: dict) -> tuple[np.ndarray, dict]:
-        obs = [
-            env.reset(seed=int(s), options={"scenario": dict(sc)})[0]
-            for env, s, sc in zip(self.envs, seed, options["scenario"])
-        ]
-        self._done = np.zeros(self.num_envs, dtype=bool)
-        self._last = np.array(obs)
-        return self._last.copy(), {}
-
-    def step(self, actions: np.ndarray):
-        n = self.num_envs
-        rewards, terminated, truncated = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-        infos: list[dict | None] = [None] * n
-        for i, env in enumerate(self.envs):
-            if self._done[i]:
-                continue  # finished: run_suite ignores it from here on
-            self._last[i], rewards[i], terminated[i], truncated[i], infos[i] = env.step(actions[i])
-        self._done |= terminated | truncated
-        template = next(info for info in infos if info is not None)
-        stacked = {
-            key: np.array([np.asarray(info[key] if info is not None else template[key]) for info in infos])
-            for key in STEP_KEYS
-        }
-        return self._last.copy(), rewards, terminated, truncated, stacked
-
-    def close(self) -> None:
-        for env in self.envs:
-            env.close()
-
-
 def run_suite(env, policy, scenarios: Sequence[dict], seeds: Sequence[int]) -> tuple[list[dict], np.ndarray]:
     """Every scenario once, sub-env i pinned to ``scenarios[i]`` with reset seed ``seeds[i]`` (as
     ``crane-rl evaluate`` pins its episodes): (v1 metrics per episode, return per episode).
 
-    ``env``: a batched env (or :class:`LockstepEnvs`) of ``len(scenarios)`` sub-envs; ``policy``:
+    ``env``: a batched env of ``len(scenarios)`` sub-envs; ``policy``:
     SB3's ``predict`` on a batch of raw observations, deterministic. Sub-envs that finished keep
     stepping with zero actions (the batched backend autoresets them) and are not recorded."""
     n = len(scenarios)
@@ -177,7 +131,6 @@ class SuiteScorer:
         self.suite = dataclasses.replace(s, scenarios=s.scenarios[:n_episodes], seeds=s.seeds[:n_episodes])
         kwargs = dict(env_kwargs or {})
         self.action_mode = kwargs.pop("action_mode", "rate")
-        self._reference_kwargs = kwargs
         self.env_kwargs = {**kwargs, "action_mode": self.action_mode}
         env = self._batched(kwargs)
         try:
@@ -195,10 +148,8 @@ class SuiteScorer:
         )
 
     def make_env(self):
-        """The env the scored policies run on: batched (rate mode) or PyBullet in lockstep."""
-        if self.action_mode == "rate":
-            return self._batched(self._reference_kwargs)
-        return LockstepEnvs(self.suite.env_id, len(self.suite), **self.env_kwargs)
+        """The batched env the scored policies run on, in their action mode."""
+        return self._batched(self.env_kwargs)
 
     def score(self, policy, env=None) -> SuiteResult:
         """``policy`` (SB3's ``predict`` on batches of raw observations) on the suite's scenarios.

@@ -68,7 +68,6 @@ from crane_rl.control.law import DPFLaw, DPFMeasurement
 from crane_rl.envs.cranes import CraneSpec
 from crane_rl.envs.registration import BENCHMARK_VERSIONS
 from crane_rl.physics.drives import SATURATION_KINDS
-from crane_rl.physics.kinematics import heading_radial
 from crane_rl.physics.scenes.base import SceneState
 from crane_rl.tasks.scenarios import MAX_DURATION_S
 from crane_rl.util.checks import from_mapping, require_at_most, require_range
@@ -131,11 +130,34 @@ def observation_layout(
     return obs_index, spaces.Box(-high, high, dtype=np.float32)
 
 
+def offset_tracker(crane: CraneSpec, config: Any) -> DPFLaw:
+    """The ``target_offset`` action mode's tracker: DPF's law with the crane's tracking gains, used only
+    for its tracking half (``track``), in the PyBullet and the batched envs alike."""
+    gains, tracking = load_dpf_settings(crane.dpf_gains)
+    reach = {"strict_reach": False} if crane.on_ship else {}
+    return crane.dpf_law(gains, config, tracking, check_stability=False, **reach)
+
+
+def heading_offset(action_m: np.ndarray, heading: Any, heading_rate: Any, lead: float) -> tuple[np.ndarray, np.ndarray]:
+    """``target_offset`` mode: the action's (radial, tangential) offset in m as an inertial xy offset
+    and its rate, for one env (``action_m`` (2,)) or a batch ((N, 2), headings (N,)).
+
+    The offset is resolved along the measured heading extrapolated to t + lead, where the tracker
+    evaluates its reference; it turns with the heading (its rate), the action held."""
+    a = np.asarray(action_m, dtype=float)
+    radial, tangential = a[..., :1], a[..., 1:]
+    h = np.asarray(heading + lead * heading_rate, dtype=float)[..., None]
+    e_r = np.concatenate([np.cos(h), np.sin(h)], axis=-1)
+    e_t = np.concatenate([-e_r[..., 1:], e_r[..., :1]], axis=-1)
+    rate = np.asarray(heading_rate, dtype=float)[..., None]
+    return radial * e_r + tangential * e_t, rate * (radial * e_t - tangential * e_r)
+
+
 class CraneEnv(gym.Env):
     """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
     gives its keyword arguments and their defaults in its own ``__init__`` signature, and
     implements how a scenario starts the scene (``_start``) and the slew heading of its measured
-    fields (``_heading``, for the ``target_offset`` action mode).
+    fields (``measured_heading``, for the ``target_offset`` action mode).
 
     ``self.crane`` is the crane's spec with the config this env built (its drive limits are the
     scene's); ``self.config`` is that config.
@@ -214,16 +236,10 @@ class CraneEnv(gym.Env):
         self._pending: list[np.ndarray] = []  # drive-rate commands on their way (latency_steps)
         self.noise_rng: np.random.Generator | None = None  # set at every reset (_begin_episode)
         self.t = 0.0
-        self.tracker = self._offset_tracker() if action_mode == "target_offset" else None
+        self.tracker = offset_tracker(self.crane, self.config) if action_mode == "target_offset" else None
         self._ready = False  # reset has run since construction (or since the last blow-up's rebuild)
         self._blown = False  # the last step diverged: rebuild the scene at the next reset
         self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
-
-    def _offset_tracker(self) -> DPFLaw:
-        """DPF's law with the crane's tracking gains, used only for its tracking half (``track``)."""
-        gains, tracking = load_dpf_settings(self.crane.dpf_gains)
-        reach = {"strict_reach": False} if self.crane.on_ship else {}
-        return self.crane.dpf_law(gains, self.config, tracking, check_stability=False, **reach)
 
     def _as_scenario(self, scenario):
         cls = self.crane.scenario_cls
@@ -292,8 +308,10 @@ class CraneEnv(gym.Env):
         """The gusts' true accelerations of the payload (len(t), 3) at episode times ``t`` (none: zeros)."""
         return np.zeros((len(t), 3))
 
-    def _heading(self, fields: Mapping[str, Any]) -> tuple[float, float]:
-        """The measured slew heading (rad, from inertial x) and its rate, from the observation's fields."""
+    @staticmethod
+    def measured_heading(fields: Mapping[str, Any]) -> tuple[Any, Any]:
+        """The measured slew heading (rad, from inertial x) and its rate, from the observation's fields:
+        one env's (floats) or a batch's (the batch first; the batched backend calls it too)."""
         raise NotImplementedError
 
     def privileged_preview(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -415,6 +433,7 @@ class CraneEnv(gym.Env):
         law evaluates its reference; it turns with the heading (its rate), the action held."""
         f = self._last_fields
         law = self.tracker
+        offset, offset_rate = heading_offset(a * self.crane.max_offset_m, *self.measured_heading(f), law.lead)
         measurement = DPFMeasurement(
             operator_position=f["operator_position"],
             operator_rate=f["operator_rate"],
@@ -425,12 +444,6 @@ class CraneEnv(gym.Env):
             platform_rate=f.get("ship_rate"),
             platform_accel=f.get("ship_accel"),
         )
-        heading, heading_rate = self._heading(f)
-        e_r = heading_radial(heading + law.lead * heading_rate)[:2]
-        e_t = np.array([-e_r[1], e_r[0]])
-        radial, tangential = a * self.crane.max_offset_m
-        offset = radial * e_r + tangential * e_t
-        offset_rate = heading_rate * (radial * e_t - tangential * e_r)
         return law.track(measurement, offset, offset_rate).rate_command
 
     def _measure(self, state: SceneState) -> np.ndarray:

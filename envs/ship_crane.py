@@ -202,12 +202,12 @@ class ShipCraneEnv(CraneEnv):
         motion = self.scene.motion
         return motion.velocity(np.minimum(motion.t0 + t, motion.t_end))
 
-    def _heading(self, fields) -> tuple[float, float]:
+    @staticmethod
+    def measured_heading(fields) -> tuple[Any, Any]:
         """Measured ship yaw plus slew, the in-plane axis of eqs. 3.24-3.25, and its rate."""
-        return (
-            float(fields["ship_pose"][5] + fields["drive_position"][1]),
-            float(fields["ship_rate"][5] + fields["drive_rate"][1]),
-        )
+        pose, rate = np.asarray(fields["ship_pose"]), np.asarray(fields["ship_rate"])
+        position, drive_rate = np.asarray(fields["drive_position"]), np.asarray(fields["drive_rate"])
+        return pose[..., 5] + position[..., 1], rate[..., 5] + drive_rate[..., 1]
 
     def _fields(self, state, command) -> dict:
         pose, rate, accel = self._mru(state)

@@ -160,9 +160,10 @@ class TowerCraneEnv(CraneEnv):
         """The operator's inertial trolley target (eqs. 3.26-3.27)."""
         return polar_target(command.position[1], command.position[0])
 
-    def _heading(self, fields) -> tuple[float, float]:
+    @staticmethod
+    def measured_heading(fields) -> tuple[Any, Any]:
         """The jib angle, the in-plane axis of eqs. 3.26-3.27, and its rate."""
-        return float(fields["drive_position"][0]), float(fields["drive_rate"][0])
+        return np.asarray(fields["drive_position"])[..., 0], np.asarray(fields["drive_rate"])[..., 0]
 
     def _fields(self, state, command) -> dict:
         return {

@@ -17,6 +17,8 @@ import crane_rl  # noqa: F401  (registers the ids)
 from crane_rl.baselines import make_policy
 from crane_rl.baselines.batched_vec_env import BatchedVecEnv, make_batched_vec_env  # noqa: TID253 - its test
 from crane_rl.baselines.policies import DPFPolicy
+from crane_rl.control.batched_law import batched_track
+from crane_rl.envs.base import offset_tracker
 
 
 def _pair(env_id: str, n: int, **kwargs):
@@ -100,6 +102,15 @@ def test_ship_30_s_of_irregular_sea_match_pybullet():
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("env_id, steps", [("crane_rl/TowerCrane-v1", 420), ("crane_rl/ShipCrane-v1", 600)])
+def test_target_offset_mode_matches_pybullet(env_id, steps):
+    """The target_offset action mode (the suspension point tracked to operator target + offset by
+    DPF's tracking half): a held zero offset (through autoreset on the tower) and random offsets
+    (measured: about 1e-13 deg on the tower, 3e-8 on the ship, whose inverse kinematics iterate)."""
+    _compare(env_id, 2, steps, _zero, 1e-3, action_mode="target_offset")
+    _compare(env_id, 3, steps, _random(1), 1e-3, action_mode="target_offset")
+
+
 def test_resonance_60_s_matches_pybullet():
     """60 s of the chaotic chapter-4 worst case."""
     _compare("crane_rl/ShipCraneResonance-v1", 1, 1200, _zero, 0.1)
@@ -118,10 +129,8 @@ def test_one_scenario_per_sub_env_and_bad_input():
         env.step(np.zeros(2))
     with pytest.raises(ValueError, match="sub-env 1"):
         env.step(np.array([[0.0, 0.0], [np.nan, 0.0]]))
-    with pytest.raises(NotImplementedError, match="target_offset"):
-        gym.make_vec(
-            "crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point", action_mode="target_offset"
-        )
+    with pytest.raises(ValueError, match="action_mode must be one of"):
+        gym.make_vec("crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point", action_mode="bogus")
     with pytest.raises(NotImplementedError, match="render"):
         gym.make_vec(
             "crane_rl/TowerCrane-v1", num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array"
@@ -203,3 +212,18 @@ def test_batched_training_env_refuses_what_it_does_not_support():
     for _ in range(20):
         _, _, dones, infos = venv.step(np.zeros((2, 2)))
     assert dones.all() and all(info["episode"]["l"] == 20 for info in infos)
+
+
+def test_batched_track_refuses_a_bad_offset_by_row():
+    env = gym.make_vec("crane_rl/TowerCrane-v1", num_envs=3, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    f = env.unwrapped._fields
+    fields = {k: f[k] for k in ("operator_position", "operator_rate", "drive_position", "drive_rate")}
+    fields["cable_length"] = f["cable_length"][:, 0]
+    law, offset = env.unwrapped.tracker, np.zeros((3, 2))
+    assert law is None  # the rate mode has no tracker; build the target_offset mode's
+    law = offset_tracker(env.unwrapped.crane, env.unwrapped.config)
+    with pytest.raises(ValueError, match="row 2 contains NaN"):
+        batched_track(law, fields, offset, np.array([[0.0, 0.0], [0.0, 0.0], [np.nan, 0.0]]))
+    with pytest.raises(ValueError, match=r"shape \(N, 2\)"):
+        batched_track(law, fields, np.zeros((3, 3)), np.zeros((3, 3)))

@@ -46,7 +46,7 @@ RESIDUAL = {
         "normalize": "{'norm_obs': False, 'norm_reward': True}",
     },
 }
-#: PPO from scratch, the two action modes (target_offset has no batched backend: PyBullet envs)
+#: PPO from scratch, the two action modes (target_offset on PyBullet envs, as the committed table was run)
 FROM_SCRATCH = {
     "scratch-rate": {"action_mode": "rate"},
     "scratch-target-offset": {"action_mode": "target_offset"},

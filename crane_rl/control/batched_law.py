@@ -5,7 +5,9 @@ batch as their first axis: the delayed offset of eqs. 3.24-3.25 read from each w
 delay line (``filtered_value_rate`` takes extra axes after time), the inverse kinematics of eqs.
 3.26-3.27 (tower, closed form) or 3.20-3.21 (ship: Newton's method on every row at once, as
 ``solve_luff_slew`` iterates; central-difference Jacobians as ``ShipCraneDPF.track``), and the same
-PD (``DPFLaw._pd``). A ship row whose target the Newton iteration cannot reach (heavy seas, a
+PD (``DPFLaw._pd``). ``batched_track(law, fields, offset, offset_rate)`` is the tracking half alone
+(``DPFLaw.track``: the suspension points to operator target + any offset; the batched envs'
+``target_offset`` action mode). A ship row whose target the Newton iteration cannot reach (heavy seas, a
 singular Jacobian) is handed to the scalar law, which owns the closest-reachable fallback.
 
 The scalar law keeps its own ``math`` arithmetic: the archived v0 leaderboard rows were recorded
@@ -23,7 +25,7 @@ from crane_rl.control.delay_line import filtered_value_rate
 from crane_rl.control.law import DPFLaw, DPFMeasurement, ShipCraneDPF, TowerCraneDPF
 from crane_rl.physics.kinematics import ship_rotation_and_rate
 
-__all__ = ["batched_command"]
+__all__ = ["SHIP_FIELDS", "batched_command", "batched_track"]
 
 #: the measurement fields of ``DPFMeasurement``, each (N, ...)
 FIELDS = ("operator_position", "operator_rate", "drive_position", "drive_rate", "cable_length")
@@ -37,23 +39,51 @@ def batched_command(law: DPFLaw, fields: Mapping[str, np.ndarray], history: np.n
     h = np.asarray(history, dtype=float)
     if h.ndim != 3 or h.shape[2] != 2 or h.shape[1] < law.history_samples:
         raise ValueError(f"history must have shape (N, >= {law.history_samples}, 2), got {h.shape}")
-    f = {name: np.asarray(value, dtype=float) for name, value in fields.items()}
     bad = ~np.all(np.isfinite(h[:, -law.history_samples :]), axis=(1, 2))
+    f = _checked_fields(law, fields, len(h), bad)
+    if isinstance(law, TowerCraneDPF):
+        offset, rate = _offset(law, h, f["cable_length"], f["drive_position"][:, 0], f["drive_rate"][:, 0])
+        return _tower_track(law, f, offset, rate)
+    heading = f["platform_pose"][:, 5] + f["drive_position"][:, 1]
+    heading_rate = f["drive_rate"][:, 1] + f["platform_rate"][:, 5]
+    offset, rate = _offset(law, h, f["cable_length"], heading, heading_rate)
+    return _ship_track(law, f, offset, rate, lambda i, measurement: law.command(measurement, h[i]))
+
+
+def batched_track(law: DPFLaw, fields: Mapping[str, np.ndarray], offset, offset_rate) -> np.ndarray:
+    """Rate commands (N, 2) that move N suspension points to operator target + ``offset`` (N, 2;
+    inertial xy, m, for t + lead) with ``offset_rate``: ``law.track`` on the batch (``fields`` as for
+    :func:`batched_command`)."""
+    offset, offset_rate = np.asarray(offset, dtype=float), np.asarray(offset_rate, dtype=float)
+    n = len(offset)
+    if offset.shape != (n, 2) or offset_rate.shape != (n, 2):
+        raise ValueError(f"offset and offset_rate must have shape (N, 2), got {offset.shape}, {offset_rate.shape}")
+    f = _checked_fields(law, fields, n, ~np.isfinite(offset).all(axis=1) | ~np.isfinite(offset_rate).all(axis=1))
+    if isinstance(law, TowerCraneDPF):
+        return _tower_track(law, f, offset, offset_rate)
+    return _ship_track(
+        law,
+        f,
+        offset,
+        offset_rate,
+        lambda i, measurement: law.track(measurement, offset[i], offset_rate[i]).rate_command,
+    )
+
+
+def _checked_fields(law: DPFLaw, fields: Mapping[str, np.ndarray], n: int, bad: np.ndarray) -> dict[str, np.ndarray]:
+    """The measurement as float arrays; ValueError naming the first row with NaN/inf (``bad`` flags
+    rows already found bad) or a cable length <= 0, TypeError for a law with no batched form."""
+    if not isinstance(law, (TowerCraneDPF, ShipCraneDPF)):
+        raise TypeError(f"no batched DPF for {type(law).__name__}")
+    f = {name: np.asarray(value, dtype=float) for name, value in fields.items()}
+    bad = bad.copy()
     for name in FIELDS + (SHIP_FIELDS if isinstance(law, ShipCraneDPF) else ()):
-        bad |= ~np.isfinite(f[name].reshape(len(h), -1)).all(axis=1)
+        bad |= ~np.isfinite(f[name].reshape(n, -1)).all(axis=1)
     if bad.any():
         raise ValueError(f"DPF measurement of row {int(np.flatnonzero(bad)[0])} contains NaN or inf")
     if not (f["cable_length"] > 0).all():
         raise ValueError(f"cable_length must be positive, got row {int(np.argmin(f['cable_length']))}")
-    if isinstance(law, TowerCraneDPF):
-        offset, rate = _offset(law, h, f["cable_length"], f["drive_position"][:, 0], f["drive_rate"][:, 0])
-        return _tower_track(law, f, offset, rate)
-    if isinstance(law, ShipCraneDPF):
-        heading = f["platform_pose"][:, 5] + f["drive_position"][:, 1]
-        heading_rate = f["drive_rate"][:, 1] + f["platform_rate"][:, 5]
-        offset, rate = _offset(law, h, f["cable_length"], heading, heading_rate)
-        return _ship_track(law, f, h, offset, rate)
-    raise TypeError(f"no batched DPF for {type(law).__name__}")
+    return f
 
 
 def _offset(law: DPFLaw, h: np.ndarray, length, heading, heading_rate) -> tuple[np.ndarray, np.ndarray]:
@@ -140,8 +170,9 @@ def _solve_luff_slew(law: ShipCraneDPF, target, pose, initial, tol=1e-10, max_it
     return q, done
 
 
-def _ship_track(law: ShipCraneDPF, f: Mapping[str, np.ndarray], h: np.ndarray, offset, offset_rate) -> np.ndarray:
-    """``ShipCraneDPF.track`` on the batch; unreachable rows go to the scalar law."""
+def _ship_track(law: ShipCraneDPF, f: Mapping[str, np.ndarray], offset, offset_rate, scalar) -> np.ndarray:
+    """``ShipCraneDPF.track`` on the batch; unreachable rows go to the scalar law (``scalar(i,
+    measurement)``: row i's command from its ``DPFMeasurement``)."""
     lead = law.lead
     accel = f["platform_accel"]
     pose = f["platform_pose"] + lead * f["platform_rate"] + 0.5 * lead**2 * accel
@@ -172,5 +203,5 @@ def _ship_track(law: ShipCraneDPF, f: Mapping[str, np.ndarray], h: np.ndarray, o
             cable_length=float(f["cable_length"][i]),
             **{name: f[name][i] for name in SHIP_FIELDS},
         )
-        command[i] = law.command(measurement, h[i])
+        command[i] = scalar(i, measurement)
     return command

@@ -11,11 +11,12 @@ same order), so a batched env and a ``SyncVectorEnv`` of the PyBullet envs meet 
 and, pinned to the same actions, the same observations (``tests/test_batched.py`` measures how
 close). The pendulum is integrated as Bullet integrates it (``pendulum.py``).
 
-Supported: ``action_mode="rate"``, every realism knob (``latency_steps``, ``drive_lag_s``,
+Supported: both action modes (``"target_offset"`` tracks with the batched DPF law's tracking half,
+``crane_rl.control.batched_law.batched_track``), every realism knob (``latency_steps``, ``drive_lag_s``,
 ``damping_scale``, ``cable_length_error``, the ship's MRU noise and bias), sensor noise, sampled and
 pinned scenarios (``reset(options={"scenario": d})`` pins ``d`` in every sub-env, a list pins one
 per sub-env), Gymnasium's next-step autoreset. Not supported (``NotImplementedError``):
-``render_mode``, ``action_mode="target_offset"``, benchmark v0's noise stream (the v0 ids keep their
+``render_mode``, benchmark v0's noise stream (the v0 ids keep their
 PyBullet vector envs; only the v1 ids register this one), control rates at which the scene steps
 one substep per Bullet call.
 
@@ -37,7 +38,15 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from crane_rl.envs.base import ACTION_MODES, CraneEnv, RewardWeights, observation_layout
+from crane_rl.control.batched_law import SHIP_FIELDS, batched_track
+from crane_rl.envs.base import (
+    ACTION_MODES,
+    CraneEnv,
+    RewardWeights,
+    heading_offset,
+    observation_layout,
+    offset_tracker,
+)
 from crane_rl.envs.batched.drives import BatchedDrives
 from crane_rl.envs.batched.pendulum import BatchedPendulum
 from crane_rl.physics.drives import SATURATION_KINDS
@@ -85,21 +94,18 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             raise NotImplementedError("the batched backend does not render; use the PyBullet env (gym.make) to render")
         if o["action_mode"] not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {list(ACTION_MODES)}, got {o['action_mode']!r}")
-        if o["action_mode"] != "rate":
-            raise NotImplementedError(
-                f"the batched backend supports action_mode='rate' only, not {o['action_mode']!r} (use the PyBullet env)"
-            )
         if o["benchmark_version"] < 1:
             raise NotImplementedError("the batched backend implements benchmark v1 (its separate noise stream) only")
         n = self.num_envs = int(num_envs)
         self.benchmark_version = int(o["benchmark_version"])
-        self.action_mode = "rate"
+        self.action_mode = o["action_mode"]
         scene_cfg = dict(o["scene"] or {})
         scene_cfg.setdefault("control_hz", o["control_hz"])
         scene_cfg.setdefault("physics_hz", o["physics_hz"])
         spec = self.env_cls.crane
         self.config = spec.config_cls.from_dict(scene_cfg)
         self.crane = spec.with_config(self.config)
+        self.tracker = offset_tracker(self.crane, self.config) if self.action_mode == "target_offset" else None
         self.control_dt = 1.0 / self.config.control_hz
         self.history_len = int(np.ceil(o["history_s"] / self.control_dt - 1e-9))
         reward = o["reward"] or {}
@@ -291,7 +297,10 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         a = np.minimum(np.maximum(np.nan_to_num(a), -1.0), 1.0)
         k = np.minimum(self.step_index, self._operator.shape[1] - 2)
         rows = np.arange(n)
-        rate_command = self._operator[rows, k, 1] + a * self.drives.rate_max
+        if self.tracker is None:
+            rate_command = self._operator[rows, k, 1] + a * self.drives.rate_max
+        else:
+            rate_command = self._track_offset(a)
         self._queue[:, 1:] = self._queue[:, :-1].copy()
         self._queue[:, 0] = rate_command
         applied = self._queue[rows, self.latency]
@@ -353,6 +362,29 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self._autoreset = terminated | truncated
         return obs, reward, terminated, truncated, info
 
+    def _track_offset(self, a: np.ndarray) -> np.ndarray:
+        """``target_offset`` mode: ``CraneEnv._track_offset`` on the batch, from the fields of the last
+        observation. Sub-envs awaiting their autoreset (their step is discarded; a diverged one has
+        no finite measurement) keep the operator's rate."""
+        f = self._fields
+        live = ~self._autoreset
+        rate = f["operator_rate"].copy()
+        if not live.any():
+            return rate
+        law = self.tracker
+        heading, heading_rate = self.env_cls.measured_heading(f)
+        offset, offset_rate = heading_offset(
+            a[live] * self.crane.max_offset_m, heading[live], heading_rate[live], law.lead
+        )
+        names = ("operator_position", "operator_rate", "drive_position", "drive_rate")
+        measurement = {name: f[name][live] for name in names}
+        measurement["cable_length"] = f["cable_length"][live, 0]
+        if "ship_pose" in f:
+            for ours, law_name in zip(("ship_pose", "ship_rate", "ship_accel"), SHIP_FIELDS):
+                measurement[law_name] = f[ours][live]
+        rate[live] = batched_track(law, measurement, offset, offset_rate)
+        return rate
+
     # -- measurement ----------------------------------------------------------------------------
     def _measure(self, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """True sway angles and cable length at grid index ``k``; returns the measured angles (with
@@ -394,6 +426,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             "cable_length": (self._length * (1.0 + self.cable_length_error))[:, None],
         }
         fields.update(zip(("ship_pose", "ship_rate", "ship_accel"), self._platform(k, noise)))
+        self._fields = fields  # what the target_offset mode tracks from at the next step
         obs = np.empty((self.num_envs,) + self.single_observation_space.shape, dtype=np.float32)
         for name, _ in self.obs_fields:
             obs[:, self.obs_index[name]] = fields[name]
