@@ -1,7 +1,7 @@
 # Campaign entry 8 (issue 15, results/campaign/PLAN.md): residual PPO on LQG (`lqr`), ShipCrane-v1, the
 # residual's output low-passed (time constant 0.5 s), 5 seeds x 5e6 env steps on the batched backend,
-# selected by the IQM v1 score on all of ship_v1_val (every 2.5e5 steps: a ship validation costs about a
-# minute), checkpointed every 1e5 steps.
+# selected by the IQM v1 score on all of ship_v1_val (every 5e5 steps: a ship validation costs 1-3
+# minutes on the 2 cores with two seeds training), checkpointed every 1e5 steps.
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_residual_lqr_ppo.yaml --workers 2
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 # The ship version of entry 7 (configs/sweeps/campaign_tower_residual_lqr_ppo.yaml: its recipe, why LQG,
@@ -23,7 +23,7 @@ train_args:
   n_envs: 64
   vec_env: batched
   selection: v1-score
-  eval_freq: 250000
+  eval_freq: 500000
   checkpoint_freq: 100000
   env_kwargs:
     reward: {w_track: 0.01, w_effort: 0.0}
