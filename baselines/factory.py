@@ -11,7 +11,7 @@ import importlib
 from pathlib import Path
 from typing import Any
 
-from crane_rl.baselines.loading import load_trained
+from crane_rl.baselines.loading import load_trained, run_env_kwargs
 from crane_rl.baselines.policies import POLICY_NAMES, make_reference
 from crane_rl.baselines.safe_model import is_weights_folder, load_weights, model_env_kwargs, pickle_refusal
 
@@ -19,13 +19,18 @@ __all__ = ["make_policy", "policy_env_kwargs"]
 
 
 def policy_env_kwargs(name: str) -> dict[str, Any]:
-    """The ``gym.make`` keywords the policy ``name`` must be evaluated with: a weights-only model's
-    recorded action mode (:func:`~crane_rl.baselines.safe_model.model_env_kwargs`), else none (the
-    benchmark's env)."""
+    """The ``gym.make`` keywords the policy ``name`` must be evaluated with: a weights-only model's or a
+    trained run's recorded action mode (:func:`~crane_rl.baselines.safe_model.model_env_kwargs`,
+    :func:`~crane_rl.baselines.loading.run_env_kwargs`; neither unpickles), else none (the benchmark's env)."""
     path = Path(name)
-    if name not in POLICY_NAMES and path.exists() and is_weights_folder(path):
+    if name in POLICY_NAMES or not path.exists():
+        return {}
+    if is_weights_folder(path):
         return model_env_kwargs(path)
-    return {}
+    try:
+        return run_env_kwargs(path)
+    except FileNotFoundError:  # not a run: make_policy says what it is
+        return {}
 
 
 def make_policy(name: str, env, *, allow_pickle: bool = False, **kwargs: Any):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import pickle
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -19,7 +20,7 @@ from crane_rl.baselines.hyperparams import ALGOS, algo_class
 from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import CHECKPOINT_RE
 
-__all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained"]
+__all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained", "run_env_kwargs"]
 
 
 class TrainedPolicy:
@@ -61,6 +62,20 @@ def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
         (d / "config.yaml" for d in (model_path.parent, model_path.parent.parent) if (d / "config.yaml").exists()), None
     )
     return model_path, (vn if vn.exists() else None), config
+
+
+def _action_mode(config: dict) -> str:
+    """The action mode a run was trained in (its config's ``env_kwargs``; absent: ``rate``)."""
+    return (config.get("env_kwargs") or {}).get("action_mode", "rate")
+
+
+def run_env_kwargs(path: str | os.PathLike) -> dict[str, Any]:
+    """The ``gym.make`` keywords a trained run's env needs: its ``action_mode`` when that is not the
+    default ``rate``. Reads the run's ``config.yaml`` only (YAML: nothing is unpickled)."""
+    _, _, config_path = _find_run_files(Path(path))
+    config = yaml.safe_load(config_path.read_text()) if config_path else {}
+    mode = _action_mode(config if isinstance(config, dict) else {})
+    return {} if mode == "rate" else {"action_mode": mode}
 
 
 def load_sb3_model(model_path: str | os.PathLike, algo: str | None = None, device: str = "cpu"):
@@ -111,6 +126,12 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
         raise ValueError(
             f"{model_path} expects observations of shape {model.observation_space.shape}, "
             f"the env gives {env.observation_space.shape}"
+        )
+    env_mode = getattr(getattr(env, "unwrapped", env), "action_mode", "rate")
+    if env is not None and env_mode != _action_mode(config):
+        raise ValueError(
+            f"{model_path} was trained with action_mode={_action_mode(config)!r}, the env has {env_mode!r}: "
+            f"its actions would mean something else; make the env with action_mode={_action_mode(config)!r}"
         )
     policy = TrainedPolicy(model, vec_normalize, config, model_path)
     residual = config.get("residual")

@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import crane_rl  # noqa: E402,F401
-from crane_rl.baselines import TrainConfig, make_policy, train  # noqa: E402
+from crane_rl.baselines import TrainConfig, load_trained, make_policy, train  # noqa: E402
 from crane_rl.baselines.factory import policy_env_kwargs  # noqa: E402
 from crane_rl.baselines.safe_model import WeightsFormatError, export_weights, load_weights  # noqa: E402
 from crane_rl.baselines.score_log import ScoreRow, plateau, read_scores, read_selection, write_scores  # noqa: E402
@@ -156,6 +156,11 @@ def test_recorded_action_mode_is_honoured_and_old_manifests_mean_rate(tmp_path):
             verbose=0,
         )
     )
+    # the trusted run itself (pickles): its config.yaml records the mode, and a rate env is refused
+    assert policy_env_kwargs(str(run_dir)) == {"action_mode": "target_offset"}
+    with pytest.raises(ValueError, match="action_mode='target_offset'"):
+        load_trained(run_dir, gym.make(TOWER))
+    load_trained(run_dir, gym.make(TOWER, action_mode="target_offset"))
     weights = export_weights(run_dir, tmp_path / "weights")
     assert policy_env_kwargs(str(weights)) == {"action_mode": "target_offset"}
     manifest = json.loads((weights / "model.json").read_text())
