@@ -1,11 +1,12 @@
-"""Probe: trained residual models with a low-pass on the residual's output, scored on a val suite.
+"""Probe: trained models with a low-pass on their output, scored on a val suite.
 
     python tools/probe_residual_filter.py tower_v1_val results/models/ppo-residual-tuned/tower/seed0 [...]
 
-For each model (a weights-only folder of a residual run) and each filter time constant, the IQM v1
-score on the suite and the median sign changes / total variation of the correction per second,
-with the references for scale. The filter is applied after training (the model never saw it): a
-probe of how much of the residual's chatter is sample-to-sample noise, not a leaderboard entry.
+For each model (a weights-only folder) and each filter time constant, the IQM v1 score on the suite
+and the median sign changes / total variation of the correction per second, with the references for
+scale. A residual model's residual is filtered; any other model's whole output, as a residual of
+scale 1 on the zero policy (in its own action mode). The filter is applied after training (the model
+never saw it): a probe of how much of the chatter is sample-to-sample noise, not a leaderboard entry.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 import crane_rl  # noqa: F401  (registers the ids)
 from crane_rl.baselines.policies import make_reference
 from crane_rl.baselines.residual import compose_residual
-from crane_rl.baselines.safe_model import load_weights
+from crane_rl.baselines.safe_model import load_weights, model_env_kwargs
 from crane_rl.baselines.suite_score import SuiteScorer
 
 TIME_CONSTANTS_S = (0.0, 0.05, 0.1, 0.2, 0.4)
@@ -37,10 +38,15 @@ def main(suite: str, models: list[str]) -> None:
     for ref in ("dpf", "dpf-tuned", "lqr"):
         print(_row(ref, scorer.score(make_reference(ref, env), env)), flush=True)
     for folder in models:
-        learned = load_weights(folder, gym.make(scorer.suite.env_id)).residual
+        kwargs = model_env_kwargs(folder)
+        model_scorer = SuiteScorer(suite, env_kwargs=kwargs) if kwargs else scorer
+        model_env = model_scorer.make_env()
+        policy = load_weights(folder, gym.make(scorer.suite.env_id, **kwargs))
+        learned = getattr(policy, "residual", policy)
+        record = learned.manifest["residual"] or {"base": "zero", "scale": 1.0}
         for tau in TIME_CONSTANTS_S:
-            spec = {**learned.manifest["residual"], "filter_s": tau}
-            print(_row(f"{folder} filter {tau} s", scorer.score(compose_residual(spec, learned, env), env)), flush=True)
+            composed = compose_residual({**record, "filter_s": tau}, learned, model_env)
+            print(_row(f"{folder} filter {tau} s", model_scorer.score(composed, model_env)), flush=True)
 
 
 if __name__ == "__main__":
