@@ -427,10 +427,8 @@ class CraneEnv(gym.Env):
         return -max(self.duration_s - self.t, 0.0) * 2.0 * (self.sway_limit / sway_ref) ** 2
 
     def _track_offset(self, a: np.ndarray) -> np.ndarray:
-        """``target_offset`` mode: the rate command that tracks operator target + offset (module docstring).
-
-        The offset is resolved along the measured slew heading extrapolated to t + lead, where the
-        law evaluates its reference; it turns with the heading (its rate), the action held."""
+        """``target_offset`` mode: the rate command that tracks operator target + offset (module
+        docstring; the offset along the measured heading: :func:`heading_offset`)."""
         f = self._last_fields
         law = self.tracker
         offset, offset_rate = heading_offset(a * self.crane.max_offset_m, *self.measured_heading(f), law.lead)
