@@ -29,7 +29,7 @@ def policy_env_kwargs(name: str) -> dict[str, Any]:
         return model_env_kwargs(path)
     try:
         return run_env_kwargs(path)
-    except FileNotFoundError:  # not a run: make_policy says what it is
+    except (FileNotFoundError, ValueError):  # not a run, or an unreadable one: make_policy says which
         return {}
 
 

@@ -69,11 +69,23 @@ def _action_mode(config: dict) -> str:
     return (config.get("env_kwargs") or {}).get("action_mode", "rate")
 
 
+def _env_action_mode(env) -> str:
+    """The action mode of a Gymnasium env, or of an SB3 VecEnv's sub-envs (``get_attr``)."""
+    if env is None:
+        return "rate"
+    if hasattr(env, "get_attr"):
+        return env.get_attr("action_mode")[0]
+    return getattr(env.unwrapped, "action_mode", "rate")
+
+
 def run_env_kwargs(path: str | os.PathLike) -> dict[str, Any]:
     """The ``gym.make`` keywords a trained run's env needs: its ``action_mode`` when that is not the
     default ``rate``. Reads the run's ``config.yaml`` only (YAML: nothing is unpickled)."""
     _, _, config_path = _find_run_files(Path(path))
-    config = yaml.safe_load(config_path.read_text()) if config_path else {}
+    try:
+        config = yaml.safe_load(config_path.read_text()) if config_path else {}
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{config_path} is not readable YAML: {exc}") from None
     mode = _action_mode(config if isinstance(config, dict) else {})
     return {} if mode == "rate" else {"action_mode": mode}
 
@@ -127,8 +139,8 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
             f"{model_path} expects observations of shape {model.observation_space.shape}, "
             f"the env gives {env.observation_space.shape}"
         )
-    env_mode = getattr(getattr(env, "unwrapped", env), "action_mode", "rate")
-    if env is not None and env_mode != _action_mode(config):
+    env_mode = _env_action_mode(env)
+    if env is not None and config and env_mode != _action_mode(config):  # a bare zip records no mode
         raise ValueError(
             f"{model_path} was trained with action_mode={_action_mode(config)!r}, the env has {env_mode!r}: "
             f"its actions would mean something else; make the env with action_mode={_action_mode(config)!r}"

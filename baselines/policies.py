@@ -79,6 +79,11 @@ class DPFPolicy(_BatchPolicy):
     ):
         base = env.unwrapped
         crane = base.crane
+        if getattr(base, "action_mode", "rate") != "rate":
+            raise ValueError(
+                f"DPF commands drive rates: it needs action_mode='rate', not {base.action_mode!r} "
+                "(in the target_offset mode DPF is the offset of eqs. 3.24-3.25, and a zero action holds the target)"
+            )
         self.index = base.obs_index
         self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)
         self.is_ship = crane.on_ship

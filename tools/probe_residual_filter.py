@@ -5,8 +5,9 @@
 For each model (a weights-only folder) and each filter time constant, the IQM v1 score on the suite
 and the median sign changes / total variation of the correction per second, with the references for
 scale. A residual model's residual is filtered; any other model's whole output, as a residual of
-scale 1 on the zero policy (in its own action mode). The filter is applied after training (the model
-never saw it): a probe of how much of the chatter is sample-to-sample noise, not a leaderboard entry.
+scale 1 on the zero policy (in its own action mode). Each time constant replaces the model's own
+(0: none), applied after training: a probe of how much of the chatter is sample-to-sample noise, not a
+leaderboard entry.
 """
 
 from __future__ import annotations
@@ -41,12 +42,14 @@ def main(suite: str, models: list[str]) -> None:
         kwargs = model_env_kwargs(folder)
         model_scorer = SuiteScorer(suite, env_kwargs=kwargs) if kwargs else scorer
         model_env = model_scorer.make_env()
-        policy = load_weights(folder, gym.make(scorer.suite.env_id, **kwargs))
+        with gym.make(scorer.suite.env_id, **kwargs) as check_env:
+            policy = load_weights(folder, check_env)
         learned = getattr(policy, "residual", policy)
         record = learned.manifest["residual"] or {"base": "zero", "scale": 1.0}
         for tau in TIME_CONSTANTS_S:
             composed = compose_residual({**record, "filter_s": tau}, learned, model_env)
             print(_row(f"{folder} filter {tau} s", model_scorer.score(composed, model_env)), flush=True)
+        model_env.close()
 
 
 if __name__ == "__main__":

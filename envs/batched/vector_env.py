@@ -141,6 +141,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self._gust = np.zeros((n, 1, 3))
         self._last_obs = np.zeros((n,) + self.single_observation_space.shape, dtype=np.float32)
         self._autoreset = np.zeros(n, dtype=bool)
+        self._fields: dict[str, np.ndarray] = {}  # the last observation's fields (set by reset)
 
     # -- per crane ------------------------------------------------------------------------------
     def _as_scenario(self, scenario):
@@ -367,6 +368,8 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         observation. Sub-envs awaiting their autoreset (their step is discarded; a diverged one has
         no finite measurement) keep the operator's rate."""
         f = self._fields
+        if not f:
+            raise RuntimeError(f"{type(self).__name__}.step() before reset(); call reset() first")
         live = ~self._autoreset
         rate = f["operator_rate"].copy()
         if not live.any():
