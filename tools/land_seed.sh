@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Land one finished campaign seed (results/campaign/PLAN.md, "Running and resuming"): its weights-only
+# folder into results/models/, its run record into results/campaign/, then (unless --no-eval) its
+# evaluation on the crane's v1 test, ood and robust suites into results/v1/eval/.
+#
+#   bash tools/land_seed.sh RUN_SEED_DIR LABEL [--no-eval]
+#   e.g. bash tools/land_seed.sh runs/campaign/tower_scratch_ppo/ppo/TowerCrane-v1/seed0 ppo-offset
+#
+# RUN_SEED_DIR is a sweep job's folder (it holds done.json once training and its export finished);
+# LABEL is the entry's name on the leaderboard. The crane and the entry folder are read from the
+# path (<out>/<algo>/<Env>-v1/seed<N>). Refuses an unfinished seed or one whose weights are missing.
+set -euo pipefail
+run="${1:?RUN_SEED_DIR}"; label="${2:?LABEL}"; eval="${3:-}"
+seed="$(basename "$run")"
+env_name="$(basename "$(dirname "$run")")"
+entry="$(basename "$(dirname "$(dirname "$(dirname "$run")")")")"
+case "$env_name" in
+  TowerCrane-*) crane=tower ;;
+  ShipCrane-*) crane=ship ;;
+  *) echo "land_seed: cannot tell the crane from $env_name" >&2; exit 2 ;;
+esac
+[[ -f "$run/done.json" ]] || { echo "land_seed: $run is not finished (no done.json)" >&2; exit 2; }
+[[ -f "$run/weights/model.json" ]] || { echo "land_seed: $run has no weights/model.json" >&2; exit 2; }
+models="results/models/$label/$crane/$seed"
+record="results/campaign/$entry/$seed"
+mkdir -p "$models" "$record"
+cp "$run"/weights/* "$models/"
+cp "$run/scores.csv" "$run/config.yaml" "$record/"
+cp "$run/best/selection.json" "$record/"
+echo "landed $run -> $models, $record"
+if [[ "$eval" != "--no-eval" ]]; then
+  for split in test ood robust; do
+    crane-rl evaluate "$models" --suite "${crane}_v1_${split}" --workers 1 --out results/v1/eval --no-progress --force
+  done
+fi
