@@ -18,10 +18,13 @@ the measured sway angles, oldest first, long enough to hold the DPF delay, so th
 pure function of the observation.
 
 Reward (per control step, integrated over time so it does not depend on the control rate):
-``r = -dt * (sway_cost + tracking_cost + effort_cost)`` with
+``r = -dt * (sway_cost + tracking_cost + effort_cost + smooth_cost)`` with
 ``sway_cost = (mu_in^2 + mu_out^2) / sway_ref^2``, ``tracking_cost = w_track (e / e_ref)^2``
-(e = horizontal distance of the suspension point from the operator's inertial target) and
-``effort_cost = w_effort |a|^2``. Each term is in ``info``.
+(e = horizontal distance of the suspension point from the operator's inertial target),
+``effort_cost = w_effort |a|^2`` and ``smooth_cost = w_smooth |a - a_prev|^2`` (the action's change
+since the last step, the first step's from zero; off by default: a training term against a policy
+whose output flips sign with the sensor noise, which benchmark v1 counts as chatter). Each term is
+in ``info``.
 
 Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
 (``info["sway_limit"]``) terminates; the scenario's duration truncates. From benchmark v1 on, the
@@ -74,6 +77,8 @@ from crane_rl.util.checks import from_mapping, require_at_most, require_range
 
 #: The action modes (module docstring).
 ACTION_MODES = ("rate", "target_offset")
+#: The reward's cost terms, in the order they are summed (module docstring; each is an ``info`` key).
+COST_TERMS = ("sway_cost", "tracking_cost", "effort_cost", "smooth_cost")
 #: Longest sway-history window (s) in the observation: its size is history_s * control_hz per plane.
 MAX_HISTORY_S = 60.0
 
@@ -105,6 +110,8 @@ class RewardWeights:
     tracking_ref: float = 1.0
     w_track: float = 0.1
     w_effort: float = 0.01
+    #: weight of the squared change of the action per step (0: off; per step, so it depends on the control rate)
+    w_smooth: float = 0.0
 
 
 def keyword_arguments(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
@@ -352,7 +359,8 @@ class CraneEnv(gym.Env):
         command = self._operator_command(self.t)
         self._command = command
         obs = self._observation(state, command, measured)
-        costs = dict.fromkeys(("sway_cost", "tracking_cost", "effort_cost"), 0.0)
+        costs = dict.fromkeys(COST_TERMS, 0.0)
+        self._last_action = np.zeros(2)
         info = self._info(state, command, np.zeros(2), costs, self._tracking_error(state, command))
         info.update(rate_command=np.full(2, np.nan), diverged=False, sway_limit=False, termination_penalty=0.0)
         return obs, info
@@ -394,15 +402,17 @@ class CraneEnv(gym.Env):
             self._history[:, -1] = measured
         w = self.reward_weights
         sway_ref = math.radians(w.sway_ref_deg)
+        change, self._last_action = a - self._last_action, a
         if diverged:
             tracking_error = float("nan")
-            costs = {"sway_cost": 0.0, "tracking_cost": 0.0, "effort_cost": 0.0}
+            costs = dict.fromkeys(COST_TERMS, 0.0)
         else:
             tracking_error = self._tracking_error(state, next_command)
             costs = {
                 "sway_cost": float((state.sway_in**2 + state.sway_out**2) / sway_ref**2),
                 "tracking_cost": float(w.w_track * (tracking_error / w.tracking_ref) ** 2),
                 "effort_cost": float(w.w_effort * a @ a),
+                "smooth_cost": float(w.w_smooth * change @ change),
             }
         reward = -self.control_dt * sum(costs.values())
         sway_limit = (not diverged) and max(abs(state.sway_in), abs(state.sway_out)) > self.sway_limit

@@ -111,6 +111,12 @@ def test_target_offset_mode_matches_pybullet(env_id, steps):
     _compare(env_id, 3, steps, _random(1), 1e-3, action_mode="target_offset")
 
 
+def test_smooth_cost_matches_pybullet():
+    """The reward's smoothness term (off by default) charges each sub-env's own action change, from
+    zero after every reset (through the tower's 1 s autoresets)."""
+    _compare("crane_rl/TowerCrane-v1", 3, 45, _random(2), 1e-3, reward={"w_smooth": 2.0}, episode_s=1.0)
+
+
 def test_resonance_60_s_matches_pybullet():
     """60 s of the chaotic chapter-4 worst case."""
     _compare("crane_rl/ShipCraneResonance-v1", 1, 1200, _zero, 0.1)

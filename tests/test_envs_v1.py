@@ -359,3 +359,13 @@ def test_constant_target_offset_moves_the_trolley_by_the_offset(action, radial, 
     assert r - r_op * np.cos(jib - jib_op) == pytest.approx(radial, abs=1e-4)
     assert r_op * np.sin(jib - jib_op) == pytest.approx(tangential, abs=1e-4)
     assert last["tracking_error"] == pytest.approx(np.hypot(radial, tangential), abs=1e-3)
+
+
+def test_smooth_cost_charges_the_change_of_the_action():
+    env = gym.make(TOWER, reward={"w_smooth": 0.5})
+    env.reset(seed=0)
+    costs = [env.step(np.array(a))[-1]["smooth_cost"] for a in ([0.2, 0.0], [0.2, 0.0], [-0.2, 0.1])]
+    np.testing.assert_allclose(costs, [0.5 * 0.04, 0.0, 0.5 * (0.16 + 0.01)])
+    env.reset(seed=1)  # a new episode starts from a zero action
+    assert env.step(np.array([0.0, 0.3]))[-1]["smooth_cost"] == pytest.approx(0.5 * 0.09)
+    assert gym.make(TOWER).reset(seed=0)[1]["smooth_cost"] == 0.0  # off by default, and in every info

@@ -141,6 +141,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self._gust = np.zeros((n, 1, 3))
         self._last_obs = np.zeros((n,) + self.single_observation_space.shape, dtype=np.float32)
         self._autoreset = np.zeros(n, dtype=bool)
+        self._last_action = np.zeros((n, 2))  # for the reward's smooth_cost
         self._fields: dict[str, np.ndarray] = {}  # the last observation's fields (set by reset)
 
     # -- per crane ------------------------------------------------------------------------------
@@ -217,6 +218,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         )
         self.t[i] = 0.0
         self.step_index[i] = 0
+        self._last_action[i] = 0.0
 
     def _grow(self, name: str, length: int) -> None:
         """Lengthen a per-step array (axis 1) so every sub-env's episode fits."""
@@ -265,6 +267,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             sway_cost=zeros.copy(),
             tracking_cost=zeros.copy(),
             effort_cost=zeros.copy(),
+            smooth_cost=zeros.copy(),
             action=np.zeros((self.num_envs, 2)),
             rate_command=np.full((self.num_envs, 2), np.nan),
             diverged=np.zeros(self.num_envs, dtype=bool),
@@ -325,7 +328,9 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         sway_cost = np.where(diverged, 0.0, (mu[:, 0] ** 2 + mu[:, 1] ** 2) / sway_ref**2)
         tracking_cost = np.where(diverged, 0.0, w.w_track * (tracking_error / w.tracking_ref) ** 2)
         effort_cost = np.where(diverged, 0.0, w.w_effort * (a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1]))
-        reward = -self.control_dt * (sway_cost + tracking_cost + effort_cost)
+        change, self._last_action = a - self._last_action, a.copy()
+        smooth_cost = np.where(diverged, 0.0, w.w_smooth * (change[:, 0] * change[:, 0] + change[:, 1] * change[:, 1]))
+        reward = -self.control_dt * (sway_cost + tracking_cost + effort_cost + smooth_cost)
         with np.errstate(invalid="ignore"):
             sway_limit = ~diverged & (np.abs(mu).max(axis=1) > self.sway_limit)
         terminated = diverged | sway_limit
@@ -342,6 +347,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             sway_cost=sway_cost,
             tracking_cost=tracking_cost,
             effort_cost=effort_cost,
+            smooth_cost=smooth_cost,
             tracking_error=tracking_error,
             action=a,
             rate_command=rate_command,
