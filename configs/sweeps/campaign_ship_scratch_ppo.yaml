@@ -5,9 +5,10 @@
 # 5e5 steps (a ship validation costs 1-3 minutes), checkpointed every 1e5 steps.
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_scratch_ppo.yaml --workers 2
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
-# Not run yet. The zero offset (a motion-compensated crane) scores 0.147 on ship_v1_val against the
-# operator-only crane's 0 and DPF's 1; the ship's shaped return is dominated by the few seas where every
-# policy reaches the sway limit (PLAN.md, session of 2026-12-17 (fourth)), which may drown the signal.
+# Not run yet, and not to be run on the default reward: the zero offset (a motion-compensated crane)
+# scores 0.15 on ship_v1_val against the operator-only crane's 0 and DPF's 1, and a 1e6-step check of
+# these settings fell to -0.34 while its return held: the ship's shaped return is ruled by the few
+# seas where every policy reaches the sway limit (PLAN.md, session of 2026-12-17 (fourth)).
 name: campaign_ship_scratch_ppo
 out: runs/campaign/ship_scratch_ppo
 algos: [ppo]
