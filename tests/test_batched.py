@@ -101,7 +101,6 @@ def test_ship_30_s_of_irregular_sea_match_pybullet():
     _compare("crane_rl/ShipCrane-v1", 2, 600, dpf, 1e-3, options={"scenario": robust})
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("env_id, steps", [("crane_rl/TowerCrane-v1", 420), ("crane_rl/ShipCrane-v1", 600)])
 def test_target_offset_mode_matches_pybullet(env_id, steps):
     """The target_offset action mode (the suspension point tracked to operator target + offset by
@@ -117,6 +116,7 @@ def test_smooth_cost_matches_pybullet():
     _compare("crane_rl/TowerCrane-v1", 3, 45, _random(2), 1e-3, reward={"w_smooth": 2.0}, episode_s=1.0)
 
 
+@pytest.mark.slow
 def test_resonance_60_s_matches_pybullet():
     """60 s of the chaotic chapter-4 worst case."""
     _compare("crane_rl/ShipCraneResonance-v1", 1, 1200, _zero, 0.1)

@@ -25,7 +25,7 @@ from crane_rl.control.delay_line import filtered_value_rate
 from crane_rl.control.law import DPFLaw, DPFMeasurement, ShipCraneDPF, TowerCraneDPF
 from crane_rl.physics.kinematics import ship_rotation_and_rate
 
-__all__ = ["SHIP_FIELDS", "batched_command", "batched_track"]
+__all__ = ["FIELDS", "SHIP_FIELDS", "batched_command", "batched_track"]
 
 #: the measurement fields of ``DPFMeasurement``, each (N, ...)
 FIELDS = ("operator_position", "operator_rate", "drive_position", "drive_rate", "cable_length")

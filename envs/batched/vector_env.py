@@ -38,7 +38,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from crane_rl.control.batched_law import SHIP_FIELDS, batched_track
+from crane_rl.control.batched_law import FIELDS, SHIP_FIELDS, batched_track
 from crane_rl.envs.base import (
     ACTION_MODES,
     CraneEnv,
@@ -385,8 +385,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         offset, offset_rate = heading_offset(
             a[live] * self.crane.max_offset_m, heading[live], heading_rate[live], law.lead
         )
-        names = ("operator_position", "operator_rate", "drive_position", "drive_rate")
-        measurement = {name: f[name][live] for name in names}
+        measurement = {name: f[name][live] for name in FIELDS[:4]}  # cable_length (FIELDS[4]) is (N, 1) here
         measurement["cable_length"] = f["cable_length"][live, 0]
         if "ship_pose" in f:
             for ours, law_name in zip(("ship_pose", "ship_rate", "ship_accel"), SHIP_FIELDS):
