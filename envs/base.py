@@ -19,17 +19,20 @@ pure function of the observation.
 
 Reward (per control step, integrated over time so it does not depend on the control rate):
 ``r = -dt * (sway_cost + tracking_cost + effort_cost + smooth_cost)`` with
-``sway_cost = (mu_in^2 + mu_out^2) / sway_ref^2``, ``tracking_cost = w_track (e / e_ref)^2``
+``sway_cost = x = (mu_in^2 + mu_out^2) / sway_ref^2`` (``sway_shape="log"``: ``log(1 + x)``, which pays
+a relative sway reduction the same in a calm and in a rough sea, as the v1 score's per-scenario
+normalisation does; the quadratic cost lets the roughest seas rule the return), ``tracking_cost = w_track (e / e_ref)^2``
 (e = horizontal distance of the suspension point from the operator's inertial target),
 ``effort_cost = w_effort |a|^2`` and ``smooth_cost = w_smooth |a - a_prev|^2`` (the action's change
 since the last step, the first step's from zero; off by default: a training term against a policy
 whose output flips sign with the sensor noise, which benchmark v1 counts as chatter). Each term is
-in ``info``.
+in ``info``. The ``reward`` keyword takes a :class:`RewardWeights` or a mapping that overrides only
+the fields it names of the crane's own (``default_reward``: the tower scales tracking by 5 cm).
 
 Termination: a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
 (``info["sway_limit"]``) terminates; the scenario's duration truncates. From benchmark v1 on, the
 terminating step's reward also carries ``info["termination_penalty"]``, the rest of the scenario
-charged at the sway cost of the limit in both planes, ``-(duration - t) 2 (limit / sway_ref)^2``:
+charged at the sway cost of the limit in both planes (quadratic: ``-(duration - t) 2 (limit / sway_ref)^2``):
 as the v1 metrics count unsimulated time as sway at the limit, dying early never pays.
 
 Bounds and misuse: ``episode_s`` and a pinned scenario's ``duration_s`` are at most
@@ -56,10 +59,10 @@ scales the observed cable length; the ship env adds the MRU errors.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -73,7 +76,7 @@ from crane_rl.envs.registration import BENCHMARK_VERSIONS
 from crane_rl.physics.drives import SATURATION_KINDS
 from crane_rl.physics.scenes.base import SceneState
 from crane_rl.tasks.scenarios import MAX_DURATION_S
-from crane_rl.util.checks import from_mapping, require_at_most, require_range
+from crane_rl.util.checks import refuse_unknown_fields, require_at_most, require_range
 
 #: The action modes (module docstring).
 ACTION_MODES = ("rate", "target_offset")
@@ -102,7 +105,11 @@ OBS_BOUNDS = {
 }
 
 
-@dataclass(frozen=True)
+#: How the sway cost grows with the sway (:class:`RewardWeights` ``sway_shape``; module docstring).
+SWAY_SHAPES = ("quadratic", "log")
+
+
+@dataclasses.dataclass(frozen=True)
 class RewardWeights:
     """Reference scales and weights of the reward terms (see the module docstring)."""
 
@@ -112,6 +119,35 @@ class RewardWeights:
     w_effort: float = 0.01
     #: weight of the squared change of the action per step (0: off; per step, so it depends on the control rate)
     w_smooth: float = 0.0
+    #: "quadratic" (x = (mu_in^2 + mu_out^2) / sway_ref^2) or "log" (log(1 + x): a relative sway reduction
+    #: pays the same in every sea, as the score counts it)
+    sway_shape: str = "quadratic"
+
+    def __post_init__(self) -> None:
+        if self.sway_shape not in SWAY_SHAPES:
+            raise ValueError(f"reward sway_shape must be one of {SWAY_SHAPES}, got {self.sway_shape!r}")
+        require_range("reward sway_ref_deg", self.sway_ref_deg, 0.0, None, low_inclusive=False)
+        require_range("reward tracking_ref", self.tracking_ref, 0.0, None, low_inclusive=False)
+
+
+def resolve_reward_weights(reward: RewardWeights | Mapping[str, Any] | None, default: RewardWeights) -> RewardWeights:
+    """The env's reward weights: ``None`` is the crane's ``default``; a mapping overrides only the fields it
+    names (``{"w_smooth": 1}`` on the tower keeps the tower's 5 cm tracking scale); unknown keys are refused."""
+    if reward is None:
+        return default
+    if isinstance(reward, RewardWeights):
+        return reward
+    if not isinstance(reward, Mapping):
+        raise TypeError(f"reward must be a RewardWeights, a mapping of its fields or None, got {type(reward).__name__}")
+    refuse_unknown_fields(RewardWeights, reward, "reward")
+    return dataclasses.replace(default, **reward)
+
+
+def sway_cost(mu_in: Any, mu_out: Any, weights: RewardWeights) -> Any:
+    """The reward's sway cost per unit time (module docstring) of sway angles in rad, scalars or arrays
+    alike (both backends use it, and the v1 termination penalty charges it at the limit)."""
+    x = (np.square(mu_in) + np.square(mu_out)) / math.radians(weights.sway_ref_deg) ** 2
+    return np.log1p(x) if weights.sway_shape == "log" else x
 
 
 def keyword_arguments(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
@@ -177,6 +213,8 @@ class CraneEnv(gym.Env):
     default_scenario: Any
     #: the benchmark contract this env implements (v1 envs set 1; policies such as DPF read it)
     benchmark_version: int = 0
+    #: the crane's reward weights: what ``reward=None`` gives and what a ``reward`` mapping overrides
+    default_reward: RewardWeights = RewardWeights()
 
     def __init__(
         self,
@@ -225,8 +263,7 @@ class CraneEnv(gym.Env):
         self.metadata = dict(self.metadata, render_fps=int(control_hz))
         self.control_dt = 1.0 / control_hz
         self.history_len = int(np.ceil(history_s / self.control_dt - 1e-9))
-        reward = reward or {}
-        self.reward_weights = from_mapping(RewardWeights, reward, "reward") if isinstance(reward, Mapping) else reward
+        self.reward_weights = resolve_reward_weights(reward, self.default_reward)
         self.sway_limit = np.radians(sway_limit_deg)
         self.randomize = bool(randomize)
         self.episode_s = float(episode_s)
@@ -401,7 +438,6 @@ class CraneEnv(gym.Env):
             self._history[:, :-1] = self._history[:, 1:]
             self._history[:, -1] = measured
         w = self.reward_weights
-        sway_ref = math.radians(w.sway_ref_deg)
         change, self._last_action = a - self._last_action, a
         if diverged:
             tracking_error = float("nan")
@@ -409,7 +445,7 @@ class CraneEnv(gym.Env):
         else:
             tracking_error = self._tracking_error(state, next_command)
             costs = {
-                "sway_cost": float((state.sway_in**2 + state.sway_out**2) / sway_ref**2),
+                "sway_cost": float(sway_cost(state.sway_in, state.sway_out, w)),
                 "tracking_cost": float(w.w_track * (tracking_error / w.tracking_ref) ** 2),
                 "effort_cost": float(w.w_effort * a @ a),
                 "smooth_cost": float(w.w_smooth * change @ change),
@@ -433,8 +469,8 @@ class CraneEnv(gym.Env):
 
     def _termination_penalty(self) -> float:
         """The rest of the scenario at the sway cost of the limit in both planes (v1; module docstring)."""
-        sway_ref = math.radians(self.reward_weights.sway_ref_deg)
-        return -max(self.duration_s - self.t, 0.0) * 2.0 * (self.sway_limit / sway_ref) ** 2
+        limit_cost = sway_cost(self.sway_limit, self.sway_limit, self.reward_weights)
+        return -max(self.duration_s - self.t, 0.0) * float(limit_cost)
 
     def _track_offset(self, a: np.ndarray) -> np.ndarray:
         """``target_offset`` mode: the rate command that tracks operator target + offset (module

@@ -104,6 +104,7 @@ class TowerCraneEnv(CraneEnv):
     )
     crane = TOWER_CRANE
     default_scenario = INITIAL_SWING_SCENARIO
+    default_reward = TOWER_REWARD
 
     def __init__(
         self,

@@ -116,6 +116,12 @@ def test_smooth_cost_matches_pybullet():
     _compare("crane_rl/TowerCrane-v1", 3, 45, _random(2), 1e-3, reward={"w_smooth": 2.0}, episode_s=1.0)
 
 
+def test_log_sway_cost_and_a_reward_mapping_match_pybullet():
+    """The log sway cost, and a mapping that keeps the tower's own tracking scale, in both backends."""
+    reward = {"sway_shape": "log", "sway_ref_deg": 1.0, "w_smooth": 0.5}
+    _compare("crane_rl/TowerCrane-v1", 3, 45, _random(3), 1e-3, reward=reward, episode_s=1.0)
+
+
 @pytest.mark.slow
 def test_resonance_60_s_matches_pybullet():
     """60 s of the chaotic chapter-4 worst case."""

@@ -121,6 +121,32 @@ def test_sway_limit_termination_pays_less_than_a_full_uncontrolled_episode():
     assert pump_v1 == pytest.approx(pump_v0 + expected)
 
 
+def test_log_sway_cost_and_its_termination_penalty():
+    """``sway_shape="log"``: each step charges log(1 + (mu_in^2 + mu_out^2) / ref^2), and dying early
+    charges the rest of the episode at the log cost of the limit in both planes."""
+    reward = {"sway_shape": "log", "sway_ref_deg": 1.0}
+    run = _run(TOWER, dict(SWING, sway_in0_deg=15.0), _pump, sway_limit_deg=20.0, reward=reward)
+    for info in run["info"][1:-1]:
+        x = (info["sway_in_deg"] ** 2 + info["sway_out_deg"] ** 2) / 1.0**2
+        assert info["sway_cost"] == pytest.approx(np.log1p(x), rel=1e-9)
+    last = run["info"][-1]
+    assert last["sway_limit"]
+    assert last["termination_penalty"] == pytest.approx(-(20.0 - last["t"]) * np.log1p(2 * 20.0**2))
+
+
+def test_a_reward_mapping_overrides_only_what_it_names():
+    """The tower's default tracking scale (5 cm) survives a mapping that names other weights."""
+    weights = gym.make(TOWER, reward={"w_smooth": 1.0}).unwrapped.reward_weights
+    assert (weights.tracking_ref, weights.w_smooth) == (0.05, 1.0)
+    assert gym.make(TOWER, reward=None).unwrapped.reward_weights.tracking_ref == 0.05
+    with pytest.raises(ValueError, match=r"unknown reward key\(s\) \['sway_shap'\]"):
+        gym.make(TOWER, reward={"sway_shap": "log"})
+    with pytest.raises(ValueError, match="sway_shape must be one of"):
+        gym.make(TOWER, reward={"sway_shape": "cubic"})
+    with pytest.raises(ValueError, match="sway_ref_deg"):
+        gym.make(TOWER, reward={"sway_ref_deg": 0.0})
+
+
 def test_v1_equals_v0_without_noise_or_termination():
     """Without measurement noise and without a termination the versions are the same env."""
     scenario = dict(SWING, trolley0=0.5, task="rotate")

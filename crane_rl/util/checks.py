@@ -50,13 +50,18 @@ def require_range(
         raise ValueError(f"{name} must be in {allowed}, got {value!r}")
 
 
-def from_mapping(cls: type[T], values: Mapping[str, Any] | None, what: str | None = None) -> T:
-    """Build dataclass ``cls`` from a mapping, refusing unknown keys with the list of valid ones."""
-    values = dict(values or {})
+def refuse_unknown_fields(cls: type, values: Mapping[str, Any], what: str | None = None) -> None:
+    """Refuse keys of ``values`` that are not fields of dataclass ``cls``, listing the valid ones."""
     fields = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - fields)
     if unknown:
         raise ValueError(f"unknown {what or cls.__name__} key(s) {unknown}; valid keys are {sorted(fields)}")
+
+
+def from_mapping(cls: type[T], values: Mapping[str, Any] | None, what: str | None = None) -> T:
+    """Build dataclass ``cls`` from a mapping, refusing unknown keys with the list of valid ones."""
+    values = dict(values or {})
+    refuse_unknown_fields(cls, values, what)
     return cls(**values)
 
 

@@ -42,10 +42,11 @@ from crane_rl.control.batched_law import FIELDS, SHIP_FIELDS, batched_track
 from crane_rl.envs.base import (
     ACTION_MODES,
     CraneEnv,
-    RewardWeights,
     heading_offset,
     observation_layout,
     offset_tracker,
+    resolve_reward_weights,
+    sway_cost,
 )
 from crane_rl.envs.batched.drives import BatchedDrives
 from crane_rl.envs.batched.pendulum import BatchedPendulum
@@ -108,8 +109,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self.tracker = offset_tracker(self.crane, self.config) if self.action_mode == "target_offset" else None
         self.control_dt = 1.0 / self.config.control_hz
         self.history_len = int(np.ceil(o["history_s"] / self.control_dt - 1e-9))
-        reward = o["reward"] or {}
-        self.reward_weights = RewardWeights(**reward) if isinstance(reward, Mapping) else reward
+        self.reward_weights = resolve_reward_weights(o["reward"], self.env_cls.default_reward)
         self.sway_limit = math.radians(o["sway_limit_deg"])
         self.randomize = bool(o["randomize"])
         self.episode_s = float(o["episode_s"])
@@ -322,21 +322,21 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self.history = np.where(diverged[:, None, None], self.history, np.roll(self.history, -1, axis=2))
         self.history[:, :, -1] = np.where(diverged[:, None], self.history[:, :, -1], measured)
         w = self.reward_weights
-        sway_ref = math.radians(w.sway_ref_deg)
         mu = self._sway
         tracking_error = np.where(diverged, np.nan, self._tracking_error(k1))
-        sway_cost = np.where(diverged, 0.0, (mu[:, 0] ** 2 + mu[:, 1] ** 2) / sway_ref**2)
+        with np.errstate(invalid="ignore"):
+            sway_costs = np.where(diverged, 0.0, sway_cost(mu[:, 0], mu[:, 1], w))
         tracking_cost = np.where(diverged, 0.0, w.w_track * (tracking_error / w.tracking_ref) ** 2)
         effort_cost = np.where(diverged, 0.0, w.w_effort * (a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1]))
         change, self._last_action = a - self._last_action, a.copy()
         smooth_cost = np.where(diverged, 0.0, w.w_smooth * (change[:, 0] * change[:, 0] + change[:, 1] * change[:, 1]))
-        reward = -self.control_dt * (sway_cost + tracking_cost + effort_cost + smooth_cost)
+        reward = -self.control_dt * (sway_costs + tracking_cost + effort_cost + smooth_cost)
         with np.errstate(invalid="ignore"):
             sway_limit = ~diverged & (np.abs(mu).max(axis=1) > self.sway_limit)
         terminated = diverged | sway_limit
         truncated = ~terminated & (self.t >= self.duration - 1e-9)
         penalty = np.where(
-            terminated, -np.maximum(self.duration - self.t, 0.0) * 2.0 * (self.sway_limit / sway_ref) ** 2, 0.0
+            terminated, -np.maximum(self.duration - self.t, 0.0) * sway_cost(self.sway_limit, self.sway_limit, w), 0.0
         )
         reward = reward + penalty
         last = self._last_obs
@@ -344,7 +344,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         obs[diverged] = last[diverged]
         self._last_obs = obs.copy()
         info.update(
-            sway_cost=sway_cost,
+            sway_cost=sway_costs,
             tracking_cost=tracking_cost,
             effort_cost=effort_cost,
             smooth_cost=smooth_cost,
