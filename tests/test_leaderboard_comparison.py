@@ -11,6 +11,7 @@ import pytest
 
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
+from crane_rl.evaluation.leaderboard.report import _residual_line
 from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.evaluation.leaderboard.table import residual_base
 from crane_rl.scoring import stats
@@ -92,3 +93,11 @@ def test_a_tampered_residual_record_gives_no_base(records):
     runs = [Run(Path("x"), f"mine-seed{k}", "mine", k, SUITE, {"residual": rec}) for k, rec in enumerate(records)]
     assert residual_base(runs) == ""
     assert residual_base(runs[:1] + runs[2:]) == "dpf-tuned"
+
+
+def test_a_residual_on_the_zero_policy_has_no_line_against_its_base():
+    """A residual on zero is the whole policy: its difference from zero is its score, not a line."""
+    row = {"iqm_diff_vs_base": 0.5, "diff_base_ci_low": 0.4, "diff_base_ci_high": 0.6}
+    assert _residual_line([{**row, "entry": "filtered", "residual_base": "zero"}]) == []
+    (line, _) = _residual_line([{**row, "entry": "mine", "residual_base": "lqr"}])
+    assert "mine on lqr +0.500" in line

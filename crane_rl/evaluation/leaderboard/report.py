@@ -185,11 +185,13 @@ def _comparison_line(sr: list[dict]) -> list[str]:
 
 def _residual_line(sr: list[dict]) -> list[str]:
     """Each residual entry against its own base, paired: what its learned part adds (the base may be
-    far above or below tuned DPF, so the comparison with tuned DPF alone does not say it)."""
+    far above or below tuned DPF, so the comparison with tuned DPF alone does not say it). A residual
+    on the zero policy is the whole policy (a filtered policy from scratch): its line would restate
+    its score, so it is left out."""
     parts = [
         f"{r['entry']} on {r['residual_base']} {_interval(r, 'iqm_diff_vs_base', 'diff_base', '+.3f')}"
         for r in sr
-        if np.isfinite(r["iqm_diff_vs_base"])
+        if np.isfinite(r["iqm_diff_vs_base"]) and r["residual_base"] != "zero"
     ]
     if not parts:
         return []
