@@ -118,5 +118,6 @@ def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if residual is None:
         return BatchedVecEnv(batched)
-    base = make_reference(residual["base"], batched)
+    # LQG as one batched controller: the per-row controllers' commands to rounding, and most of the step's time saved
+    base = make_reference(residual["base"], batched, **({"batched": True} if residual["base"] == "lqr" else {}))
     return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0))

@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from crane_rl.baselines.observation import measurement_from_observation
+from crane_rl.baselines.observation import measurement_fields, measurement_from_observation
+from crane_rl.control.batched_lqg import BatchedLQG
 from crane_rl.control.law import DPFMeasurement
 from crane_rl.control.lqg import LQGController
 from crane_rl.control.model_settings import load_model_based_settings
@@ -44,7 +45,13 @@ class ModelBasedPolicy:
     """A controller with ``reset()`` and ``command(measurement, sway) -> drive rates`` as a policy
     with SB3's ``predict`` on the env's raw observation (module docstring)."""
 
-    def __init__(self, env, build_controller: Callable[[], Any], single_env: bool = False):
+    def __init__(
+        self,
+        env,
+        build_controller: Callable[[], Any],
+        single_env: bool = False,
+        build_batch: Callable[[int], BatchedLQG] | None = None,
+    ):
         base = env.unwrapped
         crane = base.crane
         if base.action_mode != "rate":
@@ -60,6 +67,8 @@ class ModelBasedPolicy:
         self._build = build_controller
         self._single_env = single_env
         self._controllers: list[Any] = []
+        self._build_batch = build_batch
+        self._batch: BatchedLQG | None = None
 
     def _measurement(self, obs: np.ndarray) -> tuple[DPFMeasurement, np.ndarray]:
         return measurement_from_observation(obs, self.index, self.is_ship), obs[self.index["sway"]]
@@ -78,6 +87,9 @@ class ModelBasedPolicy:
             self._controllers.append(self._build())
         starts = np.zeros(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
         starts = np.broadcast_to(starts.reshape(-1), (len(rows),))
+        if self._build_batch is not None:
+            actions = self._act_batch(rows, starts)
+            return (actions[0] if obs.ndim == 1 else actions), state
         actions = np.empty((len(rows), 2))
         for i, row in enumerate(rows):
             controller = self._controllers[i]
@@ -89,10 +101,26 @@ class ModelBasedPolicy:
         actions = actions.astype(np.float32)
         return (actions[0] if obs.ndim == 1 else actions), state
 
+    def _act_batch(self, rows: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """All rows in one pass of the batched controller (one per batch size; a new size starts afresh)."""
+        if self._batch is None or self._batch.n != len(rows):
+            self._batch = self._build_batch(len(rows))
+        self._batch.reset(starts)
+        fields = measurement_fields(rows, self.index, self.is_ship)
+        rate = self._batch.command(fields, rows[:, self.index["sway"]])
+        return np.clip((rate - fields["operator_rate"]) / self.rate_max, -1.0, 1.0).astype(np.float32)
 
-def make_model_based(name: str, env, **overrides: Any) -> ModelBasedPolicy:
+
+def make_model_based(name: str, env, batched: bool = False, **overrides: Any) -> ModelBasedPolicy:
     """``lqr``, ``mpc`` or ``preview-mpc`` for ``env`` (module docstring), with the packaged settings
-    of its crane; ``overrides`` replace settings fields (``weights``, ``noise``, ``horizon_s``, ...)."""
+    of its crane; ``overrides`` replace settings fields (``weights``, ``noise``, ``horizon_s``, ...).
+
+    ``batched`` (``lqr`` only): run a batch of observations through one
+    :class:`~crane_rl.control.batched_lqg.BatchedLQG` instead of a controller per row, the same
+    commands to rounding and many times faster (residual training on the batched backend). Off by
+    default: the leaderboard's ``lqr`` rows were recorded row by row and reproduce that way."""
+    if batched and name != "lqr":
+        raise ValueError(f"only lqr has a batched controller, not {name!r}")
     if name not in MODEL_BASED_NAMES:
         raise ValueError(
             f"unknown model-based policy {name!r}; the model-based references are {list(MODEL_BASED_NAMES)}"
@@ -106,7 +134,7 @@ def make_model_based(name: str, env, **overrides: Any) -> ModelBasedPolicy:
         def build():
             return LQGController(config, dt, settings.weights, settings.noise, tracking_ref=crane.max_offset_m)
 
-        return ModelBasedPolicy(env, build)
+        return ModelBasedPolicy(env, build, build_batch=(lambda n: BatchedLQG(build(), n)) if batched else None)
     if name == "mpc":
         predictor = settings.wave_predictor() if crane.on_ship else None
 

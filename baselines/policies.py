@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from crane_rl.baselines.model_based import MODEL_BASED_NAMES, PRIVILEGED_NAMES, make_model_based
-from crane_rl.baselines.observation import measurement_from_observation
+from crane_rl.baselines.observation import measurement_fields, measurement_from_observation
 from crane_rl.control.batched_law import batched_command
 from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
 
@@ -148,13 +148,7 @@ class DPFPolicy(_BatchPolicy):
         """The whole batch in one call of the batched law (``crane_rl.control.batched_law``), one
         call per distinct law (one, unless the delays follow each row's cable length)."""
         ix = self.index
-        fields = {
-            name: obs[:, ix[name]] for name in ("operator_position", "operator_rate", "drive_position", "drive_rate")
-        }
-        fields["cable_length"] = obs[:, ix["cable_length"]][:, 0]
-        if self.is_ship:
-            fields.update(platform_pose=obs[:, ix["ship_pose"]], platform_rate=obs[:, ix["ship_rate"]])
-            fields["platform_accel"] = obs[:, ix["ship_accel"]]
+        fields = measurement_fields(obs, ix, self.is_ship)
         history = np.stack([obs[:, ix["sway_in_history"]], obs[:, ix["sway_out_history"]]], axis=2)
         laws = [self._law(length) for length in fields["cable_length"]]
         rate = np.empty((len(obs), 2))

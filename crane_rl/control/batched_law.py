@@ -23,7 +23,7 @@ import numpy as np
 
 from crane_rl.control.delay_line import filtered_value_rate
 from crane_rl.control.law import DPFLaw, DPFMeasurement, ShipCraneDPF, TowerCraneDPF
-from crane_rl.physics.kinematics import ship_rotation_and_rate
+from crane_rl.physics.kinematics import boom_tip_xy_batch, ship_rotation_and_rate
 
 __all__ = ["FIELDS", "SHIP_FIELDS", "batched_command", "batched_track"]
 
@@ -136,10 +136,7 @@ def _tower_track(law: TowerCraneDPF, f: Mapping[str, np.ndarray], offset, offset
 
 def _tip_xy(law: ShipCraneDPF, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """Inertial boom-tip (x, y) for rows of (luff, slew) and ship pose (eqs. 3.19-3.21)."""
-    rotation = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0]
-    cl = np.cos(q[:, 0])
-    local = law.boom_base + law.boom_length * np.stack([cl * np.cos(q[:, 1]), cl * np.sin(q[:, 1]), np.sin(q[:, 0])], 1)
-    return pose[:, :2] + np.einsum("nij,nj->ni", rotation[:, :2], local)
+    return boom_tip_xy_batch(q, pose, law.boom_base, law.boom_length)
 
 
 def _solve_luff_slew(law: ShipCraneDPF, target, pose, initial, tol=1e-10, max_iter=20):

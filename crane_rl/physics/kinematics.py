@@ -108,6 +108,19 @@ def boom_tip_inertial(
     return np.array([sway, surge, heave]) + rotation @ boom_tip_in_ship(luff, slew, boom_base, boom_length)
 
 
+def boom_tip_xy_batch(
+    q: np.ndarray, pose: np.ndarray, boom_base: np.ndarray, boom_length: float, rotation: np.ndarray | None = None
+) -> np.ndarray:
+    """Inertial boom-tip (x, y) (N, 2) for rows of (luff, slew) (N, 2) and ship pose (N, 6): eqs.
+    (3.19)-(3.21) on a batch (``boom_tip_inertial`` row by row, to rounding). ``rotation``: the
+    pose's attitude matrices (N, 3, 3) when the caller has them (several drive positions, one pose)."""
+    if rotation is None:
+        rotation = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0]
+    cl = np.cos(q[:, 0])
+    local = boom_base + boom_length * np.stack([cl * np.cos(q[:, 1]), cl * np.sin(q[:, 1]), np.sin(q[:, 0])], 1)
+    return pose[:, :2] + np.einsum("nij,nj->ni", rotation[:, :2], local)
+
+
 def boom_tip_target_stationary(luff: float, slew: float, boom_base: np.ndarray, boom_length: float) -> np.ndarray:
     """Operator's inertial boom-tip target as for a stationary ship, eqs. (3.22)-(3.23).
 
