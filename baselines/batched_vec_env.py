@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
 
-from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.policies import make_training_base
 from crane_rl.baselines.residual import filter_gain, low_pass
 from crane_rl.envs.batched.vector_env import BatchedCraneEnv
 
@@ -118,6 +118,5 @@ def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if residual is None:
         return BatchedVecEnv(batched)
-    # LQG as one batched controller: the per-row controllers' commands to rounding, and most of the step's time saved
-    base = make_reference(residual["base"], batched, **({"batched": True} if residual["base"] == "lqr" else {}))
+    base = make_training_base(residual["base"], batched)
     return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0))

@@ -172,7 +172,8 @@ class ScoreEval(BaseCallback):
         steps = self.model.num_timesteps
         self._env = self.scorer.make_env()
         learned = _CurrentPolicy(self.model)
-        self._policy = compose_residual(self.residual, learned, self._env) if self.residual else learned
+        residual = self.residual
+        self._policy = compose_residual(residual, learned, self._env, training_base=True) if residual else learned
         if self.resume:
             self.rows = [r for r in read_scores(self.run_dir / SCORE_LOG) if r.env_steps <= steps]
             selection = read_selection(self.best_dir)

@@ -183,3 +183,10 @@ def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
             **kwargs,
         )
     raise ValueError(f"unknown reference policy {name!r}; the built-in reference policies are {list(POLICY_NAMES)}")
+
+
+def make_training_base(name: str, env) -> _BatchPolicy:
+    """A residual's base as batched training and its validations run it: ``make_reference``'s, except
+    that ``lqr`` acts on a batch as one batched controller (``crane_rl.control.batched_lqg``: the same
+    commands to rounding, about ten times faster). Evaluations build the row-by-row reference."""
+    return make_reference(name, env, **({"batched": True} if name == "lqr" else {}))

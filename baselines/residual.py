@@ -24,7 +24,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from crane_rl.baselines.policies import make_reference
+from crane_rl.baselines.policies import make_reference, make_training_base
 
 __all__ = [
     "BasePolicy",
@@ -202,15 +202,16 @@ class ResidualPolicy:
         return action.astype(np.float32), None if stateless else (base_state, res_state, filtered)
 
 
-def compose_residual(spec: dict, learned: BasePolicy, env) -> ResidualPolicy:
+def compose_residual(spec: dict, learned: BasePolicy, env, training_base: bool = False) -> ResidualPolicy:
     """The evaluation policy of a residual model: its built-in base, built for ``env``, plus ``learned``.
 
     ``spec`` is the model's residual record, ``{"base": name, "scale": s}`` and, for a filtered
     residual, ``"filter_s"``; ``env`` a single env or a batched env (the action
-    bounds and the control period are read off it)."""
+    bounds and the control period are read off it). ``training_base``: the base as batched training
+    runs it (``make_training_base``; the validations during training), not the evaluations' reference."""
     space = getattr(env, "single_action_space", env.action_space)
     gain = filter_gain(spec.get("filter_s", 0.0), _control_dt(env))
-    base = make_reference(spec["base"], env)
+    base = (make_training_base if training_base else make_reference)(spec["base"], env)
     return ResidualPolicy(base, learned, spec["scale"], space.low, space.high, gain, spec)
 
 
