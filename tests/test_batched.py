@@ -110,6 +110,23 @@ def test_target_offset_mode_matches_pybullet(env_id, steps):
     _compare(env_id, 3, steps, _random(1), 1e-3, action_mode="target_offset")
 
 
+def test_target_offset_mode_under_measurement_errors_matches_pybullet():
+    """The ship's target_offset tracker on measured values: MRU noise and bias and a cable-length
+    error flow into its inverse kinematics in both backends alike (10 s of random offsets)."""
+    robust = {
+        "task": "slew",
+        "task_amplitude_deg": 60.0,
+        "mru_noise": 1.0,
+        "mru_bias": 1.0,
+        "sensor_noise_deg": 0.1,
+        "cable_length_error": 0.02,
+        "duration_s": 10.0,
+    }
+    _compare(
+        "crane_rl/ShipCrane-v1", 2, 200, _random(4), 1e-3, options={"scenario": robust}, action_mode="target_offset"
+    )
+
+
 def test_smooth_cost_matches_pybullet():
     """The reward's smoothness term (off by default) charges each sub-env's own action change, from
     zero after every reset (through the tower's 1 s autoresets)."""
