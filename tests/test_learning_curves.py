@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
+
 import pandas as pd
 import pytest
 
 from crane_rl.cli import main
-from crane_rl.reports.learning_curves import REFERENCE_STYLES, find_runs
+from crane_rl.reports.learning_curves import REFERENCE_STYLES, _entry, find_runs
 
 pytest.importorskip("stable_baselines3")
 
@@ -50,3 +52,16 @@ def test_curves_refuse_without_runs(tmp_path, capsys):
     assert main(["curves", "--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "curves")]) == 2
     assert "no training runs" in capsys.readouterr().err
     assert not (tmp_path / "curves").exists()
+
+
+def test_a_sweep_jobs_curve_is_named_by_its_sweep(tmp_path):
+    """Two sweeps share the algo folder ``ppo-residual``; their curves must not share a name."""
+    run = tmp_path / "ppo-residual" / "TowerCrane-v1" / "seed0"
+    run.mkdir(parents=True)
+    assert _entry(run) == "ppo-residual"  # not a sweep job
+    (run / "job.json").write_text(json.dumps({"sweep": "campaign_tower_scratch_ppo_smooth"}))
+    assert _entry(run) == "campaign_tower_scratch_ppo_smooth (ppo-residual)"
+    (run / "job.json").write_text('{"sweep": ')  # half-written: the folder's name, not a crash
+    assert _entry(run) == "ppo-residual"
+    (run / "job.json").write_text("[1, 2]")
+    assert _entry(run) == "ppo-residual"

@@ -103,6 +103,16 @@ def _run_info(run_dir: Path) -> tuple[dict, str | None]:
     return config or {}, commit
 
 
+def _entry(run_dir: Path) -> str:
+    """The curve's entry: a sweep job's sweep and algo folder (two sweeps share algo folders such as
+    ``ppo-residual``), else the algo folder; an unreadable ``job.json`` falls back to the folder."""
+    try:
+        sweep = json.loads((run_dir / "job.json").read_text()).get("sweep")
+    except (OSError, ValueError, AttributeError):
+        sweep = None
+    return f"{sweep} ({run_dir.parts[-3]})" if isinstance(sweep, str) and sweep else run_dir.parts[-3]
+
+
 def _label(entry: str, config: dict, labelled: set[str]) -> str | None:
     """One legend line per entry, flagged when the run changed the env."""
     if entry in labelled:
@@ -114,14 +124,14 @@ def _label(entry: str, config: dict, labelled: set[str]) -> str | None:
 def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     """The v1-score curves of one env against env steps and wall-clock seconds."""
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
-    entries = sorted({d.parts[-3] for d in run_dirs})
+    entries = sorted({_entry(d) for d in run_dirs})
     labelled: set[str] = set()
     n_episodes = 0
     for run_dir in run_dirs:
         log = read_scores(run_dir / SCORE_LOG)
         if not log:
             continue
-        entry, seed = run_dir.parts[-3], run_dir.parts[-1]
+        entry, seed = _entry(run_dir), run_dir.parts[-1]
         config, commit = _run_info(run_dir)
         n_episodes = max(n_episodes, log[-1].episodes)
         label = _label(entry, config, labelled)
@@ -169,14 +179,14 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
 def _return_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     """The validation-return curves (return selection, v0) of one env."""
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    entries = sorted({d.parts[-3] for d in run_dirs})
+    entries = sorted({_entry(d) for d in run_dirs})
     n_episodes = 0
     labelled: set[str] = set()
     for run_dir in run_dirs:
         with np.load(run_dir / "evaluations.npz") as data:
             timesteps, mean = data["timesteps"], data["results"].mean(axis=1)
             n_episodes = max(n_episodes, data["results"].shape[1])
-        entry, seed = run_dir.parts[-3], run_dir.parts[-1]
+        entry, seed = _entry(run_dir), run_dir.parts[-1]
         config, commit = _run_info(run_dir)
         label = _label(entry, config, labelled)
         ax.plot(timesteps, mean, color=f"C{entries.index(entry)}", marker=".", label=label)
