@@ -65,7 +65,10 @@ class ShipCraneEnv(CraneEnv):
     the score: the v1 score (``crane_rl.scoring.metrics_v1``) is the RMS sway relative to the
     operator-only crane's and DPF's on the same scenarios, and an episode whose tracking RMS
     exceeds the operator-only crane's by more than 2 m fails (it scores at most 0), however little
-    it sways. The reward's tracking term only leans the same way.
+    it sways. The reward's tracking term only leans the same way. Across seas the quadratic sway
+    cost is ruled by the roughest (on ship_v1_val the mean return of every reference is set by the
+    few seas that reach the sway limit); ``reward={"sway_shape": "log", "sway_ref_deg": 1}`` pays a
+    relative sway reduction alike in every sea, as the score does.
 
     ## Starting State
     ``randomize=True`` (ShipCrane-v0) samples a scenario from the training distribution at every
@@ -87,7 +90,7 @@ class ShipCraneEnv(CraneEnv):
     Terminated on a physics blow-up (``info["diverged"]``) or sway beyond ``sway_limit_deg``
     (``info["sway_limit"]``); truncated at the scenario's duration (``episode_s`` for sampled
     scenarios, 300 s for the worst case). In v1 the terminating step's reward also carries
-    ``info["termination_penalty"] = -(duration - t) * 2 (sway_limit / sway_ref)^2``: the rest of the
+    ``info["termination_penalty"] = -(duration - t) * 2 (sway_limit / sway_ref)^2`` (quadratic cost): the rest of the
     scenario at the sway cost of the limit in both planes, as the metrics charge unsimulated time,
     so dying early never pays (0.0 on every other step, and always in v0).
 
@@ -95,7 +98,7 @@ class ShipCraneEnv(CraneEnv):
     ``gym.make(id, **kwargs)`` passes every keyword below; an unknown one is a ``ValueError`` that
     lists the valid ones. ``render_mode``: ``"rgb_array"`` (headless TinyRenderer) or ``"human"``
     (PyBullet GUI). ``history_s``: length of the sway-history window (s). ``reward``:
-    :class:`~crane_rl.envs.base.RewardWeights` or a mapping of its fields. ``sway_limit_deg``:
+    :class:`~crane_rl.envs.base.RewardWeights` or a mapping of the fields it changes. ``sway_limit_deg``:
     termination threshold. ``scenario``: the scenario replayed when ``randomize`` is False.
     ``physics_hz``/``control_hz``: simulation and control rates (physics a whole multiple of
     control). ``scene``: :class:`~crane_rl.physics.crane_config.ShipCraneConfig` fields (they

@@ -78,7 +78,8 @@ class TowerCraneEnv(CraneEnv):
     ## Arguments
     As for ``ShipCraneEnv`` (an unknown keyword is a ``ValueError`` listing the valid ones);
     ``scene`` takes :class:`~crane_rl.physics.crane_config.TowerCraneConfig` fields (e.g.
-    ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD`;
+    ``TowerCraneConfig.full_scale()``'s), ``reward`` defaults to :data:`TOWER_REWARD` (a mapping
+    changes only the fields it names: ``{"w_smooth": 1}`` keeps the 5 cm tracking scale);
     ``benchmark_version`` and ``action_mode`` and the ``info`` keys as there.
 
     ## Privileged hook
