@@ -143,6 +143,9 @@ class ScoreEval(BaseCallback):
     ``resume``: continue the run's log (rows after the resumed checkpoint are dropped) and its best
     score (``selection.json``'s, which stays valid: that policy was saved and scored).
 
+    ``training_base``: run a residual's base as batched training runs it (``make_training_base``), so
+    that the validations score the policy the batched env trained.
+
     ``on_score``: called with every validation's row once it is logged (and a new best saved); an
     exception it raises ends the training there (``crane-rl tune`` raises Optuna's TrialPruned).
     """
@@ -156,8 +159,10 @@ class ScoreEval(BaseCallback):
         resume: bool,
         verbose: int = 0,
         on_score: Callable[[ScoreRow], None] | None = None,
+        training_base: bool = False,
     ):
         super().__init__(verbose)
+        self.training_base = training_base
         self.on_score = on_score
         self.scorer = scorer
         self.every = int(every)
@@ -172,8 +177,8 @@ class ScoreEval(BaseCallback):
         steps = self.model.num_timesteps
         self._env = self.scorer.make_env()
         learned = _CurrentPolicy(self.model)
-        residual = self.residual
-        self._policy = compose_residual(residual, learned, self._env, training_base=True) if residual else learned
+        residual, base = self.residual, self.training_base
+        self._policy = compose_residual(residual, learned, self._env, training_base=base) if residual else learned
         if self.resume:
             self.rows = [r for r in read_scores(self.run_dir / SCORE_LOG) if r.env_steps <= steps]
             selection = read_selection(self.best_dir)

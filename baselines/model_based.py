@@ -83,13 +83,13 @@ class ModelBasedPolicy:
             )
         if self._single_env and len(rows) > 1:
             raise ValueError("this policy reads its env's privileged preview: it acts on one env, not a batch")
-        while len(self._controllers) < len(rows):
-            self._controllers.append(self._build())
         starts = np.zeros(len(rows), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
         starts = np.broadcast_to(starts.reshape(-1), (len(rows),))
         if self._build_batch is not None:
             actions = self._act_batch(rows, starts)
             return (actions[0] if obs.ndim == 1 else actions), state
+        while len(self._controllers) < len(rows):
+            self._controllers.append(self._build())
         actions = np.empty((len(rows), 2))
         for i, row in enumerate(rows):
             controller = self._controllers[i]
@@ -102,7 +102,8 @@ class ModelBasedPolicy:
         return (actions[0] if obs.ndim == 1 else actions), state
 
     def _act_batch(self, rows: np.ndarray, starts: np.ndarray) -> np.ndarray:
-        """All rows in one pass of the batched controller (one per batch size; a new size starts afresh)."""
+        """All rows in one pass of the batched controller. A new batch size starts every row afresh (the
+        row-by-row path carries its first rows over): batched training and validation keep their size."""
         if self._batch is None or self._batch.n != len(rows):
             self._batch = self._build_batch(len(rows))
         self._batch.reset(starts)
@@ -117,8 +118,9 @@ def make_model_based(name: str, env, batched: bool = False, **overrides: Any) ->
 
     ``batched`` (``lqr`` only): run a batch of observations through one
     :class:`~crane_rl.control.batched_lqg.BatchedLQG` instead of a controller per row, the same
-    commands to rounding and many times faster (residual training on the batched backend). Off by
-    default: the leaderboard's ``lqr`` rows were recorded row by row and reproduce that way."""
+    commands to rounding while the batch keeps its size (a new size starts every row afresh) and many
+    times faster (residual training on the batched backend). Off by default: the leaderboard's ``lqr``
+    rows were recorded row by row and reproduce that way."""
     if batched and name != "lqr":
         raise ValueError(f"only lqr has a batched controller, not {name!r}")
     if name not in MODEL_BASED_NAMES:

@@ -188,5 +188,6 @@ def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:
 def make_training_base(name: str, env) -> _BatchPolicy:
     """A residual's base as batched training and its validations run it: ``make_reference``'s, except
     that ``lqr`` acts on a batch as one batched controller (``crane_rl.control.batched_lqg``: the same
-    commands to rounding, about ten times faster). Evaluations build the row-by-row reference."""
+    commands to rounding; 16x faster on the ship at 64 rows, ``tools/bench_lqg_base.py``). Evaluations
+    build the row-by-row reference."""
     return make_reference(name, env, **({"batched": True} if name == "lqr" else {}))

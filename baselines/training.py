@@ -283,7 +283,16 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
         callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
         if scorer is not None:
             callbacks.append(
-                ScoreEval(scorer, every_eval, run_dir, residual, config.resume, config.verbose, on_score=on_score)
+                ScoreEval(
+                    scorer,
+                    every_eval,
+                    run_dir,
+                    residual,
+                    config.resume,
+                    config.verbose,
+                    on_score=on_score,
+                    training_base=config.vec_env == "batched",
+                )
             )
         if eval_env is not None:
             callbacks.append(

@@ -62,6 +62,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import numbers
 from collections.abc import Mapping
 from typing import Any
 
@@ -126,8 +127,12 @@ class RewardWeights:
     def __post_init__(self) -> None:
         if self.sway_shape not in SWAY_SHAPES:
             raise ValueError(f"reward sway_shape must be one of {SWAY_SHAPES}, got {self.sway_shape!r}")
-        require_range("reward sway_ref_deg", self.sway_ref_deg, 0.0, None, low_inclusive=False)
-        require_range("reward tracking_ref", self.tracking_ref, 0.0, None, low_inclusive=False)
+        for name in ("sway_ref_deg", "tracking_ref", "w_track", "w_effort", "w_smooth"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"reward {name} must be a number, got {value!r}")
+            positive = name.endswith("_ref") or name == "sway_ref_deg"
+            require_range(f"reward {name}", value, 0.0, None, low_inclusive=not positive)
 
 
 def resolve_reward_weights(reward: RewardWeights | Mapping[str, Any] | None, default: RewardWeights) -> RewardWeights:

@@ -22,9 +22,9 @@ def test_batched_lqg_commands_are_the_scalar_controllers(env_id, episode_s):
     env = gym.make_vec(env_id, num_envs=6, vectorization_mode="vector_entry_point", episode_s=episode_s)
     obs, _ = env.reset(seed=7)
     per_row, batched = make_model_based("lqr", env), make_model_based("lqr", env, batched=True)
-    starts = np.ones(6, dtype=bool)
+    starts, ended = np.ones(6, dtype=bool), np.zeros(6, dtype=bool)
     steps = int(2.5 * episode_s * env.unwrapped.config.control_hz)
-    worst, resets = 0.0, 0
+    resets = 0
     for k in range(steps):
         if k == 17:
             starts = starts.copy()
@@ -32,12 +32,12 @@ def test_batched_lqg_commands_are_the_scalar_controllers(env_id, episode_s):
         a, _ = per_row.predict(obs, episode_start=starts)
         b, _ = batched.predict(obs, episode_start=starts)
         assert b.shape == (6, 2) and b.dtype == np.float32
-        worst = max(worst, float(np.abs(a - b).max()))
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-6, err_msg=f"step {k}")  # NaN fails too
         obs, _, terminated, truncated, _ = env.step(a)
-        starts = terminated | truncated
+        # next-step autoreset: the observation after a terminal one is the new episode's first
+        starts, ended = ended, terminated | truncated
         resets += int(starts.sum())
     assert resets >= 12
-    assert worst < 1e-6
     assert np.abs(a).max() > 1e-3  # the controller acts: the comparison is not of zeros
 
 
@@ -53,3 +53,8 @@ def test_only_the_lqr_regulator_is_batched():
     batch = BatchedLQG(lqr, 3)
     with pytest.raises(ValueError, match="3 rows of 2 drives"):
         batch.command({"drive_position": np.zeros((2, 2))}, np.zeros((2, 2)))
+    fields = {"drive_position": np.zeros((3, 2)), "drive_rate": np.zeros((3, 2)), "cable_length": np.ones((3, 1))}
+    with pytest.raises(ValueError, match=r"cable_length must have shape \(3,\)"):
+        batch.command(fields, np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="mask of this batch's 3 rows"):
+        batch.reset(np.ones(2, dtype=bool))

@@ -145,6 +145,12 @@ def test_a_reward_mapping_overrides_only_what_it_names():
         gym.make(TOWER, reward={"sway_shape": "cubic"})
     with pytest.raises(ValueError, match="sway_ref_deg"):
         gym.make(TOWER, reward={"sway_ref_deg": 0.0})
+    with pytest.raises(ValueError, match="reward sway_ref_deg must be a number, got '1'"):
+        gym.make(TOWER, reward={"sway_ref_deg": "1"})
+    with pytest.raises(ValueError, match="reward w_smooth must be in"):
+        gym.make(TOWER, reward={"w_smooth": float("nan")})
+    with pytest.raises(ValueError, match="reward w_track must be in"):
+        gym.make(TOWER, reward={"w_track": -0.1})
 
 
 def test_v1_equals_v0_without_noise_or_termination():

@@ -288,7 +288,7 @@ def test_lqr_is_a_residual_base_on_both_training_backends():
     venv.reset()
     for _ in range(25):  # past the 1 s episodes' end: the autoreset restarts the bases' filters
         venv.step(np.zeros((2, 2), dtype=np.float32))
-    assert len(venv.base_policy._controllers) == 2
+    assert venv.base_policy._batch.n == 2 and not venv.base_policy._controllers  # one batched LQG, no per-row ones
 
 
 def test_controller_cost_times_every_reference():

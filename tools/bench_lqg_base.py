@@ -22,6 +22,7 @@ import numpy as np
 import crane_rl.envs  # noqa: F401  (registers the ids)
 from crane_rl.baselines.model_based import make_model_based
 from crane_rl.util.atomic import write_file
+from crane_rl.util.checks import int_at_least
 
 STEPS = 50
 
@@ -49,7 +50,7 @@ def _time(env_id: str, n: int, repeats: int) -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/perf_batched/lqg_base.md"))
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int_at_least(1), default=5)
     parser.add_argument("--note", default="", help="what else the machine ran (written under the table)")
     args = parser.parse_args(argv)
     lines = [

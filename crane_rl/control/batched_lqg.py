@@ -28,6 +28,7 @@ import numpy as np
 
 from crane_rl.control.lqg import LQGController
 from crane_rl.control.suspension import ShipSuspension, TowerSuspension
+from crane_rl.control.sway_model import estimator_transition
 from crane_rl.physics.kinematics import boom_tip_xy_batch, ship_rotation_and_rate
 
 __all__ = ["BatchedLQG"]
@@ -134,6 +135,8 @@ class BatchedLQG:
 
     def reset(self, rows: np.ndarray | None = None) -> None:
         mask = np.ones(self.n, dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
+        if mask.shape != (self.n,):
+            raise ValueError(f"reset takes a mask of this batch's {self.n} rows, got shape {mask.shape}")
         self.fresh |= mask
 
     def _designs(self, cable_length: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -146,10 +149,8 @@ class BatchedLQG:
         designs = {}
         for length in {round(float(x), 2) for x in cable_length}:
             model, k, _, kf = self.controller.design(length)
-            transition = np.eye(3)
-            transition[:2, :2] = model.pendulum_transition
-            transition[:2, 2] = model.pendulum_input
-            designs[length] = (transition, np.concatenate([model.pendulum_input, [0.0]]), kf, k, model.omega_n)
+            accel_input = np.concatenate([model.pendulum_input, [0.0]])
+            designs[length] = (estimator_transition(model), accel_input, kf, k, model.omega_n)
         rows = [designs[round(float(x), 2)] for x in cable_length]
         arrays = tuple(np.array([row[i] for row in rows]) for i in range(5))
         self._design_rows = (cable_length.copy(), arrays)
@@ -162,6 +163,11 @@ class BatchedLQG:
         if q.shape != (self.n, 2):
             raise ValueError(f"this batch has {self.n} rows of 2 drives; got drive_position of shape {q.shape}")
         q_rate, length = np.asarray(fields["drive_rate"], float), np.asarray(fields["cable_length"], float)
+        if length.shape != (self.n,) or np.shape(sway) != (self.n, 2):
+            raise ValueError(
+                f"this batch has {self.n} rows: cable_length must have shape ({self.n},) and sway ({self.n}, 2), "
+                f"got {length.shape} and {np.shape(sway)}"
+            )
         zeros = np.zeros((len(q), 6))
         pose = np.asarray(fields.get("platform_pose", zeros), float)
         pose_rate = np.asarray(fields.get("platform_rate", zeros), float)
