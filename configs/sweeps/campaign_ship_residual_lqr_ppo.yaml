@@ -2,7 +2,7 @@
 # residual's output low-passed (time constant 0.5 s), 5 seeds x 5e6 env steps on the batched backend,
 # selected by the IQM v1 score on all of ship_v1_val (every 5e5 steps: a ship validation costs 1-3
 # minutes on the 2 cores with two seeds training), checkpointed every 1e5 steps.
-#   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_residual_lqr_ppo.yaml --workers 1
+#   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_residual_lqr_ppo.yaml --workers 2
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 # The ship version of entry 7 (configs/sweeps/campaign_tower_residual_lqr_ppo.yaml: its recipe, why LQG,
 # why the filter). On ship_v1_test LQG scores 1.34 against tuned DPF's 1.22 at DPF's 0.21 sign changes
