@@ -20,6 +20,16 @@ from crane_rl.baselines.policies import DPFPolicy
 from crane_rl.control.batched_law import batched_track
 from crane_rl.envs.base import offset_tracker
 
+#: a slewing ship scenario with every measurement error on (MRU noise and bias, sensor noise, cable length)
+SHIP_MEASUREMENT_ERRORS = {
+    "task": "slew",
+    "task_amplitude_deg": 60.0,
+    "mru_noise": 1.0,
+    "mru_bias": 1.0,
+    "sensor_noise_deg": 0.1,
+    "cable_length_error": 0.02,
+}
+
 
 def _pair(env_id: str, n: int, **kwargs):
     batched = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
@@ -88,16 +98,7 @@ def test_ship_30_s_of_irregular_sea_match_pybullet():
         policy = policy or DPFPolicy(env.envs[0])
         return policy.predict(obs)[0]
 
-    robust = {
-        "task": "slew",
-        "task_amplitude_deg": 60.0,
-        "mru_noise": 1.0,
-        "mru_bias": 1.0,
-        "sensor_noise_deg": 0.1,
-        "cable_length_error": 0.02,
-        "damping_scale": 1.5,
-        "duration_s": 30.0,
-    }
+    robust = {**SHIP_MEASUREMENT_ERRORS, "damping_scale": 1.5, "duration_s": 30.0}
     _compare("crane_rl/ShipCrane-v1", 2, 600, dpf, 1e-3, options={"scenario": robust})
 
 
@@ -113,15 +114,7 @@ def test_target_offset_mode_matches_pybullet(env_id, steps):
 def test_target_offset_mode_under_measurement_errors_matches_pybullet():
     """The ship's target_offset tracker on measured values: MRU noise and bias and a cable-length
     error flow into its inverse kinematics in both backends alike (10 s of random offsets)."""
-    robust = {
-        "task": "slew",
-        "task_amplitude_deg": 60.0,
-        "mru_noise": 1.0,
-        "mru_bias": 1.0,
-        "sensor_noise_deg": 0.1,
-        "cable_length_error": 0.02,
-        "duration_s": 10.0,
-    }
+    robust = {**SHIP_MEASUREMENT_ERRORS, "duration_s": 10.0}
     _compare(
         "crane_rl/ShipCrane-v1", 2, 200, _random(4), 1e-3, options={"scenario": robust}, action_mode="target_offset"
     )

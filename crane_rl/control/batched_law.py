@@ -23,7 +23,12 @@ import numpy as np
 
 from crane_rl.control.delay_line import filtered_value_rate
 from crane_rl.control.law import DPFLaw, DPFMeasurement, ShipCraneDPF, TowerCraneDPF
-from crane_rl.physics.kinematics import boom_tip_xy_batch, ship_rotation_and_rate
+from crane_rl.physics.kinematics import (
+    boom_tip_target_stationary_batch,
+    boom_tip_xy_jacobian_batch,
+    boom_tip_xy_ship_velocity_batch,
+    ship_rotation_and_rate,
+)
 
 __all__ = ["FIELDS", "SHIP_FIELDS", "batched_command", "batched_track"]
 
@@ -134,11 +139,6 @@ def _tower_track(law: TowerCraneDPF, f: Mapping[str, np.ndarray], offset, offset
     return law._pd(ref, ref_rate, f["drive_position"], f["drive_rate"])
 
 
-def _tip_xy(law: ShipCraneDPF, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Inertial boom-tip (x, y) for rows of (luff, slew) and ship pose (eqs. 3.19-3.21)."""
-    return boom_tip_xy_batch(q, pose, law.boom_base, law.boom_length)
-
-
 def _solve_luff_slew(law: ShipCraneDPF, target, pose, initial, tol=1e-10, max_iter=20):
     """``solve_luff_slew`` on every row at once; returns (luff, slew) rows and which rows converged."""
     rotation2 = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0][:, :2]
@@ -175,21 +175,12 @@ def _ship_track(law: ShipCraneDPF, f: Mapping[str, np.ndarray], offset, offset_r
     pose = f["platform_pose"] + lead * f["platform_rate"] + 0.5 * lead**2 * accel
     pose_rate = f["platform_rate"] + lead * accel
     op = f["operator_position"] + lead * f["operator_rate"]
-    luff, slew, luff_rate, slew_rate = op[:, 0], op[:, 1], f["operator_rate"][:, 0], f["operator_rate"][:, 1]
-    cl, sl, cs, ss = np.cos(luff), np.sin(luff), np.cos(slew), np.sin(slew)
-    lb = law.boom_length
-    x_i = law.boom_base[:2] + lb * np.stack([cl * cs, cl * ss], axis=1)
-    x_i_rate = lb * np.stack(
-        [-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate], 1
-    )
+    base, lb = law.boom_base, law.boom_length
+    x_i, x_i_rate = boom_tip_target_stationary_batch(op, f["operator_rate"], base, lb)
     target = x_i + offset
     q_ref, reached = _solve_luff_slew(law, target, pose, f["drive_position"])
-    eps = 1e-6
-    columns = []
-    for d in (np.array([eps, 0.0]), np.array([0.0, eps])):
-        columns.append((_tip_xy(law, q_ref + d, pose) - _tip_xy(law, q_ref - d, pose)) / (2 * eps))
-    jac = np.stack(columns, axis=2)
-    ship_rate = (_tip_xy(law, q_ref, pose + eps * pose_rate) - _tip_xy(law, q_ref, pose - eps * pose_rate)) / (2 * eps)
+    jac = boom_tip_xy_jacobian_batch(q_ref, pose, base, lb)
+    ship_rate = boom_tip_xy_ship_velocity_batch(q_ref, pose, pose_rate, base, lb)
     target_rate = x_i_rate + offset_rate - np.where(np.any(pose_rate != 0, axis=1)[:, None], ship_rate, 0.0)
     safe = np.where(reached[:, None, None], jac, np.eye(2))
     q_ref_rate = np.linalg.solve(safe, target_rate[:, :, None])[:, :, 0]

@@ -29,11 +29,14 @@ import numpy as np
 from crane_rl.control.lqg import LQGController
 from crane_rl.control.suspension import ShipSuspension, TowerSuspension
 from crane_rl.control.sway_model import estimator_transition
-from crane_rl.physics.kinematics import boom_tip_xy_batch, ship_rotation_and_rate
+from crane_rl.physics.kinematics import (
+    boom_tip_target_stationary_batch,
+    boom_tip_xy_batch,
+    boom_tip_xy_jacobian_batch,
+    boom_tip_xy_ship_velocity_batch,
+)
 
 __all__ = ["BatchedLQG"]
-
-_EPS = 1e-6  # the scalar kinematics' central-difference step (crane_rl.control.suspension)
 
 
 class _ShipKinematics:
@@ -42,30 +45,17 @@ class _ShipKinematics:
     def __init__(self, su: ShipSuspension):
         self.boom_base, self.boom_length = su.boom_base, su.boom_length
 
-    def position(self, q: np.ndarray, pose: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
-        return boom_tip_xy_batch(q, pose, self.boom_base, self.boom_length, rotation)
+    def position(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        return boom_tip_xy_batch(q, pose, self.boom_base, self.boom_length)
 
     def jacobian(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
-        rotation = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0]  # one pose, four tips
-        columns = []
-        for step in (np.array([_EPS, 0.0]), np.array([0.0, _EPS])):
-            ahead, behind = self.position(q + step, pose, rotation), self.position(q - step, pose, rotation)
-            columns.append((ahead - behind) / (2 * _EPS))
-        return np.stack(columns, axis=2)
+        return boom_tip_xy_jacobian_batch(q, pose, self.boom_base, self.boom_length)
 
     def ship_velocity(self, q: np.ndarray, pose: np.ndarray, pose_rate: np.ndarray) -> np.ndarray:
-        ahead, behind = pose + _EPS * pose_rate, pose - _EPS * pose_rate
-        return (self.position(q, ahead) - self.position(q, behind)) / (2 * _EPS)
+        return boom_tip_xy_ship_velocity_batch(q, pose, pose_rate, self.boom_base, self.boom_length)
 
     def operator_target(self, q_op: np.ndarray, q_op_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        cl, sl, cs, ss = np.cos(q_op[:, 0]), np.sin(q_op[:, 0]), np.cos(q_op[:, 1]), np.sin(q_op[:, 1])
-        luff_rate, slew_rate = q_op_rate[:, 0], q_op_rate[:, 1]
-        lb = self.boom_length
-        xy = self.boom_base[:2] + lb * np.stack([cl * cs, cl * ss], axis=1)
-        rate = lb * np.stack(
-            [-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate], 1
-        )
-        return xy, rate
+        return boom_tip_target_stationary_batch(q_op, np.asarray(q_op_rate, float), self.boom_base, self.boom_length)
 
     @staticmethod
     def heading(q: np.ndarray, pose: np.ndarray) -> np.ndarray:

@@ -121,6 +121,50 @@ def boom_tip_xy_batch(
     return pose[:, :2] + np.einsum("nij,nj->ni", rotation[:, :2], local)
 
 
+#: central-difference step of the batched boom-tip derivatives (the scalar kinematics' too)
+DIFFERENCE_STEP = 1e-6
+
+
+def boom_tip_xy_jacobian_batch(
+    q: np.ndarray, pose: np.ndarray, boom_base: np.ndarray, boom_length: float
+) -> np.ndarray:
+    """d (x, y) / d (luff, slew) (N, 2, 2) of :func:`boom_tip_xy_batch`, the ship pose held, by central
+    differences (one attitude matrix per pose for the four tips)."""
+    rotation = ship_rotation_and_rate(pose[:, 3:], np.zeros_like(pose[:, 3:]))[0]
+    eps = DIFFERENCE_STEP
+    columns = []
+    for step in (np.array([eps, 0.0]), np.array([0.0, eps])):
+        ahead = boom_tip_xy_batch(q + step, pose, boom_base, boom_length, rotation)
+        behind = boom_tip_xy_batch(q - step, pose, boom_base, boom_length, rotation)
+        columns.append((ahead - behind) / (2 * eps))
+    return np.stack(columns, axis=2)
+
+
+def boom_tip_xy_ship_velocity_batch(
+    q: np.ndarray, pose: np.ndarray, pose_rate: np.ndarray, boom_base: np.ndarray, boom_length: float
+) -> np.ndarray:
+    """The boom tip's inertial (x, y) velocity (N, 2) from the ship's motion alone (drives held), by
+    central differences along the pose rate."""
+    eps = DIFFERENCE_STEP
+    ahead = boom_tip_xy_batch(q, pose + eps * pose_rate, boom_base, boom_length)
+    behind = boom_tip_xy_batch(q, pose - eps * pose_rate, boom_base, boom_length)
+    return (ahead - behind) / (2 * eps)
+
+
+def boom_tip_target_stationary_batch(
+    q_op: np.ndarray, q_op_rate: np.ndarray, boom_base: np.ndarray, boom_length: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`boom_tip_target_stationary` and its rate (:func:`boom_tip_in_ship_rate`'s x, y) on rows of
+    the operator's (luff, slew) (N, 2) and their rates: eqs. (3.22)-(3.23) on a batch."""
+    cl, sl, cs, ss = np.cos(q_op[:, 0]), np.sin(q_op[:, 0]), np.cos(q_op[:, 1]), np.sin(q_op[:, 1])
+    luff_rate, slew_rate = q_op_rate[:, 0], q_op_rate[:, 1]
+    xy = boom_base[:2] + boom_length * np.stack([cl * cs, cl * ss], axis=1)
+    rate = boom_length * np.stack(
+        [-sl * cs * luff_rate - cl * ss * slew_rate, -sl * ss * luff_rate + cl * cs * slew_rate], 1
+    )
+    return xy, rate
+
+
 def boom_tip_target_stationary(luff: float, slew: float, boom_base: np.ndarray, boom_length: float) -> np.ndarray:
     """Operator's inertial boom-tip target as for a stationary ship, eqs. (3.22)-(3.23).
 

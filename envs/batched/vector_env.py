@@ -111,6 +111,8 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self.history_len = int(np.ceil(o["history_s"] / self.control_dt - 1e-9))
         self.reward_weights = resolve_reward_weights(o["reward"], self.env_cls.default_reward)
         self.sway_limit = math.radians(o["sway_limit_deg"])
+        #: the v1 termination penalty's cost per second: the sway cost of the limit in both planes
+        self._limit_cost = float(sway_cost(self.sway_limit, self.sway_limit, self.reward_weights))
         self.randomize = bool(o["randomize"])
         self.episode_s = float(o["episode_s"])
         self.default_scenario = self._as_scenario(o["scenario"] or self.env_cls.default_scenario)
@@ -324,8 +326,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         w = self.reward_weights
         mu = self._sway
         tracking_error = np.where(diverged, np.nan, self._tracking_error(k1))
-        with np.errstate(invalid="ignore"):
-            sway_costs = np.where(diverged, 0.0, sway_cost(mu[:, 0], mu[:, 1], w))
+        sway_costs = np.where(diverged, 0.0, sway_cost(mu[:, 0], mu[:, 1], w))
         tracking_cost = np.where(diverged, 0.0, w.w_track * (tracking_error / w.tracking_ref) ** 2)
         effort_cost = np.where(diverged, 0.0, w.w_effort * (a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1]))
         change, self._last_action = a - self._last_action, a.copy()
@@ -335,9 +336,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             sway_limit = ~diverged & (np.abs(mu).max(axis=1) > self.sway_limit)
         terminated = diverged | sway_limit
         truncated = ~terminated & (self.t >= self.duration - 1e-9)
-        penalty = np.where(
-            terminated, -np.maximum(self.duration - self.t, 0.0) * sway_cost(self.sway_limit, self.sway_limit, w), 0.0
-        )
+        penalty = np.where(terminated, -np.maximum(self.duration - self.t, 0.0) * self._limit_cost, 0.0)
         reward = reward + penalty
         last = self._last_obs
         obs, info = self._observe(k1, measured, noise)
