@@ -6,6 +6,14 @@ bootstrapping reads); Gymnasium's batched env resets on the next step. The adapt
 sub-envs at once (``BatchedCraneEnv.reset_sub_envs``), so ``VecNormalize`` and the SB3 algorithms
 see the usual contract; a finished episode's ``info["episode"]`` carries its return, length and
 time as SB3's ``Monitor`` reports them (the training loop logs those). ``seed(s)`` seeds sub-env i from ``s + i`` at the next reset.
+``stagger_resets``: every sub-env's first episode after a reset is cut (a truncation, which SB3
+bootstraps) after a uniformly drawn number of its steps. Why: sub-envs that start together with
+episodes of one length stay in lock-step, so every rollout shorter than an episode holds the same
+phase of the episode in all of them (on the ship, 2400-step episodes are 9.4 rollouts of 256 steps);
+the gradient then follows the phase, and the critic's explained variance dips at each common reset.
+legged_gym randomises its first episode lengths for the same reason. A cut episode has no
+``info["episode"]``: it is not one of the training distribution's episodes, so it stays out of the
+logged returns.
 A residual run (``residual={"base": name, "scale": s[, "filter_s": tau]}``) applies
 ``clip(a_base + s * r, -1, 1)`` (``r`` the action, low-passed with time constant tau) with the
 built-in base policy acting on the whole batch of RAW observations in one call, as
@@ -26,11 +34,21 @@ from crane_rl.baselines.policies import make_training_base
 from crane_rl.baselines.residual import filter_gain, low_pass
 from crane_rl.envs.batched.vector_env import BatchedCraneEnv
 
+#: ``_cut_at`` of a sub-env whose episode is not cut
+NEVER = np.iinfo(np.int64).max
+
 
 class BatchedVecEnv(VecEnv):
     """``VecEnv`` view of a :class:`BatchedCraneEnv`."""
 
-    def __init__(self, env: BatchedCraneEnv, base_policy=None, scale: float = 0.5, filter_s: float = 0.0):
+    def __init__(
+        self,
+        env: BatchedCraneEnv,
+        base_policy=None,
+        scale: float = 0.5,
+        filter_s: float = 0.0,
+        stagger_resets: bool = False,
+    ):
         self.env = env
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         if base_policy is not None and not (np.isfinite(scale) and scale > 0):
@@ -44,10 +62,15 @@ class BatchedVecEnv(VecEnv):
         self._seed: int | None = None
         self._returns = np.zeros(env.num_envs)
         self._lengths = np.zeros(env.num_envs, dtype=int)
+        self.stagger_resets = bool(stagger_resets)
+        self._cut_at = np.full(env.num_envs, NEVER)  # the step count at which a first episode is cut
         self._start = time.time()
 
     def reset(self) -> np.ndarray:
         obs, _ = self.env.reset(seed=self._seed)
+        if self.stagger_resets:
+            steps = np.ceil(self.env.duration / self.env.control_dt - 1e-9).astype(int)
+            self._cut_at = np.random.default_rng(self._seed).integers(1, np.maximum(steps, 1) + 1)
         self._seed = None
         self._returns[:], self._lengths[:] = 0.0, 0
         self._obs = obs
@@ -65,22 +88,25 @@ class BatchedVecEnv(VecEnv):
 
     def step_wait(self):
         obs, rewards, terminated, truncated, _ = self.env.step(self._actions)
-        dones = terminated | truncated
         self._returns += rewards
         self._lengths += 1
+        cut = ~(terminated | truncated) & (self._lengths >= self._cut_at)
+        truncated = truncated | cut
+        dones = terminated | truncated
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if dones.any():
             final = obs.copy()
             obs, _ = self.env.reset_sub_envs(dones)
             elapsed = round(time.time() - self._start, 6)
             for i in np.flatnonzero(dones):
-                episode = {"r": float(self._returns[i]), "l": int(self._lengths[i]), "t": elapsed}
                 infos[i] = {
                     "terminal_observation": final[i],
                     "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                    "episode": episode,
                 }
+                if not cut[i]:
+                    infos[i]["episode"] = {"r": float(self._returns[i]), "l": int(self._lengths[i]), "t": elapsed}
             self._returns[dones], self._lengths[dones] = 0.0, 0
+            self._cut_at[dones] = NEVER
             self._episode_start[dones] = True
         self._obs = obs
         return obs, rewards.astype(np.float32), dones, infos
@@ -110,13 +136,16 @@ class BatchedVecEnv(VecEnv):
         return [indices] if isinstance(indices, int) else list(indices)
 
 
-def make_batched_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int) -> VecEnv:
-    """``crane-rl train --vec-env batched``: ``n_envs`` sub-envs of the batched backend as one SB3 ``VecEnv``."""
+def make_batched_vec_env(
+    env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int, stagger_resets: bool = False
+) -> VecEnv:
+    """``crane-rl train --vec-env batched``: ``n_envs`` sub-envs of the batched backend as one SB3 ``VecEnv``
+    (``stagger_resets``: :class:`BatchedVecEnv`)."""
     spec = gym.spec(env_id)
     if spec.vector_entry_point is None:
         raise NotImplementedError(f"{env_id} has no batched backend (the v1 ids have); use subproc or dummy")
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if residual is None:
-        return BatchedVecEnv(batched)
+        return BatchedVecEnv(batched, stagger_resets=stagger_resets)
     base = make_training_base(residual["base"], batched)
-    return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0))
+    return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0), stagger_resets)

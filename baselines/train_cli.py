@@ -4,7 +4,8 @@ Usage::
 
     crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]
                    [--residual-filter-s 0]]
-                   [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched}] [--run-dir DIR] [--resume]
+                   [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched} [--stagger-resets]]
+                   [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
                    [--selection {v1-score,return}]
                    [--eval-freq N] [--checkpoint-freq N] [--progress/--no-progress] [--verbose N]
@@ -89,6 +90,11 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         default="subproc",
         help="n_envs > 1: one subprocess per env (default), all in this process, or the batched NumPy backend "
         "(v1 ids, rate action mode)",
+    )
+    p.add_argument(
+        "--stagger-resets",
+        action="store_true",
+        help="batched: cut every sub-env's first episode at a random step, so the episodes do not run in lock-step",
     )
     p.add_argument("--run-dir", help="run folder (default: runs/{algo}[-residual]/{env-name}/seed{N})")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the run folder")

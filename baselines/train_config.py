@@ -56,6 +56,9 @@ class TrainConfig:
     """parallel envs (None: the hyperparameter file's ``n_envs``; a resume keeps the run's)"""
     vec_env: str = "subproc"
     """n_envs > 1: one subprocess per env (``subproc``) or all in this process (``dummy``)"""
+    stagger_resets: bool = False
+    """cut every sub-env's first episode at a uniformly drawn step, so that the sub-envs' episodes do not
+    run in lock-step (``batched_vec_env.BatchedVecEnv``; ``vec_env="batched"`` only)"""
     run_dir: Path | None = None
     """None: ``runs/{algo}[-residual]/{env-name}/seed{N}``"""
     resume: bool = False
@@ -98,7 +101,7 @@ class TrainConfig:
             check_env_id(self.env_id)
         except ValueError as exc:
             raise ValueError(f"TrainConfig.env_id: {exc}") from None
-        for name in ("residual", "resume", "progress"):
+        for name in ("residual", "resume", "progress", "stagger_resets"):
             if not isinstance(getattr(self, name), bool):
                 _fail(name, "true or false", getattr(self, name))
         _check_int("seed", self.seed, minimum=None)
@@ -124,6 +127,8 @@ class TrainConfig:
             _fail("residual_filter_s", "a number >= 0 (s)", self.residual_filter_s)
         if self.vec_env not in VEC_ENVS:
             _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
+        if self.stagger_resets and self.vec_env != "batched":
+            _fail("stagger_resets", f"false unless vec_env is 'batched' (vec_env is {self.vec_env!r})", True)
         for name in ("params", "env_kwargs"):
             value = getattr(self, name)
             if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):

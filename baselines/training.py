@@ -214,7 +214,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
         scenarios = eval_scenarios(config.env_id, n_eval)
 
     if config.vec_env == "batched":
-        venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs)
+        venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.stagger_resets)
     else:
         venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
     eval_env = None

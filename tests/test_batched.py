@@ -14,7 +14,7 @@ from stable_baselines3 import PPO  # noqa: TID253 - the SB3 adapter's test
 from stable_baselines3.common.vec_env import VecNormalize  # noqa: TID253
 
 import crane_rl  # noqa: F401  (registers the ids)
-from crane_rl.baselines import make_policy
+from crane_rl.baselines import TrainConfig, make_policy
 from crane_rl.baselines.batched_vec_env import BatchedVecEnv, make_batched_vec_env  # noqa: TID253 - its test
 from crane_rl.baselines.policies import DPFPolicy
 from crane_rl.control.batched_law import batched_track
@@ -234,6 +234,47 @@ def test_batched_training_env_refuses_what_it_does_not_support():
     for _ in range(20):
         _, _, dones, infos = venv.step(np.zeros((2, 2)))
     assert dones.all() and all(info["episode"]["l"] == 20 for info in infos)
+
+
+def test_staggered_resets_cut_each_first_episode_once_and_leave_the_rest_alone():
+    """With ``stagger_resets`` every sub-env's first episode ends at its own drawn step, as a truncation
+    (bootstrapped, no ``episode`` record); from then on episodes run their full length and are logged;
+    the same seed draws the same cuts; and the steps agree with an unstaggered env until a row is cut."""
+    n, steps = 16, 20  # episode_s 1.0 at 20 Hz
+    staggered = make_batched_vec_env("crane_rl/TowerCrane-v1", {"episode_s": 1.0}, None, n, stagger_resets=True)
+    plain = make_batched_vec_env("crane_rl/TowerCrane-v1", {"episode_s": 1.0}, None, n)
+    staggered.seed(5), plain.seed(5)
+    np.testing.assert_array_equal(staggered.reset(), plain.reset())
+    first_end = np.zeros(n, dtype=int)
+    for k in range(1, 3 * steps + 1):
+        obs, rewards, dones, infos = staggered.step(np.zeros((n, 2)))
+        obs_p, rewards_p, _, _ = plain.step(np.zeros((n, 2)))
+        uncut = first_end == 0
+        np.testing.assert_array_equal(rewards[uncut & ~dones], rewards_p[uncut & ~dones])
+        for i in np.flatnonzero(dones):
+            assert infos[i]["TimeLimit.truncated"] and infos[i]["terminal_observation"].shape == obs.shape[1:]
+            if first_end[i] == 0:
+                first_end[i] = k
+                assert ("episode" in infos[i]) == (k == steps)  # a cut first episode is not logged
+            else:
+                assert (k - first_end[i]) % steps == 0 and infos[i]["episode"]["l"] == steps
+    assert (first_end >= 1).all() and (first_end <= steps).all()
+    assert len(set(first_end.tolist())) > 4  # the rows no longer end together
+    again = make_batched_vec_env("crane_rl/TowerCrane-v1", {"episode_s": 1.0}, None, n, stagger_resets=True)
+    again.seed(5), again.reset()
+    ends = np.zeros(n, dtype=int)
+    for k in range(1, steps + 1):
+        dones = again.step(np.zeros((n, 2)))[2]
+        ends[dones & (ends == 0)] = k
+    np.testing.assert_array_equal(ends, first_end)
+
+
+def test_stagger_resets_is_refused_off_the_batched_backend():
+    with pytest.raises(ValueError, match="stagger_resets"):
+        TrainConfig(algo="ppo", env_id="crane_rl/TowerCrane-v1", seed=0, stagger_resets=True)
+    with pytest.raises(ValueError, match="stagger_resets must be true or false"):
+        TrainConfig(algo="ppo", env_id="crane_rl/TowerCrane-v1", seed=0, vec_env="batched", stagger_resets=1)
+    assert TrainConfig(algo="ppo", env_id="crane_rl/TowerCrane-v1", seed=0, vec_env="batched", stagger_resets=True)
 
 
 def test_batched_track_refuses_a_bad_offset_by_row():
