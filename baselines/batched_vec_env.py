@@ -9,9 +9,10 @@ time as SB3's ``Monitor`` reports them (the training loop logs those). ``seed(s)
 ``stagger_resets``: every sub-env's first episode after a reset is cut (a truncation, which SB3
 bootstraps) after a uniformly drawn number of its steps. Why: sub-envs that start together with
 episodes of one length stay in lock-step, so every rollout shorter than an episode holds the same
-phase of the episode in all of them (on the ship, 2400-step episodes are 9.4 rollouts of 256 steps);
-the gradient then follows the phase, and the critic's explained variance dips at each common reset.
-legged_gym randomises its first episode lengths for the same reason. A cut episode has no
+phase of the episode in all of them (on the ship, 2400-step episodes are 9.4 rollouts of 256 steps),
+and each update's gradient follows that phase. legged_gym randomises its first episode lengths for
+the same reason. (On one 7.5e5-step ship check it changed neither the val score nor the dips of the
+critic's explained variance: results/campaign/PLAN.md, session of 2026-12-17 (sixth).) A cut episode has no
 ``info["episode"]``: it is not one of the training distribution's episodes, so it stays out of the
 logged returns.
 A residual run (``residual={"base": name, "scale": s[, "filter_s": tau]}``) applies
