@@ -195,6 +195,18 @@ def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch
     assert result.out == tmp_path / "runs" / "sweeps" / "tiny"
 
 
+def test_a_continued_campaign_config_keeps_its_entrys_recipe():
+    """A seed continued past its budget runs under its own config (a new fingerprint), a copy of its
+    entry's: everything but the budget, the seeds, the name and the folder must stay the entry's."""
+    entry, continued = (
+        load_sweep_config("campaign_ship_scratch_ppo"),
+        load_sweep_config("campaign_ship_scratch_ppo_1e7"),
+    )
+    assert continued.timesteps > entry.timesteps and set(continued.seeds) <= set(entry.seeds)
+    for field in ("algos", "envs", "residual", "train_args", "algo_args", "suites", "episodes"):
+        assert getattr(continued, field) == getattr(entry, field), field
+
+
 def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)
     with pytest.raises(SweepError, match=r"pip install 'crane-rl\[ray\]'"):

@@ -11,7 +11,7 @@
 # - gamma 0.998 (25 s at 20 Hz, 2-3 periods of the 8-12 s ship pendulum) and log_std_init -2 (of the
 #   1e6-step checks the only one that rose: 0.51 on val at 5e5 steps);
 # - VecNormalize without reward clipping (normalize_kwargs clip_reward 1e5): SB3's default clip of 10
-#   cuts the v1 termination penalty, which VecNormalize scales to about 13 units for 60 s left.
+#   can cut the v1 termination penalty (charged at once, it grows with the time left).
 #   With it a 3e6-step check (seed 1) reached 0.71 on val at 2e6 steps, its critic's explained
 #   variance rising from 0.0-0.7 to 0.9-0.98 after 1.5e6 steps; the earlier checks stopped at 7.5e5.
 name: campaign_ship_scratch_ppo
