@@ -65,3 +65,34 @@ def test_a_sweep_jobs_curve_is_named_by_its_sweep(tmp_path):
     assert _entry(run) == "ppo-residual"
     (run / "job.json").write_text("[1, 2]")
     assert _entry(run) == "ppo-residual"
+
+
+def _record(folder, env_id: str | None, rows: list[str]) -> None:
+    """A committed campaign record: ``scores.csv`` and ``config.yaml`` (no provenance, no job.json)."""
+    folder.mkdir(parents=True)
+    header = "env_steps,wall_s,iqm_score,mean_score,mean_return,episodes"
+    (folder / "scores.csv").write_text("\n".join([header, *rows]) + "\n")
+    (folder / "config.yaml").write_text(f"env_id: {env_id}\n" if env_id else "env_id: [\n")  # else half-written
+
+
+def test_curves_of_committed_campaign_records_beside_a_run_folder(tmp_path, capsys):
+    """A fresh checkout has no runs/: the records under results/campaign/<entry>/seed<N>/ are drawn
+    by their config's env and named by their entry folder, from several roots at once."""
+    records = tmp_path / "results" / "campaign"
+    _record(records / "tower_entry" / "seed0", TOWER, ["0,1.0,0.1,0.2,-50.0,2", "100,9.0,0.4,0.5,-20.0,2"])
+    _record(records / "tower_entry" / "seed3", TOWER, ["0,1.0,0.2,0.2,-40.0,2"])
+    _record(records / "broken_entry" / "seed0", None, ["0,1.0,0.3,0.3,-30.0,2"])
+    run = tmp_path / "runs" / "ppo" / "TowerCrane-v1" / "seed1"
+    _record(run, None, ["0,2.0,0.5,0.5,-10.0,2"])  # a run folder: its env from the folder name
+    assert find_runs(records, tmp_path / "runs") == {
+        TOWER: [records / "tower_entry" / "seed0", records / "tower_entry" / "seed3", run]
+    }
+    assert "broken_entry/seed0" in capsys.readouterr().err
+    assert [_entry(d) for d in find_runs(records, tmp_path / "runs")[TOWER]] == ["tower_entry", "tower_entry", "ppo"]
+    out = tmp_path / "curves"
+    assert main(["curves", "--runs", str(records), str(tmp_path / "runs"), "--out", str(out)]) == 0
+    table = pd.read_csv(out / "final_val_score.csv").set_index(["entry", "seed"])
+    assert table.loc[("tower_entry", "seed0"), "best_val_score"] == 0.4
+    assert table.loc[("tower_entry", "seed0"), "env_steps"] == 100
+    assert table.loc[("ppo", "seed1"), "final_val_score"] == 0.5
+    assert (out / "TowerCrane-v1.png").stat().st_size > 10_000

@@ -2,10 +2,11 @@
 
 Usage::
 
-    crane-rl curves [--runs runs] [--out results/learning_curves]
+    crane-rl curves [--runs runs ...] [--out results/learning_curves]
 
 Reads the run folders ``crane-rl train`` writes (``runs/<algo>[-residual]/<EnvName>/seed<N>/``, or
-any folder below ``--runs`` holding a run, e.g. a sweep's):
+any folder below ``--runs`` holding a run, e.g. a sweep's) and the campaign's committed records
+(``results/campaign/<entry>/seed<N>/``):
 
 - **v1-score runs** (the default on the v1 ids): ``scores.csv``
   (:mod:`crane_rl.baselines.score_log`), the IQM benchmark-v1 score of the deterministic policy
@@ -28,6 +29,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -57,14 +59,36 @@ __all__ = [
 REFERENCE_STYLES = {"zero": ":", "dpf": "--", "dpf-tuned": "-."}
 
 
-def find_runs(runs_root: Path) -> dict[str, list[Path]]:
-    """Run folders under ``runs_root/.../<EnvName>/seed<N>/`` with a validation log (``scores.csv``
-    or ``evaluations.npz``), by env id."""
+def find_runs(*roots: Path) -> dict[str, list[Path]]:
+    """Folders ``seed<N>/`` below any of ``roots`` with a validation log (``scores.csv`` or
+    ``evaluations.npz``), by env id.
+
+    Two layouts are read: a run folder as ``crane-rl train`` writes it (``<algo>/<EnvName>/seed<N>/``)
+    and a committed campaign record (``results/campaign/<entry>/seed<N>/``: the run's ``scores.csv``
+    and ``config.yaml`` only), so a fresh checkout redraws every entry's curve. The env is the
+    ``env_id`` of the folder's ``config.yaml``, else its parent folder's name; a folder naming neither
+    a registered env is left out with a warning (a half-written or foreign ``config.yaml``)."""
     by_env: dict[str, list[Path]] = {}
-    found = {p.parent for name in (SCORE_LOG, "evaluations.npz") for p in Path(runs_root).rglob(f"seed*/{name}")}
+    found = {
+        p.parent for root in roots for name in (SCORE_LOG, "evaluations.npz") for p in Path(root).rglob(f"seed*/{name}")
+    }
     for run_dir in sorted(found):
-        by_env.setdefault(f"crane_rl/{run_dir.parts[-2]}", []).append(run_dir)
+        env_id = _env_id(run_dir)
+        if env_id is None:
+            print(f"crane-rl curves: skipping {run_dir}: its config.yaml names no registered env", file=sys.stderr)
+            continue
+        by_env.setdefault(env_id, []).append(run_dir)
     return by_env
+
+
+def _env_id(run_dir: Path) -> str | None:
+    """The run's env id: its config's ``env_id``, else ``crane_rl/<parent folder>``; None when neither
+    is registered."""
+    config, _ = _run_info(run_dir)
+    for candidate in (config.get("env_id"), f"crane_rl/{run_dir.parts[-2]}"):
+        if isinstance(candidate, str) and candidate in gym.registry:
+            return candidate
+    return None
 
 
 def reference_scores(env_id: str, n_episodes: int | None) -> dict[str, float]:
@@ -97,20 +121,31 @@ def reference_returns(env_id: str, n_episodes: int) -> dict[str, float]:
 
 
 def _run_info(run_dir: Path) -> tuple[dict, str | None]:
-    config = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else {}
-    prov = run_dir / "provenance.json"
-    commit = json.loads(prov.read_text()).get("git_commit") if prov.is_file() else None
-    return config or {}, commit
+    """The run's ``config.yaml`` (empty when missing or unreadable) and its provenance's git commit."""
+    try:
+        config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    except (OSError, yaml.YAMLError):
+        config = None
+    try:
+        commit = json.loads((run_dir / "provenance.json").read_text()).get("git_commit")
+    except (OSError, ValueError, AttributeError):
+        commit = None  # a campaign record keeps no provenance
+    return config if isinstance(config, dict) else {}, commit
 
 
 def _entry(run_dir: Path) -> str:
     """The curve's entry: a sweep job's sweep and algo folder (two sweeps share algo folders such as
-    ``ppo-residual``), else the algo folder; an unreadable ``job.json`` falls back to the folder."""
+    ``ppo-residual``); else the algo folder of a run folder (``<algo>/<EnvName>/seed<N>``) or the
+    entry folder of a campaign record (``<entry>/seed<N>``). An unreadable ``job.json`` falls back
+    to the folders."""
     try:
         sweep = json.loads((run_dir / "job.json").read_text()).get("sweep")
     except (OSError, ValueError, AttributeError):
         sweep = None
-    return f"{sweep} ({run_dir.parts[-3]})" if isinstance(sweep, str) and sweep else run_dir.parts[-3]
+    if isinstance(sweep, str) and sweep:
+        return f"{sweep} ({run_dir.parts[-3]})"
+    env_folder = (_env_id(run_dir) or "").split("/")[-1]
+    return run_dir.parts[-3] if run_dir.parts[-2] == env_folder else run_dir.parts[-2]
 
 
 def _label(entry: str, config: dict, labelled: set[str]) -> str | None:
@@ -217,13 +252,16 @@ def _return_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     return fig
 
 
-def learning_curves(runs_root: Path = Path("runs"), out_dir: Path = Path("results/learning_curves")) -> pd.DataFrame:
-    """Plot and tabulate every run's validation curve (module docstring); returns the table (the
-    score table when there are v1-score runs, else the return table)."""
-    by_env = find_runs(runs_root)
+def learning_curves(
+    runs_roots: Path | list[Path] = Path("runs"), out_dir: Path = Path("results/learning_curves")
+) -> pd.DataFrame:
+    """Plot and tabulate every run's validation curve below ``runs_roots`` (module docstring); returns
+    the table (the score table when there are v1-score runs, else the return table)."""
+    roots = [runs_roots] if isinstance(runs_roots, (str, Path)) else list(runs_roots)
+    by_env = find_runs(*roots)
     if not by_env:
         raise FileNotFoundError(
-            f"no training runs under {runs_root}/: expected <algo>[-residual]/<EnvName>/seed<N>/ with scores.csv "
+            f"no training runs under {', '.join(f'{r}/' for r in roots)}: expected <algo>[-residual]/<EnvName>/seed<N>/ with scores.csv "
             "or evaluations.npz as crane-rl train writes them (a run with --eval-episodes 0 has none); "
             "nothing was written"
         )
@@ -256,14 +294,19 @@ def add_curves_parser(subparsers) -> argparse.ArgumentParser:
     p = add_command(
         subparsers, "curves", help="plot the training runs' validation curves beside the references", doc=__doc__
     )
-    p.add_argument("--runs", default="runs", help="root of the crane-rl train run folders")
+    p.add_argument(
+        "--runs",
+        nargs="+",
+        default=["runs"],
+        help="roots of the crane-rl train run folders or of committed campaign records (results/campaign/<entry>)",
+    )
     p.add_argument("--out", default="results/learning_curves", help="where the PNGs and the CSV go")
     p.set_defaults(func=_run_cli)
     return p
 
 
 def _run_cli(args: argparse.Namespace) -> int:
-    table = learning_curves(Path(args.runs), Path(args.out))
+    table = learning_curves([Path(r) for r in args.runs], Path(args.out))
     print(table.to_string(index=False))
     print(f"wrote {args.out}/")
     return 0
