@@ -7,14 +7,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from crane_rl.evaluation.evaluate import evaluate
 from crane_rl.evaluation.leaderboard import build_leaderboard
 from crane_rl.evaluation.leaderboard.report import _residual_line
 from crane_rl.evaluation.leaderboard.runs import Run
-from crane_rl.evaluation.leaderboard.table import residual_base
+from crane_rl.evaluation.leaderboard.table import residual_base, suite_table
 from crane_rl.scoring import stats
+from crane_rl.tasks.suites import load_suite
 
 SUITE = "tower_v1_quick"
 
@@ -51,6 +53,33 @@ def test_paired_difference_against_tuned_dpf(board):
     claimed = "mine (3 seeds, short of the 5 a claim needs)" if mine["diff_tuned_ci_low"] > 0 else "none"
     assert f"(paired 95% interval of the IQM difference above 0): {claimed}; 1 ranked entry compared." in markdown
     assert "IQM - tuned DPF [paired 95% CI]" in markdown
+
+
+def _synthetic_run(entry: str, sway_level: float, seed: int | None, rng: np.random.Generator) -> Run:
+    """A run of ``entry`` on all of tower_v1_val with random RMS sway around ``sway_level`` (deg)."""
+    spec = load_suite("tower_v1_val")
+    episodes = {
+        i: {"rms_sway_deg": sway_level * rng.uniform(0.5, 1.5), "tracking_rms_m": 0.01, "diverged": False,
+            "sway_limit": False}
+        for i in spec.scenario_ids
+    }  # fmt: skip
+    return Run(Path(f"{entry}-{seed}.json"), entry, entry, seed, spec.name, {}, episodes)
+
+
+def test_an_entrys_intervals_do_not_move_when_another_entry_leaves():
+    """Each entry's bootstrap is seeded by its name, not by its rank: without the entry ranked above
+    it, tuned DPF keeps its intervals to the last digit (64 scenarios: a bootstrap with another
+    stream would move them)."""
+    rng = np.random.default_rng(7)
+    references = [_synthetic_run(e, level, None, rng) for e, level in (("zero", 8.0), ("dpf", 3.0), ("dpf-tuned", 2.5))]
+    better = [_synthetic_run("better", 1.0, seed, rng) for seed in range(3)]
+    full, alone = (suite_table("tower_v1_val", runs, n_boot=200, seed=0) for runs in (references + better, references))
+    assert [r["entry"] for r in full.rows].index("better") < [r["entry"] for r in full.rows].index("dpf-tuned")
+    before, after = ({r["entry"]: r for r in t.rows}["dpf-tuned"] for t in (full, alone))
+    columns = [c for c in before if c.endswith(("ci_low", "ci_high")) and not c.startswith("diff_base")]
+    assert len(columns) >= 6  # score, P(>DPF), P(>tuned DPF), paired difference, ...; tuned DPF has no base
+    assert before["ci_low"] < before["ci_high"]  # a real interval, not a degenerate one
+    assert {c: after[c] for c in columns} == {c: before[c] for c in columns}
 
 
 def test_a_residual_entry_is_compared_with_its_own_base(board):

@@ -206,7 +206,7 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     axes[0].set_ylim(low, max(high, max(references.values()) + 0.05 * (high - low)))  # every line in view
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=8)
+    axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the curves, not on them
     fig.suptitle(f"{env_id}: benchmark v1 validation score during training (higher is better)")
     return fig
 
@@ -279,7 +279,7 @@ def learning_curves(
         fig = figure(plt, env_id, dirs, tables[kind])
         fig.tight_layout()
         png = io.BytesIO()
-        fig.savefig(png, format="png", dpi=110)
+        fig.savefig(png, format="png", dpi=110, bbox_inches="tight")
         files[f"{env_id.split('/')[-1]}.png"] = png.getvalue()
         plt.close(fig)
     frames = {kind: pd.DataFrame(rows) for kind, rows in tables.items() if rows}

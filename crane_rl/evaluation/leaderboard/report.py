@@ -37,6 +37,7 @@ from crane_rl.evaluation.leaderboard.table import (
     MIN_RANKED_SEEDS,
     REFERENCES,
     TUNED_REFERENCE,
+    entry_rng,
     rank_note,
     suite_table,
 )
@@ -351,8 +352,8 @@ def _plots(score_mats: dict[str, dict[str, np.ndarray]], rows: list[dict], seed:
         ax.set_visible(False)
     taus = np.linspace(lo_axis, hi_axis, 200)
     for ax, suite in zip(axes.ravel(), suites):
-        for k, (entry, m) in enumerate(score_mats[suite].items()):
-            prof, lo, hi = stats.performance_profile(m, taus, n_boot=300, rng=np.random.default_rng([seed, 99, k]))
+        for entry, m in score_mats[suite].items():
+            prof, lo, hi = stats.performance_profile(m, taus, n_boot=300, rng=entry_rng(seed, entry, 99))
             ax.plot(taus, prof, label=entry, ls="--" if entry in ("zero", "dpf", TUNED_REFERENCE) else "-")
             ax.fill_between(taus, lo, hi, alpha=0.2)
         ax.set_title(suite)

@@ -9,6 +9,7 @@ saturation, failures). The score's breakdown by sea state (ship) or task (tower)
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,12 @@ MIN_RANKED_SEEDS = 3
 CLAIM_SEEDS = 5
 #: the scenario field the score is broken down by, per crane
 BREAKDOWN_KEY = {"ship": "sea_state", "tower": "task"}
+
+
+def entry_rng(seed: int, entry: str, *stream: int) -> np.random.Generator:
+    """The bootstrap generator of one entry's statistic: seeded by the entry's name (CRC-32), not by
+    its rank, so an entry's intervals stay the same when another entry joins the table."""
+    return np.random.default_rng([seed, zlib.crc32(entry.encode()), *stream])
 
 
 def rank_note(row: dict) -> str:
@@ -132,26 +139,24 @@ def suite_table(suite: str, runs: list[Run], n_boot: int, seed: int) -> SuiteTab
 
     order = sorted(entries, key=lambda e: (e not in REFERENCES, -stats.iqm(scores[e]), e))
     rows = []
-    for k, e in enumerate(order):
+    for e in order:
         sc, rs = scores[e], entries[e]
-        point, lo, hi = stats.stratified_bootstrap_ci(sc, "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k]))
-        p, plo, phi = stats.probability_of_improvement_ci(
-            sc, scores["dpf"], n_boot=n_boot, rng=np.random.default_rng([seed, k, 1])
-        )
+        point, lo, hi = stats.stratified_bootstrap_ci(sc, "iqm", n_boot=n_boot, rng=entry_rng(seed, e))
+        p, plo, phi = stats.probability_of_improvement_ci(sc, scores["dpf"], n_boot=n_boot, rng=entry_rng(seed, e, 1))
         pt, ptlo, pthi = (float("nan"),) * 3
         dt, dtlo, dthi = (float("nan"),) * 3
         if TUNED_REFERENCE in scores:
             pt, ptlo, pthi = stats.probability_of_improvement_ci(
-                sc, scores[TUNED_REFERENCE], n_boot=n_boot, rng=np.random.default_rng([seed, k, 2])
+                sc, scores[TUNED_REFERENCE], n_boot=n_boot, rng=entry_rng(seed, e, 2)
             )
             dt, dtlo, dthi = stats.paired_difference_ci(
-                sc, scores[TUNED_REFERENCE], "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k, 3])
+                sc, scores[TUNED_REFERENCE], "iqm", n_boot=n_boot, rng=entry_rng(seed, e, 3)
             )
         base = residual_base(rs)
         db, dblo, dbhi = (float("nan"),) * 3
         if base in scores and base != e:  # what the learned part adds to its base, paired
             db, dblo, dbhi = stats.paired_difference_ci(
-                sc, scores[base], "iqm", n_boot=n_boot, rng=np.random.default_rng([seed, k, 4])
+                sc, scores[base], "iqm", n_boot=n_boot, rng=entry_rng(seed, e, 4)
             )
         deterministic = all(r.seed is None for r in rs)
 
