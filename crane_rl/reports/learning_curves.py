@@ -206,7 +206,8 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     axes[0].set_ylim(low, max(high, max(references.values()) + 0.05 * (high - low)))  # every line in view
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the curves, not on them
+    # below the figure, not on the curves (the saved image grows to hold it: bbox_inches="tight")
+    fig.legend(*axes[1].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=8)
     fig.suptitle(f"{env_id}: benchmark v1 validation score during training (higher is better)")
     return fig
 
