@@ -5,7 +5,10 @@ and selected with (action mode included, honoured by evaluation)."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -190,3 +193,24 @@ def test_plateau_rule():
     below = rows([-0.5, -0.2, -0.1, -0.05, -0.04, -0.03])  # below DPF: the gain on the score's scale
     assert plateau(below, 5_000_000).improvement == pytest.approx(0.01)
     assert not plateau([], 1).reached
+
+
+def test_the_reference_returns_tool_scores_the_references_under_a_runs_reward():
+    """tools/reference_returns.py: the references' score (zero 0, DPF 1) and their mean return under
+    the reward a run trained with; another reward changes the return, not the score."""
+    tool = Path(__file__).resolve().parents[1] / "tools" / "reference_returns.py"
+
+    def table(*args: str) -> dict[str, tuple[float, float]]:
+        out = subprocess.run([sys.executable, str(tool), "tower_v1_quick", *args, "--policies", "zero", "dpf"],
+                             capture_output=True, text=True, timeout=300)  # fmt: skip
+        assert out.returncode == 0, out.stderr
+        rows = [line.strip("|").split("|") for line in out.stdout.splitlines() if line.startswith(("| zero", "| dpf"))]
+        return {name.strip(): (float(score), float(ret)) for name, score, ret in rows}
+
+    quadratic, log = table(), table('{"reward": {"sway_shape": "log", "sway_ref_deg": 1.0}}')
+    assert quadratic["zero"][0] == log["zero"][0] == 0.0 and quadratic["dpf"][0] == log["dpf"][0] == 1.0
+    assert quadratic["dpf"][1] > quadratic["zero"][1] and log["dpf"][1] > log["zero"][1]
+    assert quadratic["dpf"][1] != log["dpf"][1]
+    refused = subprocess.run([sys.executable, str(tool), "tower_v1_quick", '{"action_mode": "target_offset"}'],
+                             capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert refused.returncode == 2 and "rate mode" in refused.stderr
