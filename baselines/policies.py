@@ -16,7 +16,7 @@ import numpy as np
 
 from crane_rl.baselines.model_based import MODEL_BASED_NAMES, PRIVILEGED_NAMES, make_model_based
 from crane_rl.baselines.observation import measurement_fields, measurement_from_observation
-from crane_rl.control.batched_law import batched_command
+from crane_rl.control.batched_law import batched_command, batched_offset_components
 from crane_rl.control.gains import DPFGains, TrackingGains, load_dpf_entry
 
 #: The built-in reference policies, by name (the one list: evaluation, residual bases and the
@@ -58,7 +58,9 @@ class DPFPolicy(_BatchPolicy):
 
     Reads the named observation slices (``env.unwrapped.obs_index``), runs the DPF law on the
     sway history window and returns the rate correction relative to the operator, normalised by
-    the drive rate limits and clipped to [-1, 1] (the env's action convention). The crane (its law,
+    the drive rate limits and clipped to [-1, 1] (the env's action convention). In the
+    ``target_offset_ff`` action mode it returns its delayed offset instead (eqs. 3.24-3.25, slew
+    frame, over ``max_offset_m``), which that mode tracks as DPF tracks it. The crane (its law,
     gain set, config and drive limits) comes from the env's spec, ``env.unwrapped.crane``.
 
     ``filtered``: read the sway window through the gain set's measurement filter
@@ -79,11 +81,15 @@ class DPFPolicy(_BatchPolicy):
     ):
         base = env.unwrapped
         crane = base.crane
-        if getattr(base, "action_mode", "rate") != "rate":
+        mode = getattr(base, "action_mode", "rate")
+        if mode not in ("rate", "target_offset_ff"):
             raise ValueError(
-                f"DPF commands drive rates: it needs action_mode='rate', not {base.action_mode!r} "
-                "(in the target_offset mode DPF is the offset of eqs. 3.24-3.25, and a zero action holds the target)"
+                f"DPF needs action_mode 'rate' (drive rates) or 'target_offset_ff' (its offset of eqs. "
+                f"3.24-3.25, whose rate that mode feeds forward), not {mode!r}: without the feedforward "
+                "the tracker lags DPF's moving offset (crane_rl.envs.base)"
             )
+        self.offset_action = mode == "target_offset_ff"
+        self.max_offset_m = crane.max_offset_m
         self.index = base.obs_index
         self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)
         self.is_ship = crane.on_ship
@@ -137,6 +143,8 @@ class DPFPolicy(_BatchPolicy):
         return law
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
+        if self.offset_action:
+            return self._act_batch(obs[None])[0]
         ix = self.index
         measurement = measurement_from_observation(obs, ix, self.is_ship)
         operator_rate = measurement.operator_rate
@@ -151,11 +159,16 @@ class DPFPolicy(_BatchPolicy):
         fields = measurement_fields(obs, ix, self.is_ship)
         history = np.stack([obs[:, ix["sway_in_history"]], obs[:, ix["sway_out_history"]]], axis=2)
         laws = [self._law(length) for length in fields["cable_length"]]
-        rate = np.empty((len(obs), 2))
+        out = np.empty((len(obs), 2))
         for law in {id(law): law for law in laws}.values():
             rows = np.array([other is law for other in laws])
-            rate[rows] = batched_command(law, {k: v[rows] for k, v in fields.items()}, history[rows])
-        return np.clip((rate - fields["operator_rate"]) / self.rate_max, -1.0, 1.0)
+            if self.offset_action:
+                out[rows] = batched_offset_components(law, history[rows], fields["cable_length"][rows])
+            else:
+                out[rows] = batched_command(law, {k: v[rows] for k, v in fields.items()}, history[rows])
+        if self.offset_action:
+            return np.clip(out / self.max_offset_m, -1.0, 1.0)
+        return np.clip((out - fields["operator_rate"]) / self.rate_max, -1.0, 1.0)
 
 
 def make_reference(name: str, env, **kwargs: Any) -> _BatchPolicy:

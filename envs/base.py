@@ -10,7 +10,14 @@ Action: Box [-1, 1]^2, in one of :data:`ACTION_MODES` (the ``action_mode`` keywo
   crane tracks the way DPF does (``DPFLaw.track``: operator target + offset -> inverse kinematics
   with the measured ship pose, eqs. 3.20-3.21 / 3.26-3.27 -> PD with feedforward -> rate command).
   A zero action holds the operator's inertial target (a motion-compensated crane, not the
-  operator-only one); DPF itself is the offset of eqs. 3.24-3.25.
+  operator-only one). The feedforward carries the offset's turning with the heading only, not the
+  action's own change: the P term follows a moving offset with a lag, so DPF's own offset (eqs.
+  3.24-3.25) fed through this mode damps far less than DPF (``tests/test_offset_modes.py``).
+* ``"target_offset_ff"``: ``target_offset`` with the action's own rate fed forward too, as DPF feeds
+  forward its offset's rate: the backward difference of successive actions over one control period
+  (none on an episode's first step). DPF's offset through this mode is DPF. The difference also
+  passes an action's step-to-step noise to the drives as a rate (a change of a full offset in one
+  step asks for ``max_offset_m / dt``; the drive limits clip it).
 
 Observation: a flat float32 vector of what a real crane measures; ``obs_index`` names every
 slice (``env.unwrapped.obs_index["sway_in_history"]`` etc.). It ends with a history window of
@@ -80,7 +87,9 @@ from crane_rl.tasks.scenarios import MAX_DURATION_S
 from crane_rl.util.checks import refuse_unknown_fields, require_at_most, require_range
 
 #: The action modes (module docstring).
-ACTION_MODES = ("rate", "target_offset")
+ACTION_MODES = ("rate", "target_offset", "target_offset_ff")
+#: The modes whose action is an offset of the inertial target, tracked by DPF's tracking half.
+OFFSET_MODES = ("target_offset", "target_offset_ff")
 #: The reward's cost terms, in the order they are summed (module docstring; each is an ``info`` key).
 COST_TERMS = ("sway_cost", "tracking_cost", "effort_cost", "smooth_cost")
 #: Longest sway-history window (s) in the observation: its size is history_s * control_hz per plane.
@@ -186,19 +195,26 @@ def offset_tracker(crane: CraneSpec, config: Any) -> DPFLaw:
     return crane.dpf_law(gains, config, tracking, check_stability=False, **reach)
 
 
-def heading_offset(action_m: np.ndarray, heading: Any, heading_rate: Any, lead: float) -> tuple[np.ndarray, np.ndarray]:
-    """``target_offset`` mode: the action's (radial, tangential) offset in m as an inertial xy offset
-    and its rate, for one env (``action_m`` (2,)) or a batch ((N, 2), headings (N,)).
+def heading_offset(
+    action_m: np.ndarray, heading: Any, heading_rate: Any, lead: float, action_rate_m: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The offset modes: the action's (radial, tangential) offset in m as an inertial xy offset and
+    its rate, for one env (``action_m`` (2,)) or a batch ((N, 2), headings (N,)).
 
     The offset is resolved along the measured heading extrapolated to t + lead, where the tracker
-    evaluates its reference; it turns with the heading (its rate), the action held."""
+    evaluates its reference. Its rate is its turning with the heading plus, in ``target_offset_ff``,
+    the action's own rate ``action_rate_m`` (m/s, radial and tangential) resolved the same way: the
+    two terms of DPF's offset rate (``crane_rl.control.law``, the rate of eqs. 3.24-3.25)."""
     a = np.asarray(action_m, dtype=float)
     radial, tangential = a[..., :1], a[..., 1:]
     h = np.asarray(heading + lead * heading_rate, dtype=float)[..., None]
     e_r = np.concatenate([np.cos(h), np.sin(h)], axis=-1)
     e_t = np.concatenate([-e_r[..., 1:], e_r[..., :1]], axis=-1)
-    rate = np.asarray(heading_rate, dtype=float)[..., None]
-    return radial * e_r + tangential * e_t, rate * (radial * e_t - tangential * e_r)
+    rate = np.asarray(heading_rate, dtype=float)[..., None] * (radial * e_t - tangential * e_r)
+    if action_rate_m is not None:
+        da = np.asarray(action_rate_m, dtype=float)
+        rate = rate + da[..., :1] * e_r + da[..., 1:] * e_t
+    return radial * e_r + tangential * e_t, rate
 
 
 class CraneEnv(gym.Env):
@@ -285,7 +301,7 @@ class CraneEnv(gym.Env):
         self._pending: list[np.ndarray] = []  # drive-rate commands on their way (latency_steps)
         self.noise_rng: np.random.Generator | None = None  # set at every reset (_begin_episode)
         self.t = 0.0
-        self.tracker = offset_tracker(self.crane, self.config) if action_mode == "target_offset" else None
+        self.tracker = offset_tracker(self.crane, self.config) if action_mode in OFFSET_MODES else None
         self._ready = False  # reset has run since construction (or since the last blow-up's rebuild)
         self._blown = False  # the last step diverged: rebuild the scene at the next reset
         self.scene = self.crane.scene_cls(self.config, gui=self.render_mode == "human")
@@ -403,6 +419,7 @@ class CraneEnv(gym.Env):
         obs = self._observation(state, command, measured)
         costs = dict.fromkeys(COST_TERMS, 0.0)
         self._last_action = np.zeros(2)
+        self._offset_prev: np.ndarray | None = None  # target_offset_ff: the last step's action
         info = self._info(state, command, np.zeros(2), costs, self._tracking_error(state, command))
         info.update(rate_command=np.full(2, np.nan), diverged=False, sway_limit=False, termination_penalty=0.0)
         return obs, info
@@ -478,11 +495,18 @@ class CraneEnv(gym.Env):
         return -max(self.duration_s - self.t, 0.0) * float(limit_cost)
 
     def _track_offset(self, a: np.ndarray) -> np.ndarray:
-        """``target_offset`` mode: the rate command that tracks operator target + offset (module
+        """The offset modes: the rate command that tracks operator target + offset (module
         docstring; the offset along the measured heading: :func:`heading_offset`)."""
         f = self._last_fields
         law = self.tracker
-        offset, offset_rate = heading_offset(a * self.crane.max_offset_m, *self.measured_heading(f), law.lead)
+        action_rate = None
+        if self.action_mode == "target_offset_ff":
+            previous = a if self._offset_prev is None else self._offset_prev
+            action_rate = (a - previous) * (self.crane.max_offset_m / self.control_dt)
+            self._offset_prev = a.copy()
+        offset, offset_rate = heading_offset(
+            a * self.crane.max_offset_m, *self.measured_heading(f), law.lead, action_rate
+        )
         measurement = DPFMeasurement(
             operator_position=f["operator_position"],
             operator_rate=f["operator_rate"],

@@ -41,10 +41,13 @@ class ShipCraneEnv(CraneEnv):
     rate limits (``env.unwrapped.crane.drive_limits.rate_max``: 3 deg/s each by default); zero is the
     uncontrolled, operator-only crane. ``action_mode="target_offset"``: an offset of the boom tip's
     inertial target, (along, across) the measured slew heading (ship yaw + slew, as eqs. 3.24-3.25),
-    times ``env.unwrapped.crane.max_offset_m`` (2 m, the v1 tracking margin), tracked as DPF tracks
-    its own offset (``DPFLaw.track``: inverse kinematics with the measured ship pose, eqs.
-    3.20-3.21, PD with feedforward); zero holds the operator's inertial target against the ship's
-    motion (not the operator-only crane).
+    times ``env.unwrapped.crane.max_offset_m`` (2 m, the v1 tracking margin), tracked with DPF's
+    tracking half (``DPFLaw.track``: inverse kinematics with the measured ship pose, eqs.
+    3.20-3.21, PD), whose feedforward carries the heading's turning but not the action's own change;
+    zero holds the operator's inertial target against the ship's motion (not the operator-only
+    crane). ``action_mode="target_offset_ff"``: the same offset with its rate fed forward too (the
+    backward difference of successive actions), as DPF tracks its own offset: DPF's offset through
+    it is DPF (``crane_rl.envs.base``).
 
     ## Observation Space
     A flat float32 ``Box``; ``env.unwrapped.obs_index`` names each slice: ``sway`` (2, measured
@@ -104,7 +107,7 @@ class ShipCraneEnv(CraneEnv):
     control). ``scene``: :class:`~crane_rl.physics.crane_config.ShipCraneConfig` fields (they
     override ``physics_hz``/``control_hz``). ``episode_s``: duration of sampled scenarios.
     ``benchmark_version``: 0 or 1, set by the id (``env.unwrapped.benchmark_version``).
-    ``action_mode``: ``"rate"`` (default) or ``"target_offset"`` (Action Space).
+    ``action_mode``: ``"rate"`` (default), ``"target_offset"`` or ``"target_offset_ff"`` (Action Space).
 
     ``info`` (reset and step have the same keys; reset fills step-only values with zeros, False,
     or NaN for ``rate_command``): v0's keys, plus ``rate_command`` (the drive-rate command the

@@ -38,8 +38,10 @@ class TowerCraneEnv(CraneEnv):
     the drive rate limits (``env.unwrapped.crane.drive_limits.rate_max``); zero is the
     uncontrolled, operator-only crane. ``action_mode="target_offset"``: an offset of the trolley's
     inertial target, (radial, tangential) to the jib's current heading, times
-    ``env.unwrapped.crane.max_offset_m`` (0.1 m, a tenth of the cable), tracked as DPF tracks its
-    offset (``DPFLaw.track``, eqs. 3.26-3.27); zero follows the operator's target.
+    ``env.unwrapped.crane.max_offset_m`` (0.1 m, a tenth of the cable), tracked with DPF's tracking
+    half (``DPFLaw.track``, eqs. 3.26-3.27) without the action's own rate; zero follows the
+    operator's target. ``action_mode="target_offset_ff"``: the same offset with its rate fed forward
+    too (the backward difference of successive actions), as DPF tracks its own offset.
 
     ## Observation Space
     As for the ship crane (``ShipCraneEnv``) without ``ship_pose``/``ship_rate``/``ship_accel``:

@@ -111,6 +111,13 @@ def test_target_offset_mode_matches_pybullet(env_id, steps):
     _compare(env_id, 3, steps, _random(1), 1e-3, action_mode="target_offset")
 
 
+@pytest.mark.parametrize("env_id, steps", [("crane_rl/TowerCrane-v1", 420), ("crane_rl/ShipCrane-v1", 300)])
+def test_target_offset_ff_mode_matches_pybullet(env_id, steps):
+    """The action's rate fed forward per sub-env, from each episode's first step (through the
+    tower's autoreset): random offsets, whose step-to-step changes the drive limits clip."""
+    _compare(env_id, 3, steps, _random(5), 1e-3, action_mode="target_offset_ff")
+
+
 def test_target_offset_mode_under_measurement_errors_matches_pybullet():
     """The ship's target_offset tracker on measured values: MRU noise and bias and a cable-length
     error flow into its inverse kinematics in both backends alike (10 s of random offsets)."""

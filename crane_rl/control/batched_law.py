@@ -30,7 +30,7 @@ from crane_rl.physics.kinematics import (
     ship_rotation_and_rate,
 )
 
-__all__ = ["FIELDS", "SHIP_FIELDS", "batched_command", "batched_track"]
+__all__ = ["FIELDS", "SHIP_FIELDS", "batched_command", "batched_offset_components", "batched_track"]
 
 #: the measurement fields of ``DPFMeasurement``, each (N, ...)
 FIELDS = ("operator_position", "operator_rate", "drive_position", "drive_rate", "cable_length")
@@ -91,11 +91,21 @@ def _checked_fields(law: DPFLaw, fields: Mapping[str, np.ndarray], n: int, bad: 
     return f
 
 
-def _offset(law: DPFLaw, h: np.ndarray, length, heading, heading_rate) -> tuple[np.ndarray, np.ndarray]:
-    """``DPFLaw._offset`` on the batch: gain x delayed payload offset (eqs. 3.24-3.25) and its rate."""
+def batched_offset_components(law: DPFLaw, history: np.ndarray, cable_length) -> np.ndarray:
+    """DPF's delayed offset (eqs. 3.24-3.25) of N cranes in the slew frame, (radial, tangential) in
+    m, (N, 2), for t + lead: the action of DPF in the ``target_offset_ff`` mode (times
+    ``1 / max_offset_m``), which resolves it along the heading as :func:`_offset` does."""
+    h = np.asarray(history, dtype=float)
+    if h.ndim != 3 or h.shape[2] != 2 or h.shape[1] < law.history_samples:
+        raise ValueError(f"history must have shape (N, >= {law.history_samples}, 2), got {h.shape}")
+    radial, tangential, _, _ = _delayed_terms(law, h, np.asarray(cable_length, dtype=float))
+    return np.stack([radial, tangential], axis=1)
+
+
+def _delayed_terms(law: DPFLaw, h: np.ndarray, length) -> tuple[np.ndarray, ...]:
+    """Gain x delayed payload offset along e_r and e_t (eqs. 3.24-3.25) and their rates, each (N,)."""
     g, dt, lead = law.gains, law.history_dt, law.lead
     t_in, t_out = max(g.tau_in - lead, 0.0), max(g.tau_out - lead, 0.0)
-    heading = heading + lead * heading_rate
     window = np.swapaxes(h[:, -law.history_samples :], 0, 1)  # time first, as the delay line reads it
     (value, value_rate) = filtered_value_rate(window, dt, t_in, law.filter_samples)
     mi, mo, mi_r, mo_r = value[:, 0], value[:, 1], value_rate[:, 0], value_rate[:, 1]
@@ -103,13 +113,20 @@ def _offset(law: DPFLaw, h: np.ndarray, length, heading, heading_rate) -> tuple[
     a_in = np.sin(mi) * np.cos(mo)
     a_in_r = np.cos(mi) * np.cos(mo) * mi_r - np.sin(mi) * np.sin(mo) * mo_r
     a_out, a_out_r = np.sin(mo2), np.cos(mo2) * mo2_r
+    return g.k_in * length * a_in, g.k_out * length * a_out, g.k_in * length * a_in_r, g.k_out * length * a_out_r
+
+
+def _offset(law: DPFLaw, h: np.ndarray, length, heading, heading_rate) -> tuple[np.ndarray, np.ndarray]:
+    """``DPFLaw._offset`` on the batch: gain x delayed payload offset (eqs. 3.24-3.25) and its rate."""
+    radial, tangential, radial_rate, tangential_rate = _delayed_terms(law, h, length)
+    heading = heading + law.lead * heading_rate
     e_r = np.stack([np.cos(heading), np.sin(heading)], axis=1)
     e_t = np.stack([-e_r[:, 1], e_r[:, 0]], axis=1)
-    radial, tangential = (g.k_in * length * a_in)[:, None], (g.k_out * length * a_out)[:, None]
+    radial, tangential = radial[:, None], tangential[:, None]
     offset = radial * e_r + tangential * e_t
     rate = (
-        (g.k_in * length * a_in_r)[:, None] * e_r
-        + (g.k_out * length * a_out_r)[:, None] * e_t
+        radial_rate[:, None] * e_r
+        + tangential_rate[:, None] * e_t
         + heading_rate[:, None] * (radial * e_t - tangential * e_r)
     )
     return offset, rate

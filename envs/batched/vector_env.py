@@ -11,7 +11,7 @@ same order), so a batched env and a ``SyncVectorEnv`` of the PyBullet envs meet 
 and, pinned to the same actions, the same observations (``tests/test_batched.py`` measures how
 close). The pendulum is integrated as Bullet integrates it (``pendulum.py``).
 
-Supported: both action modes (``"target_offset"`` tracks with the batched DPF law's tracking half,
+Supported: every action mode (the offset modes track with the batched DPF law's tracking half,
 ``crane_rl.control.batched_law.batched_track``), every realism knob (``latency_steps``, ``drive_lag_s``,
 ``damping_scale``, ``cable_length_error``, the ship's MRU noise and bias), sensor noise, sampled and
 pinned scenarios (``reset(options={"scenario": d})`` pins ``d`` in every sub-env, a list pins one
@@ -41,6 +41,7 @@ from gymnasium.utils import seeding
 from crane_rl.control.batched_law import FIELDS, SHIP_FIELDS, batched_track
 from crane_rl.envs.base import (
     ACTION_MODES,
+    OFFSET_MODES,
     CraneEnv,
     heading_offset,
     observation_layout,
@@ -106,7 +107,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         spec = self.env_cls.crane
         self.config = spec.config_cls.from_dict(scene_cfg)
         self.crane = spec.with_config(self.config)
-        self.tracker = offset_tracker(self.crane, self.config) if self.action_mode == "target_offset" else None
+        self.tracker = offset_tracker(self.crane, self.config) if self.action_mode in OFFSET_MODES else None
         self.control_dt = 1.0 / self.config.control_hz
         self.history_len = int(np.ceil(o["history_s"] / self.control_dt - 1e-9))
         self.reward_weights = resolve_reward_weights(o["reward"], self.env_cls.default_reward)
@@ -144,6 +145,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self._last_obs = np.zeros((n,) + self.single_observation_space.shape, dtype=np.float32)
         self._autoreset = np.zeros(n, dtype=bool)
         self._last_action = np.zeros((n, 2))  # for the reward's smooth_cost
+        self._offset_prev = np.full((n, 2), np.nan)  # target_offset_ff: the last step's action (NaN: none yet)
         self._fields: dict[str, np.ndarray] = {}  # the last observation's fields (set by reset)
 
     # -- per crane ------------------------------------------------------------------------------
@@ -221,6 +223,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self.t[i] = 0.0
         self.step_index[i] = 0
         self._last_action[i] = 0.0
+        self._offset_prev[i] = np.nan
 
     def _grow(self, name: str, length: int) -> None:
         """Lengthen a per-step array (axis 1) so every sub-env's episode fits."""
@@ -369,7 +372,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         return obs, reward, terminated, truncated, info
 
     def _track_offset(self, a: np.ndarray) -> np.ndarray:
-        """``target_offset`` mode: ``CraneEnv._track_offset`` on the batch, from the fields of the last
+        """The offset modes: ``CraneEnv._track_offset`` on the batch, from the fields of the last
         observation. Sub-envs awaiting their autoreset (their step is discarded; a diverged one has
         no finite measurement) keep the operator's rate."""
         f = self._fields
@@ -380,9 +383,14 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         if not live.any():
             return rate
         law = self.tracker
+        action_rate = None
+        if self.action_mode == "target_offset_ff":
+            previous = np.where(np.isnan(self._offset_prev), a, self._offset_prev)
+            action_rate = ((a - previous) * (self.crane.max_offset_m / self.control_dt))[live]
+            self._offset_prev = np.where(live[:, None], a, self._offset_prev)
         heading, heading_rate = self.env_cls.measured_heading(f)
         offset, offset_rate = heading_offset(
-            a[live] * self.crane.max_offset_m, heading[live], heading_rate[live], law.lead
+            a[live] * self.crane.max_offset_m, heading[live], heading_rate[live], law.lead, action_rate
         )
         measurement = {name: f[name][live] for name in FIELDS[:4]}  # cable_length (FIELDS[4]) is (N, 1) here
         measurement["cable_length"] = f["cable_length"][live, 0]
