@@ -92,7 +92,7 @@ def test_resonance_v1_passes_the_gymnasium_checker():
 
 
 def test_unknown_action_mode_lists_the_valid_ones():
-    with pytest.raises(ValueError, match=r"action_mode must be one of \['rate', 'target_offset'\]"):
+    with pytest.raises(ValueError, match=r"action_mode must be one of \['rate', 'target_offset', 'target_offset_ff'\]"):
         gym.make(TOWER, action_mode="torque")
 
 
