@@ -299,6 +299,7 @@ class CraneEnv(gym.Env):
         self._last_obs: np.ndarray | None = None
         self._last_fields: dict[str, Any] = {}
         self._pending: list[np.ndarray] = []  # drive-rate commands on their way (latency_steps)
+        self._offset_prev: np.ndarray | None = None  # target_offset_ff: the last step's action (None: new episode)
         self.noise_rng: np.random.Generator | None = None  # set at every reset (_begin_episode)
         self.t = 0.0
         self.tracker = offset_tracker(self.crane, self.config) if action_mode in OFFSET_MODES else None
@@ -419,7 +420,7 @@ class CraneEnv(gym.Env):
         obs = self._observation(state, command, measured)
         costs = dict.fromkeys(COST_TERMS, 0.0)
         self._last_action = np.zeros(2)
-        self._offset_prev: np.ndarray | None = None  # target_offset_ff: the last step's action
+        self._offset_prev = None
         info = self._info(state, command, np.zeros(2), costs, self._tracking_error(state, command))
         info.update(rate_command=np.full(2, np.nan), diverged=False, sway_limit=False, termination_penalty=0.0)
         return obs, info
