@@ -7,7 +7,7 @@ score needs each validation episode's v1 metrics and the zero and DPF references
 same scenarios, so :class:`SuiteScorer` runs the references once (deterministic) and then scores
 any policy against them, every scenario of the suite at once on the batched NumPy backend
 (``crane_rl.envs.batched``, pinned to the PyBullet envs to ~1e-13 deg): 64 tower episodes take
-about a second. A policy runs in its own action mode (``rate`` or ``target_offset``); the
+about a second. A policy runs in its own action mode (``rate`` or an offset mode); the
 references always run on the benchmark's rate-mode env, as the leaderboard's do.
 
 Every number is the leaderboard's: the per-episode metrics are ``crane_rl.scoring.metrics_v1``'s

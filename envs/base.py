@@ -188,7 +188,7 @@ def observation_layout(
 
 
 def offset_tracker(crane: CraneSpec, config: Any) -> DPFLaw:
-    """The ``target_offset`` action mode's tracker: DPF's law with the crane's tracking gains, used only
+    """The offset action modes' tracker: DPF's law with the crane's tracking gains, used only
     for its tracking half (``track``), in the PyBullet and the batched envs alike."""
     gains, tracking = load_dpf_settings(crane.dpf_gains)
     reach = {"strict_reach": False} if crane.on_ship else {}
@@ -221,7 +221,7 @@ class CraneEnv(gym.Env):
     """Base class; a subclass names its crane (``crane``, a :class:`CraneSpec`) and default scenario,
     gives its keyword arguments and their defaults in its own ``__init__`` signature, and
     implements how a scenario starts the scene (``_start``) and the slew heading of its measured
-    fields (``measured_heading``, for the ``target_offset`` action mode).
+    fields (``measured_heading``, for the offset action modes).
 
     ``self.crane`` is the crane's spec with the config this env built (its drive limits are the
     scene's); ``self.config`` is that config.
