@@ -164,7 +164,7 @@ def test_recorded_action_mode_is_honoured_and_old_manifests_mean_rate(tmp_path):
     with pytest.raises(ValueError, match="action_mode='target_offset'"):
         load_trained(run_dir, gym.make(TOWER))
     load_trained(run_dir, gym.make(TOWER, action_mode="target_offset"))
-    with pytest.raises(ValueError, match="DPF commands drive rates"):  # nor may a rate reference act there
+    with pytest.raises(ValueError, match="DPF needs action_mode .rate."):  # nor may DPF act where it lags
         make_policy("dpf", gym.make(TOWER, action_mode="target_offset"))
     weights = export_weights(run_dir, tmp_path / "weights")
     assert policy_env_kwargs(str(weights)) == {"action_mode": "target_offset"}
