@@ -263,7 +263,7 @@ def learning_curves(
     if not by_env:
         raise FileNotFoundError(
             f"no training runs under {', '.join(f'{r}/' for r in roots)}: expected <algo>[-residual]/<EnvName>/seed<N>/ with scores.csv "
-            "or evaluations.npz as crane-rl train writes them (a run with --eval-episodes 0 has none); "
+            "or evaluations.npz as crane-rl train writes them, or a campaign record <entry>/seed<N>/ (a run with --eval-episodes 0 has none); "
             "nothing was written"
         )
     import matplotlib
