@@ -207,6 +207,21 @@ def test_a_continued_campaign_config_keeps_its_entrys_recipe():
         assert getattr(continued, field) == getattr(entry, field), field
 
 
+def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
+    """Candidate entry 12 is entry 11 with GAE lambda 0.99 and nothing else changed but its name and folder."""
+    entry, candidate = (
+        load_sweep_config("campaign_ship_scratch_ppo"),
+        load_sweep_config("campaign_ship_scratch_ppo_gl099"),
+    )
+    assert candidate.train_args["params"] == {**entry.train_args["params"], "gae_lambda": 0.99}
+    assert {k: v for k, v in candidate.train_args.items() if k != "params"} == {
+        k: v for k, v in entry.train_args.items() if k != "params"
+    }
+    for field in ("algos", "envs", "seeds", "residual", "timesteps", "algo_args", "suites", "episodes"):
+        assert getattr(candidate, field) == getattr(entry, field), field
+    assert candidate.out != entry.out
+
+
 def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)
     with pytest.raises(SweepError, match=r"pip install 'crane-rl\[ray\]'"):
