@@ -5,6 +5,7 @@ Usage::
     crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]
                    [--residual-filter-s 0]]
                    [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched} [--stagger-resets]]
+                   [--noise-correlation-s TAU]
                    [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
                    [--selection {v1-score,return}]
@@ -95,6 +96,13 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--stagger-resets",
         action="store_true",
         help="batched: cut every sub-env's first episode at a random step, so the episodes do not run in lock-step",
+    )
+    p.add_argument(
+        "--noise-correlation-s",
+        type=float,
+        default=0.0,
+        help="PPO: correlation time (s) of the exploration noise, an AR(1) process instead of white noise "
+        "(default: 0, white; baselines.correlated_noise)",
     )
     p.add_argument("--run-dir", help="run folder (default: runs/{algo}[-residual]/{env-name}/seed{N})")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the run folder")

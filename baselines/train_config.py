@@ -59,6 +59,9 @@ class TrainConfig:
     stagger_resets: bool = False
     """cut every sub-env's first episode at a uniformly drawn step, so that the sub-envs' episodes do not
     run in lock-step (``batched_vec_env.BatchedVecEnv``; ``vec_env="batched"`` only)"""
+    noise_correlation_s: float = 0.0
+    """PPO only: correlation time (s) of the exploration noise, an AR(1) process per env instead of SB3's
+    white noise (``correlated_noise``; 0: white)"""
     run_dir: Path | None = None
     """None: ``runs/{algo}[-residual]/{env-name}/seed{N}``"""
     resume: bool = False
@@ -125,6 +128,17 @@ class TrainConfig:
             object.__setattr__(self, "residual_filter_s", check_filter_s(self.residual_filter_s))
         except ValueError:
             _fail("residual_filter_s", "a number >= 0 (s)", self.residual_filter_s)
+        noise_s = self.noise_correlation_s
+        if (
+            isinstance(noise_s, bool)
+            or not isinstance(noise_s, (int, float))
+            or not math.isfinite(noise_s)
+            or noise_s < 0
+        ):
+            _fail("noise_correlation_s", "a number >= 0 (s)", noise_s)
+        if noise_s > 0 and self.algo != "ppo":
+            _fail("noise_correlation_s", f"0 unless algo is 'ppo' (algo is {self.algo!r})", noise_s)
+        object.__setattr__(self, "noise_correlation_s", float(noise_s))
         if self.vec_env not in VEC_ENVS:
             _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
         if self.stagger_resets and self.vec_env != "batched":

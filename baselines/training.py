@@ -91,14 +91,15 @@ def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, list[
             f"--resume: no checkpoint in {run_dir / 'checkpoints'} (or no config.yaml); start the run without --resume"
         )
     stored = yaml.safe_load(config_path.read_text())
-    for key, mine in (
-        ("algo", config.algo),
-        ("env_id", config.env_id),
-        ("seed", config.seed),
-        ("residual", config.residual_spec),
-        ("env_kwargs", config.env_kwargs),
+    for key, mine, absent in (
+        ("algo", config.algo, None),
+        ("env_id", config.env_id, None),
+        ("seed", config.seed, None),
+        ("residual", config.residual_spec, None),
+        ("env_kwargs", config.env_kwargs, None),
+        ("noise_correlation_s", config.noise_correlation_s, 0.0),  # absent: a run from before the option
     ):
-        if stored.get(key) != mine:
+        if stored.get(key, absent) != mine:
             raise ValueError(f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} in {config_path}")
     stored_envs = (stored.get("resolved") or {}).get("n_envs")
     if config.n_envs is not None and config.n_envs != stored_envs:
@@ -175,6 +176,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
 
     from crane_rl.baselines.batched_vec_env import make_batched_vec_env
     from crane_rl.baselines.callbacks import AtomicCheckpoint, SaveVecNormalize, ScenarioEval, ScoreEval
+    from crane_rl.baselines.correlated_noise import use_correlated_noise
 
     torch.set_num_threads(1)
     algo = config.algo
@@ -244,6 +246,8 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
             )
             if residual:
                 zero_init_residual(model)
+        if config.noise_correlation_s > 0:
+            use_correlated_noise(model, config.noise_correlation_s, float(venv.get_attr("control_dt")[0]))
         start_steps = model.num_timesteps
 
         record = {
@@ -252,6 +256,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
             "seed": config.seed,
             "residual": residual,
             "env_kwargs": env_kwargs,
+            "noise_correlation_s": config.noise_correlation_s,
             "hyperparams": hp,
             "resolved": {
                 "n_timesteps": res.n_timesteps,

@@ -335,6 +335,11 @@ def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):
         ({"vec_env": "threads"}, "TrainConfig.vec_env must be one of ['subproc', 'dummy', 'batched'], got 'threads'"),
         ({"env_kwargs": '{"episode_s": 2}'}, "TrainConfig.env_kwargs must be a mapping with string keys"),
         ({"run_dir": 3}, "TrainConfig.run_dir must be a path (str or Path) or None, got 3"),
+        ({"noise_correlation_s": -1.0}, "TrainConfig.noise_correlation_s must be a number >= 0 (s), got -1.0"),
+        (
+            {"algo": "sac", "noise_correlation_s": 1.0},
+            "TrainConfig.noise_correlation_s must be 0 unless algo is 'ppo' (algo is 'sac'), got 1.0",
+        ),
     ],
 )
 def test_bad_train_config_field_is_named(change, message):
