@@ -184,6 +184,50 @@ def test_residual_training_starts_from_base_and_reloads(tmp_path):
     )
 
 
+def test_a_residual_on_dpf_in_the_offset_ff_mode_trains_exports_and_acts_as_dpf_there(tmp_path):
+    """The offset mode that holds DPF (``target_offset_ff``) on the training path: batched backend,
+    weights-only export with its action mode, and the PyBullet env of that mode loads it as DPF."""
+    from crane_rl.baselines.safe_model import load_weights
+
+    env_id, kwargs = "crane_rl/TowerCrane-v1", {"episode_s": 2.0, "action_mode": "target_offset_ff"}
+    run_dir, weights = tmp_path / "res_ff", tmp_path / "res_ff_weights"
+    config = TrainConfig(
+        algo="ppo",
+        env_id=env_id,
+        seed=0,
+        residual=True,
+        timesteps=128,
+        n_envs=2,
+        vec_env="batched",
+        run_dir=run_dir,
+        env_kwargs=kwargs,
+        params={
+            "n_steps": 64,
+            "batch_size": 64,
+            "n_epochs": 1,
+            "learning_rate": 0.0,
+            "policy_kwargs": "dict(net_arch=[8, 8])",
+        },
+        eval_episodes=0,
+        export_weights=weights,
+        verbose=0,
+    )
+    run_training(config)
+    assert json.loads((weights / "model.json").read_text())["action_mode"] == "target_offset_ff"
+    env = gym.make(env_id, **kwargs)
+    obs, _ = env.reset(seed=0)
+    batch = [obs]
+    for _ in range(4):
+        obs, *_ = env.step(env.action_space.sample())
+        batch.append(obs)
+    batch = np.stack(batch)
+    np.testing.assert_allclose(
+        load_weights(weights, env).predict(batch)[0], make_policy("dpf", env).predict(batch)[0], atol=1e-7
+    )
+    with pytest.raises(ValueError, match="target_offset_ff"):
+        load_weights(weights, gym.make(env_id, episode_s=2.0, action_mode="target_offset"))
+
+
 class _ConstantBase:
     def __init__(self, action):
         self.action = np.asarray(action, dtype=np.float32)
