@@ -67,6 +67,9 @@ class DPFPolicy(_BatchPolicy):
     (``filter_half_width_s``, ``crane_rl.control.law``). None (default) follows the env's benchmark
     version: filtered on v1, unfiltered on v0, whose archived leaderboard rows were made with the
     unfiltered law and must keep reproducing bit for bit.
+
+    ``offset_in_plain_mode``: act with the offset in the ``target_offset`` mode too, which lags it
+    (``tools/probe_offset_modes.py`` measures how much); refused by default.
     """
 
     def __init__(
@@ -78,17 +81,19 @@ class DPFPolicy(_BatchPolicy):
         tracking: TrackingGains | None = None,
         delay_fraction: float | None = None,
         filtered: bool | None = None,
+        offset_in_plain_mode: bool = False,
     ):
         base = env.unwrapped
         crane = base.crane
         mode = getattr(base, "action_mode", "rate")
-        if mode not in ("rate", "target_offset_ff"):
+        allowed = ("rate", "target_offset_ff", *(("target_offset",) if offset_in_plain_mode else ()))
+        if mode not in allowed:
             raise ValueError(
                 f"DPF needs action_mode 'rate' (drive rates) or 'target_offset_ff' (its offset of eqs. "
                 f"3.24-3.25, whose rate that mode feeds forward), not {mode!r}: without the feedforward "
                 "the tracker lags DPF's moving offset (crane_rl.envs.base)"
             )
-        self.offset_action = mode == "target_offset_ff"
+        self.offset_action = mode != "rate"
         self.max_offset_m = crane.max_offset_m
         self.index = base.obs_index
         self.rate_max = np.asarray(crane.drive_limits.rate_max, dtype=float)

@@ -112,6 +112,7 @@ OBS_BOUNDS = {
     "ship_rate": 10.0,
     "ship_accel": 100.0,
     "cable_length": 100.0,
+    "previous_offset": 1.0,
 }
 
 
@@ -169,6 +170,14 @@ def keyword_arguments(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
     own defaults (what ``help()`` and the env card show); the base does the work with them."""
     values = {k: v for k, v in frame_locals.items() if k not in ("self", "__class__", "unknown")}
     return {**values, "unknown": frame_locals.get("unknown", {})}
+
+
+def mode_obs_fields(obs_fields: tuple[tuple[str, int], ...], action_mode: str) -> tuple[tuple[str, int], ...]:
+    """A crane's leading observation fields in ``action_mode``: ``target_offset_ff`` adds the last step's
+    action (``previous_offset``, zero before an episode's first step), because that mode's drive command
+    depends on it (the action's backward difference is fed forward): without it the same action asks
+    for different rates from states the agent cannot tell apart."""
+    return obs_fields + ((("previous_offset", 2),) if action_mode == "target_offset_ff" else ())
 
 
 def observation_layout(
@@ -290,6 +299,7 @@ class CraneEnv(gym.Env):
         self.episode_s = float(episode_s)
         self.default_scenario = self._as_scenario(scenario or self.default_scenario)
         self.scenario = self.default_scenario
+        self.obs_fields = mode_obs_fields(type(self).obs_fields, action_mode)
         self.obs_index, self.observation_space = observation_layout(self.obs_fields, self.history_len)
         high = self.observation_space.high
         self._n_leading = sum(size for _, size in self.obs_fields)
@@ -417,10 +427,10 @@ class CraneEnv(gym.Env):
         self._history[:] = measured[:, None]
         command = self._operator_command(self.t)
         self._command = command
+        self._offset_prev = None
         obs = self._observation(state, command, measured)
         costs = dict.fromkeys(COST_TERMS, 0.0)
         self._last_action = np.zeros(2)
-        self._offset_prev = None
         info = self._info(state, command, np.zeros(2), costs, self._tracking_error(state, command))
         info.update(rate_command=np.full(2, np.nan), diverged=False, sway_limit=False, termination_penalty=0.0)
         return obs, info
@@ -529,6 +539,7 @@ class CraneEnv(gym.Env):
         fields = self._fields(state, command)
         fields["cable_length"] = fields["cable_length"] * (1.0 + self.scenario.cable_length_error)
         fields["sway"] = measured
+        fields["previous_offset"] = np.zeros(2) if self._offset_prev is None else self._offset_prev
         # Encoders give angles; rates are their backward difference, noise included.
         fields["sway_rate"] = (self._history[:, -1] - self._history[:, -2]) / self.control_dt
         obs = np.empty(self.observation_space.shape, dtype=np.float32)

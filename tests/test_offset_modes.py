@@ -19,7 +19,7 @@ def test_dpfs_offset_is_dpf_only_with_its_rate_fed_forward(suite):
     for mode in ("target_offset", "target_offset_ff"):
         scorer = SuiteScorer(suite, env_kwargs={"action_mode": mode})
         env = scorer.make_env()
-        dpf = DPFPolicy(gym.make(scorer.suite.env_id, action_mode="target_offset_ff"))
+        dpf = DPFPolicy(gym.make(scorer.suite.env_id, action_mode=mode), offset_in_plain_mode=True)
         scores[mode] = scorer.score(dpf, env).iqm_score
         env.close()
     assert scores["target_offset_ff"] == pytest.approx(1.0, abs=0.02)  # DPF scores 1 by definition
@@ -50,3 +50,23 @@ def test_dpf_refuses_the_mode_that_cannot_hold_it():
     with pytest.raises(ValueError, match="target_offset_ff"):
         DPFPolicy(env)
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["crane_rl/TowerCrane-v1", "crane_rl/ShipCrane-v1"])
+def test_the_ff_mode_observes_the_action_it_differences(env_id):
+    """Its drive command depends on the last action, so the observation carries it (zero before an
+    episode's first step, also after a reset that follows actions); the other modes' layouts are unchanged."""
+    plain = gym.make(env_id, action_mode="target_offset")
+    env = gym.make(env_id, action_mode="target_offset_ff")
+    index = env.unwrapped.obs_index
+    assert "previous_offset" not in plain.unwrapped.obs_index
+    assert plain.observation_space.shape[0] + 2 == env.observation_space.shape[0]
+    assert index["previous_offset"].stop == index["sway_in_history"].start  # the history stays last
+    for _ in range(2):
+        obs, _ = env.reset(seed=1)
+        np.testing.assert_array_equal(obs[index["previous_offset"]], 0.0)
+        for action in ([0.25, -0.5], [0.5, 0.125]):
+            obs, *_ = env.step(np.array(action, dtype=np.float32))
+            np.testing.assert_array_equal(obs[index["previous_offset"]], action)
+    env.close()
+    plain.close()

@@ -17,6 +17,7 @@ from crane_rl.baselines import TrainConfig, load_trained, make_policy, train  # 
 from crane_rl.baselines.hyperparams import ALGOS, load_hyperparams, resolve_hyperparams  # noqa: E402
 from crane_rl.baselines.residual import ResidualActionWrapper, ResidualPolicy, zero_init_residual  # noqa: E402
 from crane_rl.baselines.runfiles import latest_checkpoint  # noqa: E402
+from crane_rl.baselines.safe_model import load_weights  # noqa: E402
 from crane_rl.baselines.train_cli import config_from_args  # noqa: E402
 from crane_rl.baselines.training import run_training  # noqa: E402
 from crane_rl.baselines.training_envs import eval_scenarios  # noqa: E402
@@ -187,8 +188,6 @@ def test_residual_training_starts_from_base_and_reloads(tmp_path):
 def test_a_residual_on_dpf_in_the_offset_ff_mode_trains_exports_and_acts_as_dpf_there(tmp_path):
     """The offset mode that holds DPF (``target_offset_ff``) on the training path: batched backend,
     weights-only export with its action mode, and the PyBullet env of that mode loads it as DPF."""
-    from crane_rl.baselines.safe_model import load_weights
-
     env_id, kwargs = "crane_rl/TowerCrane-v1", {"episode_s": 2.0, "action_mode": "target_offset_ff"}
     run_dir, weights = tmp_path / "res_ff", tmp_path / "res_ff_weights"
     config = TrainConfig(

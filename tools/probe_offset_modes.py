@@ -35,13 +35,12 @@ def main(argv: list[str]) -> int:
     for mode in OFFSET_MODES:
         scorer = SuiteScorer(suite, env_kwargs={"action_mode": mode})
         env = scorer.make_env()
-        # DPF's offset comes from a policy built on the mode that holds it; the observations are alike
-        offset_env = gym.make(scorer.suite.env_id, action_mode="target_offset_ff")
+        mode_env = gym.make(scorer.suite.env_id, action_mode=mode)  # DPF reads this mode's observation layout
         try:
-            result = scorer.score(DPFPolicy(offset_env), env)
+            result = scorer.score(DPFPolicy(mode_env, offset_in_plain_mode=True), env)
         finally:
             env.close()
-            offset_env.close()
+            mode_env.close()
         print(f"| {mode} | {result.iqm_score:.3f} | {result.mean_return:.1f} |")
     return 0
 

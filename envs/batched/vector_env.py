@@ -44,6 +44,7 @@ from crane_rl.envs.base import (
     OFFSET_MODES,
     CraneEnv,
     heading_offset,
+    mode_obs_fields,
     observation_layout,
     offset_tracker,
     resolve_reward_weights,
@@ -117,7 +118,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
         self.randomize = bool(o["randomize"])
         self.episode_s = float(o["episode_s"])
         self.default_scenario = self._as_scenario(o["scenario"] or self.env_cls.default_scenario)
-        self.obs_fields = self.env_cls.obs_fields
+        self.obs_fields = mode_obs_fields(self.env_cls.obs_fields, self.action_mode)
         self.obs_index, self.single_observation_space = observation_layout(self.obs_fields, self.history_len)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, n)
@@ -439,6 +440,7 @@ class BatchedCraneEnv(gym.vector.VectorEnv):
             "operator_position": operator[:, 0],
             "operator_rate": operator[:, 1],
             "cable_length": (self._length * (1.0 + self.cable_length_error))[:, None],
+            "previous_offset": np.nan_to_num(self._offset_prev, nan=0.0),
         }
         fields.update(zip(("ship_pose", "ship_rate", "ship_accel"), self._platform(k, noise)))
         self._fields = fields  # what the target_offset mode tracks from at the next step
