@@ -17,7 +17,8 @@ Action: Box [-1, 1]^2, in one of :data:`ACTION_MODES` (the ``action_mode`` keywo
   forward its offset's rate: the backward difference of successive actions over one control period
   (none on an episode's first step). DPF's offset through this mode is DPF. The difference also
   passes an action's step-to-step noise to the drives as a rate (a change of a full offset in one
-  step asks for ``max_offset_m / dt``; the drive limits clip it).
+  step asks for ``max_offset_m / dt``; the drive limits clip it). The observation carries the last
+  step's action (``previous_offset``, :func:`mode_obs_fields`), on which the command depends.
 
 Observation: a flat float32 vector of what a real crane measures; ``obs_index`` names every
 slice (``env.unwrapped.obs_index["sway_in_history"]`` etc.). It ends with a history window of

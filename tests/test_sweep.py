@@ -208,7 +208,8 @@ def test_a_continued_campaign_config_keeps_its_entrys_recipe():
 
 
 def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
-    """Candidate entry 12 is entry 11 with GAE lambda 0.99 and nothing else changed but its name and folder."""
+    """Entry 12 is entry 11 with GAE lambda 0.99 and nothing else changed but its name, its folder and
+    two more seeds (it claims DPF's level, which needs 5)."""
     entry, candidate = (
         load_sweep_config("campaign_ship_scratch_ppo"),
         load_sweep_config("campaign_ship_scratch_ppo_gl099"),
@@ -217,8 +218,9 @@ def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
     assert {k: v for k, v in candidate.train_args.items() if k != "params"} == {
         k: v for k, v in entry.train_args.items() if k != "params"
     }
-    for field in ("algos", "envs", "seeds", "residual", "timesteps", "algo_args", "suites", "episodes"):
+    for field in ("algos", "envs", "residual", "timesteps", "algo_args", "suites", "episodes"):
         assert getattr(candidate, field) == getattr(entry, field), field
+    assert candidate.seeds == [*entry.seeds, 3, 4]
     assert candidate.out != entry.out
 
 

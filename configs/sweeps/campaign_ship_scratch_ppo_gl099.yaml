@@ -1,16 +1,17 @@
-# Candidate campaign entry 12 (issue 15, results/campaign/PLAN.md, session of 2026-12-17 (seventh)):
-# entry 11's recipe (configs/sweeps/campaign_ship_scratch_ppo.yaml: PPO from scratch on ShipCrane-v1,
-# target_offset, log sway cost, log_std_init -2, no reward clipping, 64 batched envs, 3 seeds x 5e6,
-# validated every 5e5) with GAE lambda 0.99 instead of 0.95: about 5 s of credit at 20 Hz instead of
-# 1 s, against the 8-12 s ship pendulum. Not run as a sweep yet: its three seeds ran as single checks
-# with these settings (runs/ship_check/gl099_seed<N>, PLAN.md); tests/test_sweep.py pins it to
-# entry 11's recipe but for gae_lambda.
+# Campaign entry 12 (issue 15, results/campaign/PLAN.md; label ppo-offset-log-gl099): entry 11's recipe
+# (configs/sweeps/campaign_ship_scratch_ppo.yaml: PPO from scratch on ShipCrane-v1, target_offset, log
+# sway cost, log_std_init -2, no reward clipping, 64 batched envs, 5e6 steps, validated every 5e5) with
+# GAE lambda 0.99 instead of 0.95 (about 5 s of credit at 20 Hz instead of 1 s, against the 8-12 s ship
+# pendulum), and 5 seeds instead of 3: its single checks reached DPF's level on val (seed 1: 1.03 at
+# 4e6 steps, PLAN.md, session of 2026-12-22), and a claim to match a reference needs 5 seeds.
+# tests/test_sweep.py pins it to entry 11's recipe but for gae_lambda and the two seeds.
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_scratch_ppo_gl099.yaml --workers 2
+# Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
 name: campaign_ship_scratch_ppo_gl099
 out: runs/campaign/ship_scratch_ppo_gl099
 algos: [ppo]
 envs: [crane_rl/ShipCrane-v1]
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 residual: [false]
 timesteps: 5000000
 train_args:
