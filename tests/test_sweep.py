@@ -195,13 +195,11 @@ def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch
     assert result.out == tmp_path / "runs" / "sweeps" / "tiny"
 
 
-def test_a_continued_campaign_config_keeps_its_entrys_recipe():
+@pytest.mark.parametrize("name", ["campaign_ship_scratch_ppo", "campaign_ship_scratch_ppo_gl099"])
+def test_a_continued_campaign_config_keeps_its_entrys_recipe(name):
     """A seed continued past its budget runs under its own config (a new fingerprint), a copy of its
     entry's: everything but the budget, the seeds, the name and the folder must stay the entry's."""
-    entry, continued = (
-        load_sweep_config("campaign_ship_scratch_ppo"),
-        load_sweep_config("campaign_ship_scratch_ppo_1e7"),
-    )
+    entry, continued = load_sweep_config(name), load_sweep_config(f"{name}_1e7")
     assert continued.timesteps > entry.timesteps and set(continued.seeds) <= set(entry.seeds)
     for field in ("algos", "envs", "residual", "train_args", "algo_args", "suites", "episodes"):
         assert getattr(continued, field) == getattr(entry, field), field
