@@ -3,16 +3,17 @@
 # (configs/sweeps/campaign_ship_scratch_ppo_gl099.yaml) to 1e7 env steps, for the seeds whose val score
 # was still rising at 5e6 (python tools/campaign_status.py). Start it from the 5e6-step run, whose
 # folder it resumes (without the old job's markers, which name the 5e6-step fingerprint):
-#   d=ppo/ShipCrane-v1/seed2; mkdir -p runs/campaign/ship_scratch_ppo_gl099_1e7/$(dirname $d)
+#   for d in ppo/ShipCrane-v1/seed2 ppo/ShipCrane-v1/seed3; do mkdir -p runs/campaign/ship_scratch_ppo_gl099_1e7/$(dirname $d)
 #   cp -r runs/campaign/ship_scratch_ppo_gl099/$d runs/campaign/ship_scratch_ppo_gl099_1e7/$d
-#   rm -rf runs/campaign/ship_scratch_ppo_gl099_1e7/$d/{job.json,train.json,done.json,weights}
+#   rm -rf runs/campaign/ship_scratch_ppo_gl099_1e7/$d/{job.json,train.json,done.json,weights}; done
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_scratch_ppo_gl099_1e7.yaml --workers 1
-# Seed 2 rose from 0.74 at 2.5e6 to 0.94 at 4.5e6 on ship_v1_val (a gain of 0.11 over its last fifth).
+# Seed 2 rose from 0.74 at 2.5e6 to 0.94 at 4.5e6 on ship_v1_val (a gain of 0.11 over its last fifth),
+# seed 3 from 0.25 at 4e6 to 0.65 at 5e6 (0.40); seeds 0, 1 and 4 had plateaued.
 name: campaign_ship_scratch_ppo_gl099_1e7
 out: runs/campaign/ship_scratch_ppo_gl099_1e7
 algos: [ppo]
 envs: [crane_rl/ShipCrane-v1]
-seeds: [2]
+seeds: [2, 3]
 residual: [false]
 timesteps: 10000000
 train_args:
