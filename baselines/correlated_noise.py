@@ -14,7 +14,7 @@ time constant can be set against the crane's pendulum period.
 The noise is a training setting, as SB3's ``action_noise`` is for its off-policy algorithms, not part
 of the policy: :func:`use_correlated_noise` swaps the policy's action distribution in place, the
 saved weights and the weights-only format are those of the plain ``MlpPolicy``, and a resumed run
-swaps it in again (``training``). The noise runs on per action row and does not restart at an episode's
+swaps it in again (``training``). The noise runs per action row and does not restart at an episode's
 reset (the process is stationary). Deterministic actions (evaluation) are the mean, untouched.
 
 This module subclasses an SB3 distribution, so it imports torch and SB3 at the top and is itself one
