@@ -195,11 +195,19 @@ def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch
     assert result.out == tmp_path / "runs" / "sweeps" / "tiny"
 
 
-@pytest.mark.parametrize("name", ["campaign_ship_scratch_ppo", "campaign_ship_scratch_ppo_gl099"])
-def test_a_continued_campaign_config_keeps_its_entrys_recipe(name):
+@pytest.mark.parametrize(
+    ("name", "budget"),
+    [
+        ("campaign_ship_scratch_ppo", "1e7"),
+        ("campaign_ship_scratch_ppo_gl099", "1e7"),
+        ("campaign_ship_scratch_ppo_gl099", "1.5e7"),
+    ],
+)
+def test_a_continued_campaign_config_keeps_its_entrys_recipe(name, budget):
     """A seed continued past its budget runs under its own config (a new fingerprint), a copy of its
     entry's: everything but the budget, the seeds, the name and the folder must stay the entry's."""
-    entry, continued = load_sweep_config(name), load_sweep_config(f"{name}_1e7")
+    entry, continued = load_sweep_config(name), load_sweep_config(f"{name}_{budget}")
+    assert continued.timesteps == float(budget) and continued.out != entry.out
     assert continued.timesteps > entry.timesteps and set(continued.seeds) <= set(entry.seeds)
     for field in ("algos", "envs", "residual", "train_args", "algo_args", "suites", "episodes"):
         assert getattr(continued, field) == getattr(entry, field), field
@@ -219,6 +227,24 @@ def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
     for field in ("algos", "envs", "residual", "timesteps", "algo_args", "suites", "episodes"):
         assert getattr(candidate, field) == getattr(entry, field), field
     assert candidate.seeds == [*entry.seeds, 3, 4]
+    assert candidate.out != entry.out
+
+
+def test_the_annealed_candidate_changes_only_entry_12s_learning_rate():
+    """Candidate entry 13 is entry 12 with rl-zoo3's linear learning-rate decay from the same 3e-4 (the
+    packaged rate of configs/hyperparams/ppo.yaml, which entry 12 runs at) and nothing else changed but
+    its name and its folder."""
+    entry, candidate = (
+        load_sweep_config("campaign_ship_scratch_ppo_gl099"),
+        load_sweep_config("campaign_ship_scratch_ppo_gl099_lin"),
+    )
+    assert "learning_rate" not in entry.train_args["params"]
+    assert candidate.train_args["params"] == {**entry.train_args["params"], "learning_rate": "lin_3e-4"}
+    assert {k: v for k, v in candidate.train_args.items() if k != "params"} == {
+        k: v for k, v in entry.train_args.items() if k != "params"
+    }
+    for field in ("algos", "envs", "residual", "timesteps", "seeds", "algo_args", "suites", "episodes"):
+        assert getattr(candidate, field) == getattr(entry, field), field
     assert candidate.out != entry.out
 
 

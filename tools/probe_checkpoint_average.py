@@ -1,0 +1,70 @@
+"""Probe: the average of a run's checkpoints' weights, scored on a val suite beside the checkpoints.
+
+    python tools/probe_checkpoint_average.py ship_v1_val RUN_DIR FIRST_STEP LAST_STEP [EVERY]
+
+PPO's val score swings by 0.1-0.3 between validations late in training (results/campaign/PLAN.md):
+the policy's iterates wander around a good region rather than settle in it. Averaging the iterates
+(Polyak-Ruppert tail averaging; in deep learning "stochastic weight averaging", Izmailov et al. 2018)
+is the classic remedy for such noise. This averages the policy network's parameters of every
+checkpoint from FIRST_STEP to LAST_STEP (every EVERY-th one, default all) and normalises the
+observations with the last checkpoint's VecNormalize statistics (the running mean and variance move
+little late in training; the probe prints how much). It prints the IQM v1 score of each checkpoint
+and of the average on the suite (batched backend, the training's model selection). A probe, not a
+leaderboard entry: it reads pickled checkpoints, so use it on your own runs only.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines.loading import TrainedPolicy, load_run_files, run_env_kwargs
+from crane_rl.baselines.runfiles import checkpoints
+from crane_rl.baselines.suite_score import SuiteScorer
+
+
+def _window(run_dir: Path, first: int, last: int, every: int) -> list[Path]:
+    chosen = sorted((steps, path) for steps, path in checkpoints(run_dir) if first <= steps <= last)[::every]
+    if not chosen:
+        raise SystemExit(f"no checkpoint of {run_dir} between {first} and {last} env steps")
+    return [path for _, path in chosen]
+
+
+def average_policy(paths: list[Path]) -> TrainedPolicy:
+    """The checkpoints' mean parameters (every float tensor of the policy) with the last one's
+    normalisation."""
+    import torch  # a heavy import, only where the weights are averaged
+
+    loaded = [load_run_files(path) for path in paths]
+    model, vec_normalize, config, path = loaded[-1]
+    states = [m.policy.state_dict() for m, *_ in loaded]
+    mean = {
+        key: torch.stack([s[key] for s in states]).mean(0) if value.is_floating_point() else value
+        for key, value in states[-1].items()
+    }
+    model.policy.load_state_dict(mean)
+    first_rms = loaded[0][1].obs_rms
+    drift = np.abs(vec_normalize.obs_rms.mean - first_rms.mean) / np.sqrt(first_rms.var + 1e-8)
+    print(f"obs mean drift over the window, in first-checkpoint std units: max {drift.max():.3f}")
+    return TrainedPolicy(model, vec_normalize, config, path)
+
+
+def main(suite: str, run_dir: str, first: int, last: int, every: int = 1) -> None:
+    run = Path(run_dir)
+    scorer = SuiteScorer(suite, env_kwargs=run_env_kwargs(run))
+    env = scorer.make_env()
+    paths = _window(run, first, last, every)
+    print(f"| policy | IQM v1 score on {suite} |\n|---|---|")
+    for path in paths:
+        model, vec_normalize, config, _ = load_run_files(path)
+        print(f"| {path.name} | {scorer.score(TrainedPolicy(model, vec_normalize, config), env).iqm_score:.4f} |")
+    average = average_policy(paths)
+    print(f"| mean of {len(paths)} | {scorer.score(average, env).iqm_score:.4f} |")
+    env.close()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), *(int(a) for a in sys.argv[5:]))
