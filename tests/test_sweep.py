@@ -230,16 +230,21 @@ def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
     assert candidate.out != entry.out
 
 
-def test_the_annealed_candidate_changes_only_entry_12s_learning_rate():
-    """Candidate entry 13 is entry 12 with rl-zoo3's linear learning-rate decay from the same 3e-4 (the
-    packaged rate of configs/hyperparams/ppo.yaml, which entry 12 runs at) and nothing else changed but
-    its name and its folder."""
-    entry, candidate = (
-        load_sweep_config("campaign_ship_scratch_ppo_gl099"),
-        load_sweep_config("campaign_ship_scratch_ppo_gl099_lin"),
-    )
-    assert "learning_rate" not in entry.train_args["params"]
-    assert candidate.train_args["params"] == {**entry.train_args["params"], "learning_rate": "lin_3e-4"}
+@pytest.mark.parametrize(
+    ("name", "knob"),
+    [
+        # rl-zoo3's linear decay from the packaged 3e-4 (configs/hyperparams/ppo.yaml), which entry 12 runs at
+        ("campaign_ship_scratch_ppo_gl099_lin", {"learning_rate": "lin_3e-4"}),
+        # an entropy bonus instead of the packaged 0
+        ("campaign_ship_scratch_ppo_gl099_ent", {"ent_coef": 0.01}),
+    ],
+)
+def test_a_candidate_of_entry_12_changes_one_knob(name, knob):
+    """Candidate entries 13 and 14 are entry 12 with one hyperparameter changed, nothing else but their
+    names and folders."""
+    entry, candidate = load_sweep_config("campaign_ship_scratch_ppo_gl099"), load_sweep_config(name)
+    assert not set(knob) & set(entry.train_args["params"])
+    assert candidate.train_args["params"] == {**entry.train_args["params"], **knob}
     assert {k: v for k, v in candidate.train_args.items() if k != "params"} == {
         k: v for k, v in entry.train_args.items() if k != "params"
     }
