@@ -3,7 +3,7 @@
     python tools/probe_checkpoint_average.py ship_v1_val RUN_DIR FIRST_STEP LAST_STEP [EVERY]
 
 PPO's val score swings by 0.1-0.3 between validations late in training (results/campaign/PLAN.md):
-the policy's iterates wander around a good region rather than settle in it. Averaging the iterates
+the policy's iterates wander rather than settle. Averaging the iterates
 (Polyak-Ruppert tail averaging; in deep learning "stochastic weight averaging", Izmailov et al. 2018)
 is the classic remedy for such noise. This averages the policy network's parameters of every
 checkpoint from FIRST_STEP to LAST_STEP (every EVERY-th one, default all) and normalises the
@@ -35,7 +35,7 @@ def _window(run_dir: Path, first: int, last: int, every: int) -> list[Path]:
 
 def average_policy(paths: list[Path]) -> TrainedPolicy:
     """The checkpoints' mean parameters (every float tensor of the policy) with the last one's
-    normalisation."""
+    normalisation (none when the run trained without VecNormalize)."""
     import torch  # a heavy import, only where the weights are averaged
 
     loaded = [load_run_files(path) for path in paths]
@@ -46,9 +46,10 @@ def average_policy(paths: list[Path]) -> TrainedPolicy:
         for key, value in states[-1].items()
     }
     model.policy.load_state_dict(mean)
-    first_rms = loaded[0][1].obs_rms
-    drift = np.abs(vec_normalize.obs_rms.mean - first_rms.mean) / np.sqrt(first_rms.var + 1e-8)
-    print(f"obs mean drift over the window, in first-checkpoint std units: max {drift.max():.3f}")
+    if vec_normalize is not None:
+        first_rms = loaded[0][1].obs_rms
+        drift = np.abs(vec_normalize.obs_rms.mean - first_rms.mean) / np.sqrt(first_rms.var + 1e-8)
+        print(f"obs mean drift over the window, in first-checkpoint std units: max {drift.max():.3f}")
     return TrainedPolicy(model, vec_normalize, config, path)
 
 
