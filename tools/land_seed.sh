@@ -3,8 +3,12 @@
 # folder into results/models/, its run record into results/campaign/, then (unless --no-eval) its
 # evaluation on the crane's v1 test, ood and robust suites into results/v1/eval/.
 #
-#   bash tools/land_seed.sh RUN_SEED_DIR LABEL [--no-eval]
+#   bash tools/land_seed.sh RUN_SEED_DIR LABEL [--no-eval | --candidate]
 #   e.g. bash tools/land_seed.sh runs/campaign/tower_scratch_ppo/ppo/TowerCrane-v1/seed0 ppo-offset
+#
+# --candidate: a candidate entry the val rule has not chosen (results/campaign/PLAN.md, "Protocol"): its
+# weights go to the record folder (results/campaign/<entry>/seed<N>/weights/), not to results/models/,
+# so that tools/evaluate_all.sh does not open test for it; nothing is evaluated.
 #
 # RUN_SEED_DIR is a sweep job's folder (it holds done.json once training and its export finished);
 # LABEL is the entry's name on the leaderboard. The crane and the entry folder are read from the
@@ -21,14 +25,18 @@ case "$env_name" in
 esac
 [[ -f "$run/done.json" ]] || { echo "land_seed: $run is not finished (no done.json)" >&2; exit 2; }
 [[ -f "$run/weights/model.json" ]] || { echo "land_seed: $run has no weights/model.json" >&2; exit 2; }
-models="results/models/$label/$crane/$seed"
 record="results/campaign/$entry/$seed"
+case "$eval" in
+  --candidate) models="$record/weights" ;;
+  --no-eval | "") models="results/models/$label/$crane/$seed" ;;
+  *) echo "land_seed: unknown option $eval (--no-eval or --candidate)" >&2; exit 2 ;;
+esac
 mkdir -p "$models" "$record"
 cp "$run"/weights/* "$models/"
 cp "$run/scores.csv" "$run/config.yaml" "$record/"
 cp "$run/best/selection.json" "$record/"
 echo "landed $run -> $models, $record"
-if [[ "$eval" != "--no-eval" ]]; then
+if [[ -z "$eval" ]]; then
   for split in test ood robust; do
     crane-rl evaluate "$models" --suite "${crane}_v1_${split}" --workers 1 --out results/v1/eval --no-progress --force
   done
