@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 import types
+from pathlib import Path
 
 import pytest
 
@@ -62,3 +64,17 @@ def fake_ray(monkeypatch):
         return fake
 
     return install
+
+
+@pytest.fixture
+def load_tool():
+    """``load_tool(name)``: the module ``tools/<name>.py`` (the tools are scripts, not a package)."""
+
+    def load(name: str) -> types.ModuleType:
+        path = Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+    return load

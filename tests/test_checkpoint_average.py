@@ -3,9 +3,6 @@ newest checkpoint's observation normalisation, and the window is taken in traini
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -14,24 +11,15 @@ pytest.importorskip("stable_baselines3")
 from crane_rl.baselines.loading import load_run_files  # noqa: E402
 from crane_rl.cli import main  # noqa: E402
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "probe_checkpoint_average.py"
 
-
-def _tool():
-    spec = importlib.util.spec_from_file_location("probe_checkpoint_average", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_average_is_the_parameter_mean_with_the_newest_normalisation(tmp_path):
+def test_the_average_is_the_parameter_mean_with_the_newest_normalisation(tmp_path, load_tool):
     run_dir = tmp_path / "ppo"
     argv = ["train", "--algo", "ppo", "--env", "crane_rl/TowerCrane-v0", "--seed", "0", "--timesteps", "384",
             "--run-dir", str(run_dir), "--env-kwargs", '{"episode_s": 2.0}', "--eval-episodes", "0",
             "--checkpoint-freq", "128", "--verbose", "0", "--params", "n_steps=64", "batch_size=64",
             "n_epochs=2", "policy_kwargs=dict(net_arch=[16, 16])"]  # fmt: skip
     assert main(argv) == 0
-    tool = _tool()
+    tool = load_tool("probe_checkpoint_average")
     window = tool._window(run_dir, 100, 400, 1)
     assert [p.name for p in window] == [f"model_{n}_steps.zip" for n in (128, 256, 384)]
     assert tool._window(run_dir, 100, 400, 2) == window[::2]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
@@ -10,18 +9,10 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "recheck_trials.py"
-
-
-def _tool():
-    spec = importlib.util.spec_from_file_location("recheck_trials", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 def _study(tmp_path: Path) -> Path:
     rows = [(0, "COMPLETE", 1.05, 0.9), (1, "PRUNED", 1.2, 0.3), (2, "COMPLETE", 1.08, 0.7), (3, "FAIL", "", 0.6)]
+    tmp_path.mkdir(parents=True, exist_ok=True)
     lines = ["number,state,value"] + [f"{n},{state},{value}" for n, state, value, _ in rows]
     (tmp_path / "trials.csv").write_text("\n".join(lines) + "\n")
     for n, _, _, scale in rows:
@@ -33,8 +24,8 @@ def _study(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def test_the_best_complete_trials_and_the_packaged_entry_are_rechecked(tmp_path):
-    tool = _tool()
+def test_the_best_complete_trials_and_the_packaged_entry_are_rechecked(tmp_path, load_tool):
+    tool = load_tool("recheck_trials")
     found = tool.candidates(_study(tmp_path), top=2)
     assert list(found) == ["trial2", "trial0", "packaged"]  # pruned and failed trials are not winners
     assert found["trial2"]["residual_scale"] == 0.7 and found["trial2"]["hyperparams"].endswith("2/hyperparams.yaml")
@@ -43,7 +34,49 @@ def test_the_best_complete_trials_and_the_packaged_entry_are_rechecked(tmp_path)
     assert packaged["timesteps"] == 300000  # the trials' budget, not the packaged entry's
 
 
-def test_a_study_without_a_complete_trial_is_refused(tmp_path):
+def test_a_study_without_a_complete_trial_is_refused(tmp_path, load_tool):
     (tmp_path / "trials.csv").write_text("number,state,value\n0,PRUNED,1.0\n")
     with pytest.raises(SystemExit, match="no complete trial"):
-        _tool().candidates(tmp_path, top=3)
+        load_tool("recheck_trials").candidates(tmp_path, top=3)
+
+
+def test_only_a_finished_run_of_the_same_settings_is_kept(tmp_path, load_tool, monkeypatch):
+    """A killed run (no model.zip), one of other settings, or a corrupt config.yaml is retrained."""
+    tool = load_tool("recheck_trials")
+    study = _study(tmp_path / "study")
+    trained = []
+
+    def fake_train(config):
+        trained.append(config)
+        run_dir = config.resolved_run_dir
+        run_dir.mkdir(parents=True)
+        (run_dir / "config.yaml").write_text(yaml.safe_dump({"cli": config.to_dict()}))
+        (run_dir / "scores.csv").write_text(
+            "env_steps,wall_s,iqm_score,mean_score,mean_return,episodes\n0,1.0,2.0,2.0,-1.0,64\n100,2.0,1.5,1.4,-1.0,64\n"
+        )
+        (run_dir / "model.zip").write_bytes(b"")
+
+    monkeypatch.setattr(tool, "train", fake_train)
+    out = tmp_path / "recheck"
+    table = tool.recheck(study, top=1, seeds=[1], out=out)
+    assert len(trained) == 2 and list(table.best_val_score) == [1.5, 1.5]  # the start's 2.0 is not counted
+    tool.recheck(study, top=1, seeds=[1], out=out)
+    assert len(trained) == 2  # both finished: kept
+
+    (out / "trial2" / "seed1" / "model.zip").unlink()  # killed before its end
+    packaged = yaml.safe_load((out / "packaged" / "seed1" / "config.yaml").read_text())
+    packaged["cli"]["timesteps"] = 1  # another budget left in the folder
+    (out / "packaged" / "seed1" / "config.yaml").write_text(yaml.safe_dump(packaged))
+    tool.recheck(study, top=1, seeds=[1], out=out)
+    assert [c.run_dir.parent.name for c in trained[2:]] == ["trial2", "packaged"]
+
+    (out / "trial2" / "seed1" / "config.yaml").write_text("cli: [")  # half-written
+    assert not tool.finished(out / "trial2" / "seed1", trained[-2])
+
+
+def test_a_run_without_a_validation_after_the_start_is_named(tmp_path, load_tool):
+    (tmp_path / "scores.csv").write_text(
+        "env_steps,wall_s,iqm_score,mean_score,mean_return,episodes\n0,1.0,2.0,2.0,-1.0,64\n"
+    )
+    with pytest.raises(ValueError, match="no validation after the start"):
+        load_tool("recheck_trials").best_score(tmp_path)

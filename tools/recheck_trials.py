@@ -9,7 +9,7 @@ rl-zoo3 entry it is re-trained here on other seeds with the trial's exact settin
 ``cli`` section: hyperparameters, residual scale, budget, validation), and so is the packaged entry
 (the same settings with the packaged hyperparameters and the default residual scale): the table
 gives each candidate's best val score per seed and their mean. Still the val suite: a re-check of the
-selection's luck, not a held-out score. Finished runs (``model.zip``) are kept, so a re-run resumes.
+selection's luck, not a held-out score. Finished runs of the same settings are kept, so a re-run resumes.
 """
 
 from __future__ import annotations
@@ -48,7 +48,20 @@ def _cli(trial_dir: Path) -> dict:
 
 def best_score(run_dir: Path) -> float:
     """The run's best val score after the start (the model selection's, as the study's objective)."""
-    return max(r.iqm_score for r in read_scores(run_dir / SCORE_LOG) if r.env_steps > 0)
+    scores = [r.iqm_score for r in read_scores(run_dir / SCORE_LOG) if r.env_steps > 0]
+    if not scores:
+        raise ValueError(f"{run_dir / SCORE_LOG}: no validation after the start")
+    return max(scores)
+
+
+def finished(run_dir: Path, config: TrainConfig) -> bool:
+    """Whether ``run_dir`` holds a finished run of exactly ``config`` (``model.zip`` is written last,
+    ``config.yaml`` first): a killed run, or one of other settings left in the folder, is retrained."""
+    try:
+        recorded = yaml.safe_load((run_dir / "config.yaml").read_text())["cli"]
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return False
+    return (run_dir / "model.zip").is_file() and recorded == config.to_dict()
 
 
 def recheck(study_dir: Path, top: int, seeds: list[int], out: Path) -> pd.DataFrame:
@@ -56,11 +69,12 @@ def recheck(study_dir: Path, top: int, seeds: list[int], out: Path) -> pd.DataFr
     for name, cli in candidates(study_dir, top).items():
         for seed in seeds:
             run_dir = out / name / f"seed{seed}"
-            if not (run_dir / "model.zip").is_file():
-                shutil.rmtree(run_dir, ignore_errors=True)  # a killed run: its budget is one checkpoint
-                train(
-                    TrainConfig.from_dict({**cli, "seed": seed, "run_dir": str(run_dir), "resume": False, "verbose": 0})
-                )
+            config = TrainConfig.from_dict(
+                {**cli, "seed": seed, "run_dir": str(run_dir), "resume": False, "verbose": 0}
+            )
+            if not finished(run_dir, config):
+                shutil.rmtree(run_dir, ignore_errors=True)  # its budget is one checkpoint: nothing to resume
+                train(config)
             rows.append({"candidate": name, "seed": seed, "best_val_score": best_score(run_dir)})
             print(f"{name} seed {seed}: {rows[-1]['best_val_score']:.4f}", flush=True)
     return pd.DataFrame(rows)
