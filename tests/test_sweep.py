@@ -202,6 +202,7 @@ def test_packaged_configs_are_valid_and_dry_run_lists_jobs(tmp_path, monkeypatch
         ("campaign_ship_scratch_ppo_gl099", "1e7"),
         ("campaign_ship_scratch_ppo_gl099", "1.5e7"),
         ("campaign_ship_scratch_ppo_gl099_ent", "1e7"),
+        ("campaign_ship_scratch_ppo_gl099_ent", "1.5e7"),
     ],
 )
 def test_a_continued_campaign_config_keeps_its_entrys_recipe(name, budget):
