@@ -17,6 +17,7 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 from crane_rl.baselines import train  # noqa: E402
+from crane_rl.baselines.hyperparams import load_hyperparams
 from crane_rl.cli import main as cli_main  # noqa: E402
 from crane_rl.evaluation.sweep import (  # noqa: E402
     SweepError,
@@ -322,3 +323,16 @@ def test_ray_local_sweep_completes_then_skips(tmp_path):
         assert again.exit_code == 0 and [r["status"] for r in again.records] == ["skipped"] * 4
     finally:
         ray.shutdown()
+
+
+def test_the_ship_study_base_is_the_campaign_recipe():
+    """configs/hyperparams/ppo_ship_scratch.yaml, the ship PPO study's base, is candidate 14's sweep
+    recipe (the packaged ship entry with the sweep's params), budget and env count aside."""
+    sweep = load_sweep_config("campaign_ship_scratch_ppo_gl099_ent")
+    base = load_hyperparams(
+        "ppo", "crane_rl/ShipCrane-v1", files("crane_rl.configs") / "hyperparams" / "ppo_ship_scratch.yaml"
+    )
+    recipe = load_hyperparams("ppo", "crane_rl/ShipCrane-v1", overrides=sweep.train_args["params"])
+    drop = ("n_timesteps", "n_envs")
+    assert {k: v for k, v in base.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
+    assert (base["n_timesteps"], base["n_envs"]) == (sweep.timesteps, sweep.train_args["n_envs"])
