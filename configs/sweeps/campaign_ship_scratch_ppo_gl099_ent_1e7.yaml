@@ -2,10 +2,10 @@
 # not plateaued at its budget is continued under a new config): candidate 14's recipe
 # (configs/sweeps/campaign_ship_scratch_ppo_gl099_ent.yaml) to 1e7 env steps, for the seeds whose val
 # score was still rising at 5e6 (python tools/campaign_status.py runs/campaign/ship_scratch_ppo_gl099_ent;
-# seeds 0, 1 and 3: gains 0.126, 0.119 and 0.259 over their last fifth; seed 2 plateaued, 0.004; seed 4
-# rose too, see results/campaign/PLAN.md). Start it from the 5e6-step runs, whose
+# seeds 0, 1 and 3: gains 0.126, 0.119 and 0.259 over their last fifth; seed 2 plateaued, 0.004; seed 4,
+# trained later, plateaued at 5e6 too, see results/campaign/PLAN.md). Start it from the 5e6-step runs, whose
 # folders it resumes (without the old job's markers, which name the 5e6-step fingerprint):
-#   for d in ppo/ShipCrane-v1/seed{0,1,3,4}; do mkdir -p runs/campaign/ship_scratch_ppo_gl099_ent_1e7/$(dirname $d)
+#   for d in ppo/ShipCrane-v1/seed{0,1,3}; do mkdir -p runs/campaign/ship_scratch_ppo_gl099_ent_1e7/$(dirname $d)
 #   cp -r runs/campaign/ship_scratch_ppo_gl099_ent/$d runs/campaign/ship_scratch_ppo_gl099_ent_1e7/$d
 #   rm -rf runs/campaign/ship_scratch_ppo_gl099_ent_1e7/$d/{job.json,train.json,done.json,weights}; done
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_scratch_ppo_gl099_ent_1e7.yaml --workers 2
@@ -14,7 +14,7 @@ name: campaign_ship_scratch_ppo_gl099_ent_1e7
 out: runs/campaign/ship_scratch_ppo_gl099_ent_1e7
 algos: [ppo]
 envs: [crane_rl/ShipCrane-v1]
-seeds: [0, 1, 3, 4]
+seeds: [0, 1, 3]
 residual: [false]
 timesteps: 10000000
 train_args:
