@@ -33,7 +33,9 @@ problem is a :class:`WeightsFormatError` (a ``ValueError``) that names the file 
 
 CLI: ``crane-rl export-weights RUN_DIR OUT_DIR [--force]`` (:func:`add_export_parser`); a plain SB3
 ``model.zip`` trained outside ``crane-rl train``: ``crane-rl export-weights model.zip OUT_DIR --env ID
-[--vecnormalize vecnormalize.pkl]`` (:func:`export_sb3_zip`).
+[--vecnormalize vecnormalize.pkl]`` (:func:`export_sb3_zip`); a weights-only folder's policy with its
+output low-passed after training: ``crane-rl export-weights FOLDER OUT_DIR --output-filter-s TAU``
+(:func:`filter_weights`).
 """
 
 from __future__ import annotations
@@ -70,6 +72,7 @@ __all__ = [
     "export_model",
     "export_sb3_zip",
     "export_weights",
+    "filter_weights",
     "is_weights_folder",
     "load_weights",
     "model_env_kwargs",
@@ -792,6 +795,52 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     return export_model(model, vec_normalize, config, out_dir, source=source, overwrite=overwrite)
 
 
+def filter_weights(
+    folder: str | os.PathLike, out_dir: str | os.PathLike, filter_s: float, *, overwrite: bool = False
+) -> Path:
+    """A copy of a weights-only folder whose output is low-passed with time constant ``filter_s`` (s).
+
+    Why: a network trained without a filter maps each noisy measurement to its action sample by
+    sample, so its correction chatters (benchmark v1's sign changes per second); the residual's
+    first-order low-pass (:func:`crane_rl.baselines.residual.filter_gain`) applied after training
+    smooths it without retraining. A model from scratch becomes a residual of scale 1 on the zero
+    policy, which is the model itself at ``filter_s`` 0; a residual model keeps its base and scale
+    and gets the new time constant. ``policy.pt`` and ``normalization.json`` are copied byte for
+    byte (reading nothing that is not checked first: the source must load); model.json gets the
+    new residual record, and its ``source`` block records the folder it was derived from (path,
+    model.json sha256 and former residual record). Nothing is unpickled.
+    """
+    src = _folder_of(Path(folder))
+    learned = _load_learned(src)  # validates every file and hash of the source
+    filter_s = check_filter_s(filter_s)
+    out = Path(out_dir)
+    if out.resolve() == src.resolve():
+        raise WeightsFormatError(f"{out} is the source folder; write the filtered copy to a new folder")
+    check_export_target(out, overwrite)
+    manifest = dict(learned.manifest)
+    before = manifest["residual"]
+    residual = dict(before) if before else {"base": "zero", "scale": 1.0}
+    residual["filter_s"] = filter_s
+    manifest["residual"] = residual
+    manifest["source"] = {
+        **manifest.get("source", {}),
+        "derived_from": {
+            "folder": str(src),
+            "model_json_sha256": _sha256((src / MODEL_FILE).read_bytes()),
+            "residual": before,
+            "change": f"output low-passed after training, time constant {filter_s} s",
+        },
+    }
+    manifest_bytes = _json_bytes(manifest)
+    _check_manifest(Path(MODEL_FILE), json.loads(manifest_bytes))  # what we write must load
+    out.mkdir(parents=True, exist_ok=True)
+    for name in (POLICY_FILE, NORM_FILE):
+        write_file(out / name, (src / name).read_bytes())
+    write_file(out / MODEL_FILE, manifest_bytes)  # last: the folder is complete once it exists
+    _load_learned(out)  # the copies match their recorded hashes
+    return out
+
+
 def _selection_of(model_path: Path, steps: int) -> dict:
     """How the exported checkpoint was chosen: ``best/selection.json`` (best by v1 score at step T with
     score S), else the run's final model or a checkpoint at its step."""
@@ -841,6 +890,17 @@ def export_sb3_zip(
 # CLI
 # ----------------------------------------------------------------------------------------------
 def _run_export(args: argparse.Namespace) -> int:
+    if args.output_filter_s is not None:
+        if not is_weights_folder(args.run_dir):
+            raise ValueError(
+                f"--output-filter-s derives a filtered copy of a weights-only folder; {args.run_dir} is not one "
+                "(export the run first)"
+            )
+        out = filter_weights(args.run_dir, args.out_dir, args.output_filter_s, overwrite=args.force)
+        print(f"wrote {out}/: {args.run_dir}'s policy with its output low-passed ({args.output_filter_s} s)")
+        return 0
+    if is_weights_folder(args.run_dir):
+        raise ValueError(f"{args.run_dir} is already a weights-only folder (copy it, or pass --output-filter-s)")
     if args.vecnormalize is not None or args.env is not None:
         if args.env is None:
             raise ValueError("a plain SB3 model.zip needs --env ID (the env it was trained on)")
@@ -876,5 +936,11 @@ def add_export_parser(subparsers) -> argparse.ArgumentParser:
         help="a plain SB3 model.zip (no config.yaml): the env id it was trained on, e.g. crane_rl/TowerCrane-v1",
     )
     p.add_argument("--vecnormalize", help="a plain SB3 model.zip: its VecNormalize statistics (VecNormalize.save)")
+    p.add_argument(
+        "--output-filter-s",
+        type=float,
+        metavar="TAU",
+        help="RUN_DIR is a weights-only folder: write a copy whose output is low-passed with time constant TAU s",
+    )
     p.set_defaults(func=_run_export)
     return p

@@ -22,6 +22,7 @@ from crane_rl.baselines.safe_model import (  # noqa: E402
     WeightsPolicy,
     add_export_parser,
     export_weights,
+    filter_weights,
     is_weights_folder,
     load_weights,
 )
@@ -304,3 +305,57 @@ def test_export_cli_refuses_non_empty_out(runs, tmp_path):
     add_export_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(["export-weights", "RUN", "OUT"])
     assert (args.run_dir, args.out_dir, args.force) == ("RUN", "OUT", False)
+
+
+def _episode_actions(policy, env, steps=30):
+    """Deterministic actions over one short episode (the filter has state, so a whole episode)."""
+    obs, _ = env.reset(seed=3)
+    out, state = [], None
+    for step in range(steps):
+        action, state = policy.predict(obs, state=state, episode_start=np.array([step == 0]), deterministic=True)
+        out.append(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            break
+    return np.stack(out)
+
+
+def test_filtered_copy_is_the_same_policy_low_passed(runs, env, tmp_path):
+    source = runs[1]["ppo"]
+    with pytest.raises(WeightsFormatError, match="source folder"):
+        filter_weights(source, source, 0.2)
+    assert main(["export-weights", str(source), str(tmp_path / "f0"), "--output-filter-s", "0"]) == 0
+    unfiltered = _episode_actions(load_weights(source, env), env)
+    np.testing.assert_array_equal(_episode_actions(load_weights(tmp_path / "f0", env), env), unfiltered)
+
+    out = filter_weights(source, tmp_path / "f2", 0.2)
+    manifest = json.loads((out / "model.json").read_text())
+    assert manifest["residual"] == {"base": "zero", "scale": 1.0, "filter_s": 0.2}
+    assert manifest["source"]["derived_from"]["residual"] is None
+    for name in ("policy.pt", "normalization.json"):
+        assert (out / name).read_bytes() == (source / name).read_bytes()
+    filtered = _episode_actions(load_weights(out, env), env)
+    assert filtered.shape == unfiltered.shape and not np.array_equal(filtered, unfiltered)
+    # the first-order low-pass of the unfiltered actions (one step of 0.05 s at the tower's 20 Hz)
+    gain = -np.expm1(-env.unwrapped.control_dt / 0.2)
+    np.testing.assert_allclose(filtered[0], gain * unfiltered[0], atol=1e-6)
+
+
+def test_filtered_copy_of_a_residual_keeps_its_base_and_refuses_bad_input(runs, tmp_path):
+    source = runs[1]["residual"]
+    out = filter_weights(source, tmp_path / "r", 0.5)
+    before = json.loads((source / "model.json").read_text())["residual"]
+    assert json.loads((out / "model.json").read_text())["residual"] == {**before, "filter_s": 0.5}
+    with pytest.raises(ValueError, match="time constant"):
+        filter_weights(source, tmp_path / "bad", -1.0)
+    assert not (tmp_path / "bad").exists()
+    with pytest.raises(WeightsFormatError, match="not empty"):
+        filter_weights(source, out, 0.1)
+    tampered = tmp_path / "tampered"
+    shutil.copytree(source, tampered)
+    (tampered / "policy.pt").write_bytes((tampered / "policy.pt").read_bytes() + b"x")
+    with pytest.raises(WeightsFormatError, match="sha256"):
+        filter_weights(tampered, tmp_path / "t", 0.2)
+    assert not (tmp_path / "t").exists()
+    assert main(["export-weights", str(runs[0]["ppo"]), str(tmp_path / "x"), "--output-filter-s", "0.2"]) == 2
+    assert main(["export-weights", str(source), str(tmp_path / "y")]) == 2  # already weights-only
