@@ -837,7 +837,11 @@ def filter_weights(
     for name in (POLICY_FILE, NORM_FILE):
         write_file(out / name, (src / name).read_bytes())
     write_file(out / MODEL_FILE, manifest_bytes)  # last: the folder is complete once it exists
-    _load_learned(out)  # the copies match their recorded hashes
+    try:
+        _load_learned(out)  # the copies match their recorded hashes (the source did not change meanwhile)
+    except WeightsFormatError:
+        (out / MODEL_FILE).unlink(missing_ok=True)  # never leave a loadable but wrong folder behind
+        raise
     return out
 
 
