@@ -9,7 +9,10 @@
 # test, ood and robust, and every committed weights-only model
 # (results/models/<entry>/<crane>/seed<N>) on its crane's v1 test, ood and robust suites. Each
 # `crane-rl evaluate` writes its CSV/JSON atomically, so an interrupted run can simply be started
-# again. About 100 min on the 2-core dev machine (the MPCs solve a QP every step). (The archived v0 rows: tools/check_v0_rows.sh.)
+# again. Many CPU-hours: on the 2-core dev machine one ship model's test, ood and robust rows take
+# about 15 CPU-minutes (a 64-episode ship suite about 220 s on one worker, 2026-12-22), and
+# results/models holds 37 ship and 36 tower models; the references took about 100 min alone (the MPCs
+# solve a QP every step). (The archived v0 rows: tools/check_v0_rows.sh.)
 set -euo pipefail
 workers="${1:-2}"
 out=results/v1/eval
