@@ -127,6 +127,8 @@ def test_rerun_reproduces_identical_numbers(quick_results, tmp_path):
         ("dpf", "tower_v1_test", "dpf"),
         ("dpf-tuned", "tower_v1_robust", "dpf-tuned"),
         ("results/models/ppo-residual/tower/seed0", "tower_v1_test", "ppo-residual-seed0"),
+        # a model from scratch low-passed after training (crane-rl export-weights --output-filter-s)
+        ("results/models/ppo-offset-postfilter/tower/seed0", "tower_v1_test", "ppo-offset-postfilter-seed0"),
     ],
 )
 def test_committed_rows_reproduce_exactly(policy, suite, row, tmp_path, monkeypatch):
