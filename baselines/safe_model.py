@@ -747,19 +747,31 @@ def export_model(
         "sha256": {POLICY_FILE: _sha256(policy_bytes), NORM_FILE: _sha256(norm_bytes)},
         "source": _plain(source or {}),
     }
-    _check_manifest(Path(MODEL_FILE), json.loads(_json_bytes(manifest)))  # what we write must load
+    _write_folder(
+        out,
+        policy_bytes,
+        norm_bytes,
+        manifest,
+        # the learned part; a residual's base policy is the same code on both sides
+        check=lambda: _self_check(_InMemory(model, vec_normalize), _load_learned(out), obs_shape, normalization),
+    )
+    return out
 
+
+def _write_folder(out: Path, policy_bytes: bytes, norm_bytes: bytes, manifest: dict, check) -> None:
+    """Write a weights-only folder, model.json last (the folder is complete once it exists), then run
+    ``check``; if it raises, model.json is removed, so no loadable but wrong folder is left behind."""
+    manifest_bytes = _json_bytes(manifest)
+    _check_manifest(Path(MODEL_FILE), json.loads(manifest_bytes))  # what we write must load
     out.mkdir(parents=True, exist_ok=True)
     write_file(out / POLICY_FILE, policy_bytes)
     write_file(out / NORM_FILE, norm_bytes)
-    write_file(out / MODEL_FILE, _json_bytes(manifest))  # last: the folder is complete once it exists
-    exported = _load_learned(out)  # the learned part; a residual's base policy is the same code on both sides
+    write_file(out / MODEL_FILE, manifest_bytes)
     try:
-        _self_check(_InMemory(model, vec_normalize), exported, obs_shape, normalization)
+        check()
     except WeightsFormatError:
-        (out / MODEL_FILE).unlink(missing_ok=True)  # never leave a loadable but wrong folder behind
+        (out / MODEL_FILE).unlink(missing_ok=True)
         raise
-    return out
 
 
 def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, overwrite: bool = False) -> Path:
@@ -831,17 +843,10 @@ def filter_weights(
             "change": f"output low-passed after training, time constant {filter_s} s",
         },
     }
-    manifest_bytes = _json_bytes(manifest)
-    _check_manifest(Path(MODEL_FILE), json.loads(manifest_bytes))  # what we write must load
-    out.mkdir(parents=True, exist_ok=True)
-    for name in (POLICY_FILE, NORM_FILE):
-        write_file(out / name, (src / name).read_bytes())
-    write_file(out / MODEL_FILE, manifest_bytes)  # last: the folder is complete once it exists
-    try:
-        _load_learned(out)  # the copies match their recorded hashes (the source did not change meanwhile)
-    except WeightsFormatError:
-        (out / MODEL_FILE).unlink(missing_ok=True)  # never leave a loadable but wrong folder behind
-        raise
+    # the copies must match their recorded hashes (the source did not change since it was checked)
+    _write_folder(
+        out, (src / POLICY_FILE).read_bytes(), (src / NORM_FILE).read_bytes(), manifest, lambda: _load_learned(out)
+    )
     return out
 
 

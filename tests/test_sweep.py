@@ -326,7 +326,7 @@ def test_ray_local_sweep_completes_then_skips(tmp_path):
 
 
 def test_the_ship_study_base_is_the_campaign_recipe():
-    """configs/hyperparams/ppo_ship_scratch.yaml, the ship PPO study's base, is candidate 14's sweep
+    """configs/hyperparams/ppo_ship_scratch.yaml, the ship PPO study's base, is entry 14's sweep
     recipe (the packaged ship entry with the sweep's params), budget and env count aside."""
     sweep = load_sweep_config("campaign_ship_scratch_ppo_gl099_ent")
     base = load_hyperparams(

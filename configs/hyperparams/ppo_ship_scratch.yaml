@@ -1,4 +1,4 @@
-# The campaign's recipe for PPO from scratch on the ship (results/campaign/PLAN.md: candidate entry 14,
+# The campaign's recipe for PPO from scratch on the ship (results/campaign/PLAN.md: entry 14,
 # configs/sweeps/campaign_ship_scratch_ppo_gl099_ent.yaml), as an rl-zoo3 entry: the packaged ShipCrane
 # entry (ppo.yaml) with that sweep's params. It is the base of the ship PPO Optuna study (crane-rl tune
 # --hyperparams; the keys the study does not sample keep these values); run it with the sweep's env

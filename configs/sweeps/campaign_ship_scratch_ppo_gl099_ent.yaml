@@ -1,4 +1,4 @@
-# Campaign candidate entry 14 (issue 15, results/campaign/PLAN.md; label ppo-offset-log-gl099-ent): entry
+# Campaign entry 14 (issue 15, results/campaign/PLAN.md; label ppo-offset-log-gl099-ent): entry
 # 12's recipe (configs/sweeps/campaign_ship_scratch_ppo_gl099.yaml) with an entropy bonus, ent_coef 0.01
 # instead of 0. Why: entry 12's seeds peak and then fall on val and on their own training return alike
 # (seed 0's ep_rew_mean -239 at 3e6, -348 at 5e6) while the policy's std shrinks (0.15 -> 0.11); entry 11's

@@ -1,4 +1,4 @@
-# Campaign candidate entry 14, continued again (issue 15, results/campaign/PLAN.md, "Protocol": a seed that
+# Campaign entry 14, continued again (issue 15, results/campaign/PLAN.md, "Protocol": a seed that
 # has not plateaued at its budget is continued under a new config): candidate 14's recipe
 # (configs/sweeps/campaign_ship_scratch_ppo_gl099_ent.yaml) to 1.5e7 env steps, for the seeds whose val
 # score still rose by 2% or more over the last fifth of their 1e7-step continuation

@@ -1,4 +1,4 @@
-# Campaign candidate entry 14, continued (issue 15, results/campaign/PLAN.md, "Protocol": a seed that has
+# Campaign entry 14, continued (issue 15, results/campaign/PLAN.md, "Protocol": a seed that has
 # not plateaued at its budget is continued under a new config): candidate 14's recipe
 # (configs/sweeps/campaign_ship_scratch_ppo_gl099_ent.yaml) to 1e7 env steps, for the seeds whose val
 # score was still rising at 5e6 (python tools/campaign_status.py runs/campaign/ship_scratch_ppo_gl099_ent;
