@@ -26,15 +26,21 @@ ppo:
   net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256]}}
   residual_scale: {type: float, low: 0.1, high: 1.0}
 
+# SAC's trials are bound by their gradient steps, not by the env (one PyBullet env step is about 0.2 ms, a
+# gradient step of a [128, 128] SAC about 10 ms on one loaded core: results/campaign/PLAN.md, session of
+# 2026-12-22 (fifth)), so a trial costs about its replay ratio,
+# gradient_steps / train_freq, times its env steps. The choices bound that ratio to [1/16, 1] and the
+# networks to at most [256, 256]: rl-zoo3's wider space (train_freq 1 with 16 gradient steps, [400, 300])
+# makes single trials 16x and more the cost of the packaged entry's (ratio 1/2), hours each on 2 cores.
 sac:
   learning_rate: {type: float, low: 1.0e-5, high: 1.0e-3, log: true}
-  batch_size: {type: categorical, choices: [64, 128, 256, 512, 1024]}
+  batch_size: {type: categorical, choices: [64, 128, 256, 512]}
   buffer_size: {type: categorical, choices: [10000, 100000, 1000000]}
   learning_starts: {type: categorical, choices: [0, 1000, 10000]}
   tau: {type: categorical, choices: [0.001, 0.005, 0.01, 0.02, 0.05]}
   gamma: {type: categorical, choices: [0.98, 0.99, 0.995, 0.999]}
-  train_freq: {type: categorical, choices: [1, 4, 8, 16, 32]}
-  gradient_steps: {type: categorical, choices: [1, 2, 4, 8, 16]}
+  train_freq: {type: categorical, choices: [4, 8, 16]}
+  gradient_steps: {type: categorical, choices: [1, 2, 4]}
   log_std_init: {type: float, low: -4.0, high: 1.0}
-  net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256], big: [400, 300]}}
+  net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256]}}
   residual_scale: {type: float, low: 0.1, high: 1.0}

@@ -249,6 +249,10 @@ def test_bad_search_space_is_refused_naming_the_key(tmp_path, entry, message):
 def test_packaged_spaces_load_and_batch_size_and_policy_kwargs_helpers():
     spaces = load_spaces()
     assert set(spaces) == {"ppo", "sac"} and spaces["ppo"]["n_steps"]["choices"] == [64, 128, 256, 512, 1024]
+    # the SAC space's header: a trial's cost is its replay ratio (gradient steps per env step), bounded to [1/16, 1]
+    sac = spaces["sac"]
+    assert max(sac["gradient_steps"]["choices"]) / min(sac["train_freq"]["choices"]) == 1
+    assert min(sac["gradient_steps"]["choices"]) / max(sac["train_freq"]["choices"]) == 1 / 16
     assert fit_batch_size({"n_steps": 64, "n_envs": 64, "batch_size": 4096}) == 4096
     assert fit_batch_size({"n_steps": 100, "n_envs": 3, "batch_size": 64}) == 60
     assert fit_batch_size({"n_steps": 16, "n_envs": 1, "batch_size": 256}) == 16
