@@ -29,7 +29,7 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
     scores.csv          v1-score selection (default on the v1 ids): env steps, wall s, IQM v1 score,
                         mean return of every validation on the val suite (batched backend)
     checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
-                        (SAC; only the latest buffer is kept); ``--resume`` continues from the latest
+                        (SAC; the two latest buffers are kept); ``--resume`` continues from the latest
     evaluations.npz     return selection (v0): EvalCallback's log;  tb/  TensorBoard logs
 
 ``crane_rl.baselines.load_trained`` reloads a run (or a model file) as a policy that takes RAW

@@ -9,7 +9,7 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
                         selection: selection.json names its step and score)
     scores.csv          v1-score selection: env steps, wall s, IQM v1 score, mean return per validation
     checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
-                        (SAC; only the latest buffer is kept); ``resume`` continues from the latest
+                        (SAC; the two latest buffers are kept); ``resume`` continues from the latest
     evaluations.npz     return selection: EvalCallback's log;  tb/  TensorBoard logs
 
 Model selection (``TrainConfig.selection``): on the v1 ids the IQM benchmark-v1 score of the
