@@ -28,10 +28,10 @@ ppo:
 
 # SAC's trials are bound by their gradient steps, not by the env (one PyBullet env step is about 0.2 ms, a
 # gradient step of a [128, 128] SAC about 10 ms on one loaded core: results/campaign/PLAN.md, session of
-# 2026-12-22 (fifth)), so a trial costs about its replay ratio,
-# gradient_steps / train_freq, times its env steps. The choices bound that ratio to [1/16, 1] and the
-# networks to at most [256, 256]: rl-zoo3's wider space (train_freq 1 with 16 gradient steps, [400, 300])
-# makes single trials 16x and more the cost of the packaged entry's (ratio 1/2), hours each on 2 cores.
+# 2026-12-22 (fifth)), so a trial costs about its replay ratio, gradient_steps / train_freq, times its env
+# steps. The choices bound that ratio to [1/16, 1] and the networks to at most [256, 256]: rl-zoo3's wider
+# space (train_freq 1 with 16 gradient steps, [400, 300]) makes single trials 16x and more the cost of the
+# packaged entry's (ratio 1/2), hours each on 2 cores.
 sac:
   learning_rate: {type: float, low: 1.0e-5, high: 1.0e-3, log: true}
   batch_size: {type: categorical, choices: [64, 128, 256, 512]}

@@ -1,8 +1,8 @@
 # Campaign entry 6, tower half (issue 15, results/campaign/PLAN.md): SAC from scratch on TowerCrane-v1,
 # 3 seeds x 5e5 env steps (the protocol's off-policy minimum), action_mode target_offset (as PPO from
 # scratch, entry 5: the policy sets the suspension point's offset from the operator's target), one
-# PyBullet env (SAC is bound by its gradient steps: the probe runs/sacprobe/dummy ran at 173 env steps/s
-# with validations, train_freq 4 / gradient_steps 2), the packaged hyperparameters (configs/hyperparams/
+# PyBullet env (SAC is bound by its gradient steps: a 2e4-step probe ran at 173 env steps/s with its
+# validations, train_freq 4 / gradient_steps 2; results/campaign/PLAN.md), the packaged hyperparameters (configs/hyperparams/
 # sac.yaml) with a replay buffer that holds the whole run, selected by the IQM v1 score on all of
 # tower_v1_val every 2.5e4 steps, checkpointed (with the replay buffer) every 5e4 steps.
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_tower_scratch_sac.yaml --workers 1
