@@ -526,15 +526,10 @@ def _scale_motion_kwargs() -> dict:
     return dict(heave_amp_m=0.0127)
 
 
-def exp_ch5_scale_worst_case(quick: bool) -> Experiment:
-    e = Experiment("ch5_scale_worst_case", "Ch. 5 scale ship model, worst case (Fig. 5.2)")
-    cfg = ship_scale_model_config()
-    duration = 12.0 if quick else 60.0
-    op = OperatorProfile.hold(45 * DEG, 0.0)
-    e.runs = _ship_runs(cfg, "ship_scale_model", duration, op, _scale_motion_kwargs())
-    u, c = e.runs["uncontrolled"], e.runs["controlled"]
-    ex = "Fig. 5.2 scale model worst case"
-    e.rows += [
+def _scale_uncontrolled_rows(ex: str, u: Run) -> list[Row]:
+    """The scale model's uncontrolled rows, as Figs. 5.2 and 5.3 report them: the thesis's experiment was
+    stopped when the in-plane angle passed 70 deg, about 10 s in."""
+    return [
         Row(
             ex,
             "uncontrolled: time to reach 70 deg in-plane (s)",
@@ -547,6 +542,38 @@ def exp_ch5_scale_worst_case(quick: bool) -> Experiment:
             "~70 / -",
             _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1),
         ),
+    ]
+
+
+def _drive_effort_row(ex: str, c: Run) -> Row:
+    return Row(
+        ex,
+        "controlled max luff / slew rate (deg/s); saturation (fraction)",
+        "-",
+        _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3),
+    )
+
+
+def _scale_metrics(u: Run, c: Run) -> dict:
+    return {
+        "uncontrolled_t70_s": u.first_time_above(70.0),
+        "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
+        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
+        "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
+        "controlled_saturation": c.saturation_fraction().tolist(),
+    }
+
+
+def exp_ch5_scale_worst_case(quick: bool) -> Experiment:
+    e = Experiment("ch5_scale_worst_case", "Ch. 5 scale ship model, worst case (Fig. 5.2)")
+    cfg = ship_scale_model_config()
+    duration = 12.0 if quick else 60.0
+    op = OperatorProfile.hold(45 * DEG, 0.0)
+    e.runs = _ship_runs(cfg, "ship_scale_model", duration, op, _scale_motion_kwargs())
+    u, c = e.runs["uncontrolled"], e.runs["controlled"]
+    ex = "Fig. 5.2 scale model worst case"
+    e.rows += _scale_uncontrolled_rows(ex, u)
+    e.rows += [
         Row(
             ex,
             f"uncontrolled peak in-plane / out-of-plane, {duration:.0f} s (deg)",
@@ -565,20 +592,9 @@ def exp_ch5_scale_worst_case(quick: bool) -> Experiment:
             "-",
             _f((c.peak_deg("in", 0.5 * duration), c.peak_deg("out", 0.5 * duration))),
         ),
-        Row(
-            ex,
-            "controlled max luff / slew rate (deg/s); saturation (fraction)",
-            "-",
-            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3),
-        ),
+        _drive_effort_row(ex, c),
     ]
-    e.metrics = {
-        "uncontrolled_t70_s": u.first_time_above(70.0),
-        "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
-        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
-        "controlled_peak_rate_deg_s": np.degrees(c.peak_rate()).tolist(),
-        "controlled_saturation": c.saturation_fraction().tolist(),
-    }
+    e.metrics = _scale_metrics(u, c)
     return e
 
 
@@ -592,35 +608,14 @@ def exp_ch5_scale_slewing(quick: bool) -> Experiment:
     e.runs = _ship_runs(cfg, "ship_scale_model", duration, op, _scale_motion_kwargs())
     u, c = e.runs["uncontrolled"], e.runs["controlled"]
     ex = "Fig. 5.3 scale model slewing 90 deg / 8 s"
+    e.rows += _scale_uncontrolled_rows(ex, u)
     e.rows += [
-        Row(
-            ex,
-            "uncontrolled: time to reach 70 deg in-plane (s)",
-            "~10 (experiment stopped)",
-            _f(u.first_time_above(70.0), 1),
-        ),
-        Row(
-            ex,
-            "uncontrolled peak in-plane / out-of-plane in the first 10 s (deg)",
-            "~70 / -",
-            _f((u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)), 1),
-        ),
         Row(
             ex, "controlled peak in-plane / out-of-plane (deg)", "< 6 / < 6", _f((c.peak_deg("in"), c.peak_deg("out")))
         ),
-        Row(
-            ex,
-            "controlled max luff / slew rate (deg/s); saturation (fraction)",
-            "-",
-            _f(np.degrees(c.peak_rate()), 1) + "; " + _f(c.saturation_fraction(), 3),
-        ),
+        _drive_effort_row(ex, c),
     ]
-    e.metrics = {
-        "uncontrolled_t70_s": u.first_time_above(70.0),
-        "uncontrolled_peak_10s_deg": [u.peak_deg("in", t1=10.0), u.peak_deg("out", t1=10.0)],
-        "controlled_peak_deg": [c.peak_deg("in"), c.peak_deg("out")],
-        "controlled_saturation": c.saturation_fraction().tolist(),
-    }
+    e.metrics = _scale_metrics(u, c)
     return e
 
 
