@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -130,3 +131,31 @@ def test_a_residual_on_the_zero_policy_has_no_line_against_its_base():
     assert _residual_line([{**row, "entry": "filtered", "residual_base": "zero"}]) == []
     (line, _) = _residual_line([{**row, "entry": "mine", "residual_base": "lqr"}])
     assert "mine on lqr +0.500" in line
+
+
+def test_the_val_pool_tool_pools_a_candidates_rows_beside_the_references(board, tmp_path):
+    """tools/val_pool.py: a sweep's rows (kept outside the results folder) scored beside the committed
+    zero, DPF and tuned DPF as the leaderboard scores them; the same rows passed twice are refused."""
+    result, _, results_dir = board
+    rows = tmp_path / "sweep_eval"
+    rows.mkdir()
+    for seed in range(3):
+        for ext in ("json", "csv"):
+            shutil.copy2(results_dir / SUITE / f"mine-seed{seed}.{ext}", rows)
+    tool = Path(__file__).resolve().parents[1] / "tools" / "val_pool.py"
+    options = ["--results", str(results_dir), "--n-boot", "200"]
+    out = subprocess.run(
+        [sys.executable, str(tool), SUITE, str(rows), *options],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert out.returncode == 0, out.stderr
+    mine = next(r for r in result["rows"] if r["entry"] == "mine")
+    line = next(x for x in out.stdout.splitlines() if x.startswith("| mine |"))
+    assert line.startswith(f"| mine | 0 1 2 | {mine['iqm_score']:.3f} [")
+    assert {x.split(" | ")[0] for x in out.stdout.splitlines()[2:]} == {"| zero", "| dpf", "| dpf-tuned", "| mine"}
+    argv = [sys.executable, str(tool), SUITE, str(rows), str(rows), *options]
+    twice = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert twice.returncode != 0 and "two rows named mine-seed0" in twice.stderr

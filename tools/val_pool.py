@@ -1,0 +1,97 @@
+"""A candidate's seeds pooled on one suite beside the committed references and entries (issue 15).
+
+    python tools/val_pool.py SUITE ROWS [ROWS ...] [--entries ENTRY ...] [--results results/v1/eval]
+
+A sweep evaluates each selected model on the val suite (``<sweep out>/eval/<suite>/<label>-seed<N>.json``,
+or the copies under ``results/campaign/<entry>/seed<N>/``); the campaign's rules (results/campaign/PLAN.md)
+decide on those rows pooled over the seeds, against the committed rows of zero, DPF, tuned DPF and the
+entry the candidate must beat. This puts them in one scratch results folder (the rows are copied as
+they are: renaming one would change its checked CSV), builds the leaderboard there with the same checks
+and bootstrap as ``crane-rl leaderboard``, prints the suite's rows, and deletes the folder.
+
+ROWS: evaluation summaries (``.json``, their CSVs beside them) or folders searched for them; only
+those on SUITE are used. ``--entries``: committed entries (``results/v1/eval/SUITE/<entry>-seed<N>``)
+to put beside them; zero, DPF and tuned DPF are always there (the score's anchors).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+from crane_rl.evaluation.leaderboard import build_leaderboard
+
+REFERENCES = ("zero", "dpf", "dpf-tuned")
+
+
+def _summaries(paths: list[str], suite: str) -> list[Path]:
+    found = []
+    for path in map(Path, paths):
+        candidates = sorted(path.rglob("*.json")) if path.is_dir() else [path]
+        for p in candidates:
+            try:
+                data = json.loads(p.read_text())
+            except (OSError, ValueError) as exc:
+                raise SystemExit(f"{p}: not a readable evaluation summary ({exc})") from None
+            if (
+                isinstance(data, dict)
+                and data.get("format", "").startswith("crane-rl-eval/")
+                and data.get("suite") == suite
+            ):
+                found.append(p)
+    return found
+
+
+def _copy_run(summary: Path, into: Path) -> None:
+    """A summary and the CSV it names, under the summary's own file name (the run's name)."""
+    csv_name = json.loads(summary.read_text()).get("csv", summary.with_suffix(".csv").name)
+    if (into / summary.name).exists():
+        raise SystemExit(f"two rows named {summary.stem} (one is {summary}): pass each candidate's rows once")
+    shutil.copy2(summary, into / summary.name)
+    shutil.copy2(summary.parent / csv_name, into / csv_name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("suite")
+    p.add_argument("rows", nargs="+", help="evaluation summaries or folders holding them")
+    p.add_argument("--entries", nargs="*", default=[], help="committed entries to put beside them")
+    p.add_argument("--results", default="results/v1/eval", help="where the committed rows are")
+    p.add_argument("--n-boot", type=int, default=2000)
+    args = p.parse_args(argv)
+    committed = Path(args.results) / args.suite
+    rows = _summaries(args.rows, args.suite)
+    if not rows:
+        raise SystemExit(f"no evaluation summary on {args.suite} under {args.rows}")
+    with tempfile.TemporaryDirectory(prefix="val_pool_") as tmp:
+        scratch = Path(tmp) / "eval" / args.suite
+        scratch.mkdir(parents=True)
+        for name in REFERENCES:
+            _copy_run(committed / f"{name}.json", scratch)
+        for entry in args.entries:
+            seeds = sorted(committed.glob(f"{entry}-seed*.json"))
+            if not seeds:
+                raise SystemExit(f"no committed rows of {entry!r} in {committed}")
+            for summary in seeds:
+                _copy_run(summary, scratch)
+        for summary in rows:
+            _copy_run(summary, scratch)
+        board = build_leaderboard(Path(tmp) / "eval", out_dir=None, n_boot=args.n_boot, plots=False)
+    print(
+        "| entry | seeds | IQM score [95% CI] | IQM - tuned DPF [paired 95% CI] | failed | "
+        "median tracking (m) | sign changes / s |\n|---|---|---|---|---|---|---|"
+    )
+    for r in board["rows"]:
+        print(
+            f"| {r['entry']} | {r['seeds']} | {r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}] | "
+            f"{r['iqm_diff_vs_dpf_tuned']:+.3f} [{r['diff_tuned_ci_low']:+.3f}, {r['diff_tuned_ci_high']:+.3f}] | "
+            f"{r['n_failed']}/{r['n_episodes']} | {r['median_tracking_rms_m']:.3f} | {r['median_sign_changes_per_s']:.2f} |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
