@@ -35,11 +35,17 @@ def _land(cwd: Path, *args: str) -> subprocess.CompletedProcess:
 
 def test_a_candidate_keeps_its_weights_with_its_record_not_among_the_models(tmp_path):
     run = _run_folder(tmp_path)
+    rows = run.parents[2] / "eval" / "ship_v1_val"  # the sweep's val rows: this seed's, and another seed's
+    rows.mkdir(parents=True)
+    for name in ("ppo-seed3.json", "ppo-seed3.csv", "ppo-seed4.json", "ppo-seed4.csv"):
+        (rows / name).write_text(name)
     result = _land(tmp_path, str(run), "my-label", "--candidate")
     assert result.returncode == 0, result.stderr
     record = tmp_path / "results" / "campaign" / "my_entry" / "seed3"
     assert sorted(p.name for p in (record / "weights").iterdir()) == ["model.json", "normalization.json", "policy.pt"]
-    assert sorted(p.name for p in record.iterdir()) == ["config.yaml", "scores.csv", "selection.json", "weights"]
+    assert sorted(p.name for p in record.iterdir()) == [
+        "config.yaml", "ppo-seed3.csv", "ppo-seed3.json", "scores.csv", "selection.json", "weights"
+    ]  # fmt: skip
     assert not (tmp_path / "results" / "models").exists()
     assert not (tmp_path / "results" / "v1").exists()
 

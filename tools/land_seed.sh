@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Land one finished campaign seed (results/campaign/PLAN.md, "Running and resuming"): its weights-only
-# folder into results/models/, its run record into results/campaign/, then (unless --no-eval) its
+# folder into results/models/, its run record (with the sweep's val rows) into results/campaign/, then (unless --no-eval) its
 # evaluation on the crane's v1 test, ood and robust suites into results/v1/eval/.
 #
 #   bash tools/land_seed.sh RUN_SEED_DIR LABEL [--no-eval | --candidate]
@@ -35,6 +35,12 @@ mkdir -p "$models" "$record"
 cp "$run"/weights/* "$models/"
 cp "$run/scores.csv" "$run/config.yaml" "$record/"
 cp "$run/best/selection.json" "$record/"
+# the sweep's val rows of this seed (<out>/eval/<suite>/<algo>-seed<N>.json and its CSV), which its rule reads
+out="$(dirname "$(dirname "$(dirname "$run")")")"
+algo="$(basename "$(dirname "$(dirname "$run")")")"
+for row in "$out"/eval/*/"$algo-$seed".json; do
+  if [[ -f "$row" ]]; then cp "$row" "${row%.json}.csv" "$record/"; fi
+done
 echo "landed $run -> $models, $record"
 if [[ -z "$eval" ]]; then
   for split in test ood robust; do
