@@ -7,7 +7,8 @@ or the copies under ``results/campaign/<entry>/seed<N>/``); the campaign's rules
 decide on those rows pooled over the seeds, against the committed rows of zero, DPF, tuned DPF and the
 entry the candidate must beat. This puts them in one scratch results folder (the rows are copied as
 they are: renaming one would change its checked CSV), builds the leaderboard there with the same checks
-and bootstrap as ``crane-rl leaderboard``, prints the suite's rows, and deletes the folder.
+and bootstrap as ``crane-rl leaderboard``, prints the suite's rows (with each seed's own IQM), and deletes
+the folder.
 
 ROWS: evaluation summaries (``.json``, their CSVs beside them) or folders searched for them; only
 those on SUITE are used. ``--entries``: committed entries (``results/v1/eval/SUITE/<entry>-seed<N>``)
@@ -22,7 +23,10 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from crane_rl.evaluation.leaderboard import build_leaderboard
+from crane_rl.scoring import stats
 
 REFERENCES = ("zero", "dpf", "dpf-tuned")
 
@@ -81,12 +85,15 @@ def main(argv: list[str] | None = None) -> int:
             _copy_run(summary, scratch)
         board = build_leaderboard(Path(tmp) / "eval", out_dir=None, n_boot=args.n_boot, plots=False)
     print(
-        "| entry | seeds | IQM score [95% CI] | IQM - tuned DPF [paired 95% CI] | failed | "
-        "median tracking (m) | sign changes / s |\n|---|---|---|---|---|---|---|"
+        "| entry | seeds | IQM score [95% CI] | per seed | IQM - tuned DPF [paired 95% CI] | failed | "
+        "median tracking (m) | sign changes / s |\n|---|---|---|---|---|---|---|---|"
     )
     for r in board["rows"]:
+        per_seed = " / ".join(
+            f"{x:.3f}" for x in np.atleast_1d(stats.iqm(board["scores"][args.suite][r["entry"]], axis=1))
+        )
         print(
-            f"| {r['entry']} | {r['seeds']} | {r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}] | "
+            f"| {r['entry']} | {r['seeds']} | {r['iqm_score']:.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}] | {per_seed} | "
             f"{r['iqm_diff_vs_dpf_tuned']:+.3f} [{r['diff_tuned_ci_low']:+.3f}, {r['diff_tuned_ci_high']:+.3f}] | "
             f"{r['n_failed']}/{r['n_episodes']} | {r['median_tracking_rms_m']:.3f} | {r['median_sign_changes_per_s']:.2f} |"
         )
