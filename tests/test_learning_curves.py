@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from crane_rl.cli import main
-from crane_rl.reports.learning_curves import REFERENCE_STYLES, _entry, find_runs
+from crane_rl.reports.learning_curves import REFERENCE_STYLES, _entry, _entry_style, find_runs
 
 pytest.importorskip("stable_baselines3")
 
@@ -96,3 +96,9 @@ def test_curves_of_committed_campaign_records_beside_a_run_folder(tmp_path, caps
     assert table.loc[("tower_entry", "seed0"), "env_steps"] == 100
     assert table.loc[("ppo", "seed1"), "final_val_score"] == 0.5
     assert (out / "TowerCrane-v1.png").stat().st_size > 10_000
+
+
+def test_a_campaign_plots_entries_in_distinct_styles():
+    """Twelve ship entries once shared matplotlib's ten colours: the eleventh looked like the first."""
+    styles = [tuple(sorted(_entry_style(i).items())) for i in range(30)]
+    assert len(set(styles)) == 30

@@ -156,6 +156,12 @@ def _label(entry: str, config: dict, labelled: set[str]) -> str | None:
     return entry + (f" {json.dumps(config['env_kwargs'])}" if config.get("env_kwargs") else "")
 
 
+def _entry_style(index: int) -> dict:
+    """The line style of the ``index``-th entry: matplotlib's ten colours, then the same colours with
+    another marker, so that no two of up to thirty entries look alike (a campaign plot holds a dozen)."""
+    return {"color": f"C{index % 10}", "marker": ".x^"[index // 10 % 3]}
+
+
 def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
     """The v1-score curves of one env against env steps and wall-clock seconds."""
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
@@ -172,7 +178,7 @@ def _score_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
         label = _label(entry, config, labelled)
         score = [r.iqm_score for r in log]
         for ax, x in zip(axes, ([r.env_steps for r in log], [r.wall_s for r in log])):
-            ax.plot(x, score, color=f"C{entries.index(entry)}", marker=".", label=label)
+            ax.plot(x, score, label=label, **_entry_style(entries.index(entry)))
         best = max(log, key=lambda r: r.iqm_score)
         rows.append(
             {
@@ -225,7 +231,7 @@ def _return_figure(plt, env_id: str, run_dirs: list[Path], rows: list[dict]):
         entry, seed = _entry(run_dir), run_dir.parts[-1]
         config, commit = _run_info(run_dir)
         label = _label(entry, config, labelled)
-        ax.plot(timesteps, mean, color=f"C{entries.index(entry)}", marker=".", label=label)
+        ax.plot(timesteps, mean, label=label, **_entry_style(entries.index(entry)))
         rows.append(
             {
                 "env_id": env_id,
