@@ -66,6 +66,7 @@ def test_an_entry_lands_its_weights_among_the_models_by_crane(tmp_path):
         ("no_weights", "no weights/model.json"),
         ("unknown_crane", "cannot tell the crane"),
         ("unknown_option", "unknown option --eval-only"),
+        ("val_row_without_csv", "has no CSV beside it"),
     ],
 )
 def test_a_seed_that_cannot_land_is_refused_before_anything_is_copied(tmp_path, case, expected):
@@ -74,6 +75,9 @@ def test_a_seed_that_cannot_land_is_refused_before_anything_is_copied(tmp_path, 
     )
     if case == "no_weights":
         (run / "weights" / "model.json").unlink()
+    if case == "val_row_without_csv":  # a half-copied sweep eval folder
+        (run.parents[2] / "eval" / "ship_v1_val").mkdir(parents=True)
+        (run.parents[2] / "eval" / "ship_v1_val" / "ppo-seed3.json").write_text("{}")
     option = "--eval-only" if case == "unknown_option" else "--candidate"
     result = _land(tmp_path, str(run), "my-label", option)
     assert result.returncode == 2

@@ -159,3 +159,32 @@ def test_the_val_pool_tool_pools_a_candidates_rows_beside_the_references(board, 
     argv = [sys.executable, str(tool), SUITE, str(rows), str(rows), *options]
     twice = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert twice.returncode != 0 and "two rows named mine-seed0" in twice.stderr
+
+
+@pytest.mark.parametrize(
+    ("damage", "expected"),
+    [
+        ("csv_missing", "is missing"),  # a half-copied sweep eval folder
+        ("csv_outside", "is not a file name beside it"),  # a summary pointing its CSV elsewhere
+        ("csv_tampered", "refusing"),  # an edited score: the leaderboard's own checks refuse it
+    ],
+)
+def test_the_val_pool_tool_refuses_a_row_it_cannot_trust(board, tmp_path, damage, expected):
+    _, _, results_dir = board
+    rows = tmp_path / "sweep_eval"
+    rows.mkdir()
+    summary, csv = rows / "mine-seed0.json", rows / "mine-seed0.csv"
+    shutil.copy2(results_dir / SUITE / summary.name, summary)
+    shutil.copy2(results_dir / SUITE / csv.name, csv)
+    if damage == "csv_missing":
+        csv.unlink()
+    elif damage == "csv_outside":
+        summary.write_text(json.dumps({**json.loads(summary.read_text()), "csv": "../mine-seed0.csv"}))
+    else:
+        lines = csv.read_text().splitlines(keepends=True)
+        csv.write_text("".join(lines[:-1]))  # one episode fewer than the summary lists
+    tool = Path(__file__).resolve().parents[1] / "tools" / "val_pool.py"
+    argv = [sys.executable, str(tool), SUITE, str(rows), "--results", str(results_dir), "--n-boot", "50"]
+    out = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode != 0 and expected in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr

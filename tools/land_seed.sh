@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Land one finished campaign seed (results/campaign/PLAN.md, "Running and resuming"): its weights-only
-# folder into results/models/, its run record (with the sweep's val rows) into results/campaign/, then (unless --no-eval) its
-# evaluation on the crane's v1 test, ood and robust suites into results/v1/eval/.
+# folder into results/models/, its run record (with the sweep's val rows) into results/campaign/, then
+# (unless --no-eval) its evaluation on the crane's v1 test, ood and robust suites into results/v1/eval/.
 #
 #   bash tools/land_seed.sh RUN_SEED_DIR LABEL [--no-eval | --candidate]
 #   e.g. bash tools/land_seed.sh runs/campaign/tower_scratch_ppo/ppo/TowerCrane-v1/seed0 ppo-offset
@@ -12,12 +12,15 @@
 #
 # RUN_SEED_DIR is a sweep job's folder (it holds done.json once training and its export finished);
 # LABEL is the entry's name on the leaderboard. The crane and the entry folder are read from the
-# path (<out>/<algo>/<Env>-v1/seed<N>). Refuses an unfinished seed or one whose weights are missing.
+# path (<out>/<algo>/<Env>-v1/seed<N>). Refuses an unfinished seed, one whose weights are missing, or a
+# val row without its CSV.
 set -euo pipefail
 run="${1:?RUN_SEED_DIR}"; label="${2:?LABEL}"; eval="${3:-}"
 seed="$(basename "$run")"
 env_name="$(basename "$(dirname "$run")")"
-entry="$(basename "$(dirname "$(dirname "$(dirname "$run")")")")"
+algo="$(basename "$(dirname "$(dirname "$run")")")"
+out="$(dirname "$(dirname "$(dirname "$run")")")"  # the sweep's out folder, named after its entry
+entry="$(basename "$out")"
 case "$env_name" in
   TowerCrane-*) crane=tower ;;
   ShipCrane-*) crane=ship ;;
@@ -25,6 +28,13 @@ case "$env_name" in
 esac
 [[ -f "$run/done.json" ]] || { echo "land_seed: $run is not finished (no done.json)" >&2; exit 2; }
 [[ -f "$run/weights/model.json" ]] || { echo "land_seed: $run has no weights/model.json" >&2; exit 2; }
+# the sweep's val rows of this seed (<out>/eval/<suite>/<algo>-seed<N>.json and its CSV), which its rule reads
+rows=()
+for row in "$out"/eval/*/"$algo-$seed".json; do
+  [[ -f "$row" ]] || continue
+  [[ -f "${row%.json}.csv" ]] || { echo "land_seed: $row has no CSV beside it" >&2; exit 2; }
+  rows+=("$row" "${row%.json}.csv")
+done
 record="results/campaign/$entry/$seed"
 case "$eval" in
   --candidate) models="$record/weights" ;;
@@ -35,12 +45,7 @@ mkdir -p "$models" "$record"
 cp "$run"/weights/* "$models/"
 cp "$run/scores.csv" "$run/config.yaml" "$record/"
 cp "$run/best/selection.json" "$record/"
-# the sweep's val rows of this seed (<out>/eval/<suite>/<algo>-seed<N>.json and its CSV), which its rule reads
-out="$(dirname "$(dirname "$(dirname "$run")")")"
-algo="$(basename "$(dirname "$(dirname "$run")")")"
-for row in "$out"/eval/*/"$algo-$seed".json; do
-  if [[ -f "$row" ]]; then cp "$row" "${row%.json}.csv" "$record/"; fi
-done
+if ((${#rows[@]})); then cp "${rows[@]}" "$record/"; fi
 echo "landed $run -> $models, $record"
 if [[ -z "$eval" ]]; then
   for split in test ood robust; do

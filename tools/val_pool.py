@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from crane_rl.evaluation.leaderboard import build_leaderboard
+from crane_rl.evaluation.leaderboard import LeaderboardError, build_leaderboard
 from crane_rl.scoring import stats
 
 REFERENCES = ("zero", "dpf", "dpf-tuned")
@@ -50,8 +50,17 @@ def _summaries(paths: list[str], suite: str) -> list[Path]:
 
 
 def _copy_run(summary: Path, into: Path) -> None:
-    """A summary and the CSV it names, under the summary's own file name (the run's name)."""
-    csv_name = json.loads(summary.read_text()).get("csv", summary.with_suffix(".csv").name)
+    """A summary and the CSV it names, under the summary's own file name (the run's name). A missing file
+    or a CSV name that leaves the summary's folder is refused by name; the rows' contents are the
+    leaderboard's to check."""
+    try:
+        csv_name = json.loads(summary.read_text()).get("csv", summary.with_suffix(".csv").name)
+    except (OSError, ValueError, AttributeError) as exc:
+        raise SystemExit(f"{summary}: not a readable evaluation summary ({exc})") from None
+    if not isinstance(csv_name, str) or Path(csv_name).name != csv_name:
+        raise SystemExit(f"{summary}: its 'csv' entry {csv_name!r} is not a file name beside it")
+    if not (summary.parent / csv_name).is_file():
+        raise SystemExit(f"{summary}: the CSV it names, {summary.parent / csv_name}, is missing")
     if (into / summary.name).exists():
         raise SystemExit(f"two rows named {summary.stem} (one is {summary}): pass each candidate's rows once")
     shutil.copy2(summary, into / summary.name)
@@ -83,7 +92,10 @@ def main(argv: list[str] | None = None) -> int:
                 _copy_run(summary, scratch)
         for summary in rows:
             _copy_run(summary, scratch)
-        board = build_leaderboard(Path(tmp) / "eval", out_dir=None, n_boot=args.n_boot, plots=False)
+        try:
+            board = build_leaderboard(Path(tmp) / "eval", out_dir=None, n_boot=args.n_boot, plots=False)
+        except LeaderboardError as exc:  # a row the leaderboard would refuse (tampered, partial, stale)
+            raise SystemExit(f"val_pool: {exc}") from None
     print(
         "| entry | seeds | IQM score [95% CI] | per seed | IQM - tuned DPF [paired 95% CI] | failed | "
         "median tracking (m) | sign changes / s |\n|---|---|---|---|---|---|---|---|"
