@@ -28,6 +28,7 @@ __all__ = [
     "algo_class",
     "load_hyperparams",
     "parse_params",
+    "parse_policy_kwargs",
     "resolve_hyperparams",
     "validate_hyperparams",
 ]
@@ -231,6 +232,16 @@ class LinearSchedule:
         return f"lin_{self.initial}"
 
 
+def parse_policy_kwargs(value) -> dict:
+    """An entry's ``policy_kwargs`` as a mapping: rl-zoo3's ``"dict(...)"`` text evaluated safely, None as {}."""
+    if value is None:
+        return {}
+    parsed = _safe_eval(value) if isinstance(value, str) else value
+    if not isinstance(parsed, dict):
+        raise ValueError(f"policy_kwargs must be a mapping or dict(...), got {value!r}")
+    return parsed
+
+
 def _schedule(value):
     if isinstance(value, str):
         if value.startswith("lin_"):
@@ -270,7 +281,7 @@ def resolve_hyperparams(algo: str, hp: dict) -> Resolved:
         if "gamma" in hp:
             vec_kwargs.setdefault("gamma", hp["gamma"])
     if isinstance(hp.get("policy_kwargs"), str):
-        hp["policy_kwargs"] = _safe_eval(hp["policy_kwargs"])
+        hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
         if key in hp:
             hp[key] = _schedule(hp[key])

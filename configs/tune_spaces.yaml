@@ -2,13 +2,17 @@
 # algorithm. A key is an SB3 hyperparameter of the algorithm (as in configs/hyperparams/<algo>.yaml)
 # or one of
 #   net_arch        the hidden layers (policy_kwargs' net_arch); choices: label -> layers
-#   log_std_init    the Gaussian policy's initial log standard deviation (policy_kwargs)
+#   log_std_init    the Gaussian policy's initial log standard deviation (policy_kwargs); SAC reads it
+#                   only with use_sde (its actor computes the log std otherwise), so a SAC space without
+#                   use_sde may not sample it
 #   residual_scale  TrainConfig.residual_scale: sampled in residual studies without --residual-scale
 # and its value the distribution:
 #   {type: float, low: L, high: H}        optional log: true, step: S (not with log)
 #   {type: int, low: L, high: H}          optional log: true, step: S
 #   {type: categorical, choices: [a, b]}  or choices: {label: value, ...} (the trial records the label)
-# A hyperparameter that is not sampled keeps the packaged entry's value. PPO's batch_size is fitted
+# A hyperparameter that is not sampled keeps the packaged entry's value. A fresh study's first trial is
+# the packaged entry itself where the space can give all its values (so a study shows whether tuning
+# beat the recipe it started from). PPO's batch_size is fitted
 # to the rollout: the largest divisor of n_steps * n_envs not above the sampled value (no truncated
 # mini-batch); each trial records the entry it trained with. Changing a section changes the study:
 # a study created with other spaces is refused (choose another --study-name).
@@ -41,6 +45,5 @@ sac:
   gamma: {type: categorical, choices: [0.98, 0.99, 0.995, 0.999]}
   train_freq: {type: categorical, choices: [4, 8, 16]}
   gradient_steps: {type: categorical, choices: [1, 2, 4]}
-  log_std_init: {type: float, low: -4.0, high: 1.0}
-  net_arch: {type: categorical, choices: {small: [64, 64], medium: [256, 256]}}
+  net_arch: {type: categorical, choices: {64x64: [64, 64], 128x128: [128, 128], 256x256: [256, 256]}}
   residual_scale: {type: float, low: 0.1, high: 1.0}

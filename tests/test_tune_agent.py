@@ -31,6 +31,7 @@ from crane_rl.evaluation.tune import (  # noqa: E402
     study_settings,
 )
 from crane_rl.evaluation.tune import objective as tune_objective  # noqa: E402
+from crane_rl.evaluation.tune.spaces import base_params  # noqa: E402
 from crane_rl.evaluation.tune.study import make_pruner  # noqa: E402
 
 TOWER = "crane_rl/TowerCrane-v1"
@@ -122,6 +123,8 @@ def _load(out: Path, name: str = "ppo-residual-TowerCrane-v1"):
 def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(tmp_path, fake_ray, capsys):
     out = tmp_path / "study"
     assert cli_main(_argv(tmp_path, 2)) == 0
+    not_enqueued = "the base entry is not enqueued as a trial: the base entry leaves learning_rate at SB3's default"
+    assert not_enqueued in capsys.readouterr().out
     study = _load(out)
     assert [t.state for t in study.trials] == [STATES.COMPLETE] * 2
     for t in study.trials:
@@ -317,3 +320,83 @@ def test_ray_backend_connects_to_a_real_ray_only_when_installed(tmp_path, capsys
     pytest.importorskip("ray")
     assert cli_main(_argv(tmp_path, 1, "--backend", "ray", "--address", "127.0.0.1:1", "--connect-timeout", "2")) == 2
     assert "cannot connect to Ray at '127.0.0.1:1'" in capsys.readouterr().err
+
+
+def test_a_fresh_study_starts_from_its_base_entry(tmp_path, capsys):
+    """Trial 0 of a fresh study is the base entry (its hyperparameters exactly), so the trials table says
+    whether tuning beat the recipe it started from; a resumed study samples the rest."""
+    hp = {TOWER: {**HP[TOWER], "learning_rate": 3.0e-4, "policy_kwargs": "dict(net_arch=[16, 16], log_std_init=-1.0)"}}
+    (tmp_path / "hp.yaml").write_text(yaml.safe_dump(hp))
+    (tmp_path / "space.yaml").write_text(yaml.safe_dump(SPACE))
+    settings = study_settings(
+        "ppo",
+        TOWER,
+        residual=True,
+        timesteps=128,
+        n_envs=4,
+        eval_freq=64,
+        eval_episodes=2,
+        env_kwargs=SHORT,
+        hyperparams=tmp_path / "hp.yaml",
+        spaces=tmp_path / "space.yaml",
+    )
+    out = tmp_path / "study"
+    assert run_tune(settings, trials=1, out=out).exit_code == 0
+    assert "trial 0 is the base entry" in capsys.readouterr().out
+    base = _load(out).trials[0]
+    assert base.params == {
+        "learning_rate": 3.0e-4,
+        "n_epochs": 1,
+        "batch_size": 64,
+        "net_arch": "small",
+        "log_std_init": -1.0,
+        "residual_scale": 0.5,
+    }
+    assert base.user_attrs["enqueued"] == "base entry"
+    trained = yaml.safe_load((out / "trials" / "0" / "hyperparams.yaml").read_text())[TOWER]
+    assert trained == {**hp[TOWER], "n_timesteps": 128, "policy_kwargs": "dict(net_arch=[16, 16], log_std_init=-1.0)"}
+    assert yaml.safe_load((out / "trials" / "0" / "config.yaml").read_text())["residual"]["scale"] == 0.5
+    assert run_tune(settings, trials=2, out=out).exit_code == 0  # resumed: nothing enqueued again
+    assert "base entry" not in capsys.readouterr().out
+    assert "enqueued" not in _load(out).trials[1].user_attrs
+
+
+@pytest.mark.parametrize(
+    "base, space, why",
+    [
+        ({}, {"gamma": {"type": "float", "low": 0.9, "high": 0.99, "log": False, "step": None}}, "leaves gamma"),
+        (
+            {"gamma": 0.999},
+            {"gamma": {"type": "float", "low": 0.9, "high": 0.99, "log": False, "step": None}},
+            "gamma 0.999 is not in the space",
+        ),
+        (
+            {"learning_rate": "lin_3e-4"},
+            {"learning_rate": {"type": "float", "low": 1e-5, "high": 1e-3, "log": True, "step": None}},
+            "learning_rate 'lin_3e-4' is not in the space",
+        ),
+        (
+            {"n_epochs": 3},
+            {"n_epochs": {"type": "int", "low": 2, "high": 10, "log": False, "step": 2}},
+            "n_epochs 3 is not in the space",
+        ),
+        (
+            {"policy_kwargs": "dict(net_arch=[32])"},
+            {"net_arch": {"type": "categorical", "choices": {"small": [16, 16]}}},
+            "net_arch [32] is not in the space",
+        ),
+    ],
+)
+def test_a_base_entry_the_space_cannot_give_is_not_enqueued(base, space, why):
+    params, reason = base_params({"base_hyperparams": base, "space": space})
+    assert params is None and why in reason
+
+
+def test_a_sac_space_sampling_log_std_init_without_use_sde_is_refused(tmp_path):
+    """SB3's SAC actor ignores log_std_init unless use_sde: such a key would be a dimension that changes nothing."""
+    (tmp_path / "space.yaml").write_text(
+        yaml.safe_dump({"sac": {"log_std_init": {"type": "float", "low": -3, "high": 0}}})
+    )
+    with pytest.raises(ValueError, match="SB3's SAC reads it only with use_sde"):
+        study_settings("sac", TOWER, env_kwargs=SHORT, spaces=tmp_path / "space.yaml")
+    assert "log_std_init" not in study_settings("sac", TOWER, env_kwargs=SHORT)["space"]  # the packaged space

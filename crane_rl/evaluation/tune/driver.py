@@ -11,6 +11,7 @@ from pathlib import Path
 from crane_rl.evaluation.sweep.backends import BACKENDS
 from crane_rl.evaluation.tune.objective import TRIALS
 from crane_rl.evaluation.tune.outputs import export_study
+from crane_rl.evaluation.tune.spaces import base_params
 from crane_rl.evaluation.tune.study import absolute_url, default_study_name, display_url, open_study, trial_counts
 from crane_rl.evaluation.tune.workers import run_pool, run_ray, run_worker
 
@@ -34,6 +35,16 @@ class TuneResult:
     @property
     def exit_code(self) -> int:
         return 0 if self.counts.get("finished", 0) >= self.target and not self.errors else 1
+
+
+def _enqueue_base(study, settings: dict, name: str) -> None:
+    """A fresh study's first trial is its base entry, where the space can give every one of its values."""
+    params, why_not = base_params(settings)
+    if params is None:
+        print(f"crane-rl tune {name}: the base entry is not enqueued as a trial: {why_not}", flush=True)
+        return
+    study.enqueue_trial(params, user_attrs={"enqueued": "base entry"}, skip_if_exists=True)
+    print(f"crane-rl tune {name}: trial 0 is the base entry ({params})", flush=True)
 
 
 def run_tune(
@@ -99,6 +110,8 @@ def run_tune(
             f"{workers} {backend} worker(s) -> {out}",
             flush=True,
         )
+        if not study.trials:
+            _enqueue_base(study, settings, name)
         spec = {
             "settings": settings,
             "storage": url,

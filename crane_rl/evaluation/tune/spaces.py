@@ -3,7 +3,8 @@
 Every key, distribution and value a space can give is checked when the file is read (errors name the
 file, the algorithm and the key), so a bad space fails before any trial; a trial's entry is the base
 entry with the sampled values (``net_arch`` and ``log_std_init`` merged into ``policy_kwargs``, PPO's
-``batch_size`` fitted to the rollout), validated again.
+``batch_size`` fitted to the rollout), validated again. ``base_params`` gives the base entry as a trial's
+parameters, so a fresh study can start from the recipe it is tuning (the study's first trial).
 """
 
 from __future__ import annotations
@@ -18,12 +19,13 @@ from pathlib import Path
 from crane_rl.baselines.hyperparams import (
     ALGOS,
     ZOO_KEYS_UNSUPPORTED,
+    parse_policy_kwargs,
     valid_hyperparam_keys,
     validate_hyperparams,
 )
 from crane_rl.util.checks import parse_yaml
 
-__all__ = ["fit_batch_size", "load_spaces", "merge_policy_kwargs", "spaces_source", "trial_hyperparams"]
+__all__ = ["base_params", "fit_batch_size", "load_spaces", "merge_policy_kwargs", "spaces_source", "trial_hyperparams"]
 
 #: space keys that are not SB3 arguments: (where they go, what they are)
 SPECIAL_KEYS = {
@@ -234,3 +236,43 @@ def trial_hyperparams(trial, settings: dict) -> tuple[dict, float | None]:
         hp["batch_size"] = fit_batch_size(hp)
     validate_hyperparams(settings["algo"], hp, where=f"trial {trial.number}")
     return hp, scale
+
+
+def base_params(settings: dict) -> tuple[dict | None, str]:
+    """The base entry as the space's parameters (a labelled choice by its label), or (None, why not): a
+    key the entry leaves at SB3's default, or whose value the space cannot give.
+
+    Enqueued as a fresh study's first trial, it measures the recipe being tuned under the study's own
+    objective (budget, seed, validation), so the trials table says whether tuning beat it."""
+    base = settings["base_hyperparams"]
+    policy = parse_policy_kwargs(base.get("policy_kwargs"))
+    params = {}
+    for key, entry in settings["space"].items():
+        if key == "residual_scale":
+            value = 0.5  # TrainConfig's default, what a residual entry without --residual-scale trains with
+        elif key in POLICY_KWARGS_KEYS:
+            value = policy.get(key)
+        else:
+            value = base.get(key)
+        if value is None:
+            return None, f"the base entry leaves {key} at SB3's default"
+        param = _as_param(entry, value)
+        if param is None:
+            return None, f"the base entry's {key} {value!r} is not in the space"
+        params[key] = param
+    return params, ""
+
+
+def _as_param(entry: dict, value):
+    """``value`` as the parameter ``entry`` would record, or None where the distribution cannot give it."""
+    if entry["type"] == "categorical":
+        choices = entry["choices"]
+        labelled = choices.items() if isinstance(choices, dict) else ((c, c) for c in choices)
+        return next((label for label, choice in labelled if choice == value), None)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None  # a schedule ("lin_3e-4") or text: not a point of the range
+    if entry["type"] == "int" and value != int(value):
+        return None
+    inside = entry["low"] <= value <= entry["high"]
+    on_grid = entry["step"] is None or math.isclose((value - entry["low"]) / entry["step"] % 1, 0, abs_tol=1e-9)
+    return (int(value) if entry["type"] == "int" else float(value)) if inside and on_grid else None

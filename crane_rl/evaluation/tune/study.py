@@ -96,6 +96,12 @@ def study_settings(
     if algo not in all_spaces:
         raise ValueError(f"{spaces_source(spaces)}: no search space for {algo} (sections: {sorted(all_spaces)})")
     space = dict(all_spaces[algo])
+    if algo == "sac" and "log_std_init" in space and not (base.get("use_sde") or "use_sde" in space):
+        raise ValueError(
+            f"{spaces_source(spaces)} [sac]: log_std_init is sampled, but SB3's SAC reads it only with use_sde "
+            "(otherwise its actor computes the log std from the state), so every value trains the same "
+            "policy; remove the key or set use_sde: true in the entry"
+        )
     scale = residual_scale
     if residual and scale is None and "residual_scale" not in space:
         scale = 0.5
