@@ -10,9 +10,9 @@
 #   {type: float, low: L, high: H}        optional log: true, step: S (not with log)
 #   {type: int, low: L, high: H}          optional log: true, step: S
 #   {type: categorical, choices: [a, b]}  or choices: {label: value, ...} (the trial records the label)
-# A hyperparameter that is not sampled keeps the packaged entry's value. A fresh study's first trial is
-# the packaged entry itself where the space can give all its values (so a study shows whether tuning
-# beat the recipe it started from). PPO's batch_size is fitted
+# A hyperparameter that is not sampled keeps the base entry's value (the packaged one, or --hyperparams').
+# A fresh study's first trial is the base entry itself where the space can give all its values (so a
+# study shows whether tuning beat the recipe it started from). PPO's batch_size is fitted
 # to the rollout: the largest divisor of n_steps * n_envs not above the sampled value (no truncated
 # mini-batch); each trial records the entry it trained with. Changing a section changes the study:
 # a study created with other spaces is refused (choose another --study-name).

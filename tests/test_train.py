@@ -14,7 +14,12 @@ pytest.importorskip("stable_baselines3")
 
 import crane_rl  # noqa: E402,F401
 from crane_rl.baselines import TrainConfig, load_trained, make_policy, train  # noqa: E402
-from crane_rl.baselines.hyperparams import ALGOS, load_hyperparams, resolve_hyperparams  # noqa: E402
+from crane_rl.baselines.hyperparams import (  # noqa: E402
+    ALGOS,
+    load_hyperparams,
+    parse_policy_kwargs,
+    resolve_hyperparams,
+)
 from crane_rl.baselines.residual import ResidualActionWrapper, ResidualPolicy, zero_init_residual  # noqa: E402
 from crane_rl.baselines.runfiles import latest_checkpoint  # noqa: E402
 from crane_rl.baselines.safe_model import load_weights  # noqa: E402
@@ -319,6 +324,18 @@ def test_packaged_hyperparams_cover_every_env(algo):
         assert res.policy == "MlpPolicy" and res.normalize["norm_obs"] is True
         assert res.n_timesteps >= 10_000
         assert isinstance(res.model_kwargs["policy_kwargs"]["net_arch"], list)
+
+
+def test_policy_kwargs_are_read_as_a_mapping_from_text_or_refused():
+    assert parse_policy_kwargs(None) == {} and parse_policy_kwargs({"net_arch": [8]}) == {"net_arch": [8]}
+    assert parse_policy_kwargs("dict(net_arch=[64, 64], log_std_init=-2.0)") == {
+        "net_arch": [64, 64],
+        "log_std_init": -2.0,
+    }
+    with pytest.raises(ValueError, match="policy_kwargs must be a mapping"):
+        parse_policy_kwargs("[64, 64]")
+    with pytest.raises(ValueError, match="only literals, dict"):
+        parse_policy_kwargs("dict(net_arch=open('x'))")
 
 
 def test_train_config_api_runs_ppo_and_resume_continues(tmp_path):

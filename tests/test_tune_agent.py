@@ -123,7 +123,7 @@ def _load(out: Path, name: str = "ppo-residual-TowerCrane-v1"):
 def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(tmp_path, fake_ray, capsys):
     out = tmp_path / "study"
     assert cli_main(_argv(tmp_path, 2)) == 0
-    not_enqueued = "the base entry is not enqueued as a trial: the base entry leaves learning_rate at SB3's default"
+    not_enqueued = "the base entry is not enqueued as a trial: the base entry does not set log_std_init"
     assert not_enqueued in capsys.readouterr().out
     study = _load(out)
     assert [t.state for t in study.trials] == [STATES.COMPLETE] * 2
@@ -342,7 +342,7 @@ def test_a_fresh_study_starts_from_its_base_entry(tmp_path, capsys):
     )
     out = tmp_path / "study"
     assert run_tune(settings, trials=1, out=out).exit_code == 0
-    assert "trial 0 is the base entry" in capsys.readouterr().out
+    assert "the first trial is the base entry" in capsys.readouterr().out
     base = _load(out).trials[0]
     assert base.params == {
         "learning_rate": 3.0e-4,
@@ -364,7 +364,8 @@ def test_a_fresh_study_starts_from_its_base_entry(tmp_path, capsys):
 @pytest.mark.parametrize(
     "base, space, why",
     [
-        ({}, {"gamma": {"type": "float", "low": 0.9, "high": 0.99, "log": False, "step": None}}, "leaves gamma"),
+        ({}, {"net_arch": {"type": "categorical", "choices": {"small": [16, 16]}}}, "does not set net_arch"),
+        ({}, {"n_epochs": {"type": "int", "low": 1, "high": 5, "log": False, "step": None}}, "n_epochs 10 is not"),
         (
             {"gamma": 0.999},
             {"gamma": {"type": "float", "low": 0.9, "high": 0.99, "log": False, "step": None}},
@@ -388,8 +389,27 @@ def test_a_fresh_study_starts_from_its_base_entry(tmp_path, capsys):
     ],
 )
 def test_a_base_entry_the_space_cannot_give_is_not_enqueued(base, space, why):
-    params, reason = base_params({"base_hyperparams": base, "space": space})
-    assert params is None and why in reason
+    params, reason = base_params({"algo": "ppo", "n_envs": 1, "base_hyperparams": base, "space": space})
+    assert params is None and why in reason  # an unset n_epochs is SB3's default, 10
+
+
+def test_a_base_entry_on_a_stepped_grid_or_unset_at_a_default_in_the_space_is_enqueued():
+    space = {
+        "clip_range": {"type": "float", "low": 0.1, "high": 1.0, "log": False, "step": 0.1},
+        "gae_lambda": {"type": "float", "low": 0.9, "high": 0.99, "log": False, "step": 0.01},
+        "n_epochs": {"type": "int", "low": 1, "high": 10, "log": False, "step": None},
+    }
+    settings = {"algo": "ppo", "n_envs": 1, "base_hyperparams": {"clip_range": 0.3, "gae_lambda": 0.97}, "space": space}
+    assert base_params(settings) == ({"clip_range": 0.3, "gae_lambda": 0.97, "n_epochs": 10}, "")
+
+
+def test_a_ppo_base_whose_batch_the_study_would_refit_is_not_enqueued():
+    """64 steps x 3 envs cannot hold whole mini-batches of 128: the trial would train with 96, not the entry."""
+    base = {"n_steps": 64, "batch_size": 128}
+    space = {"n_steps": {"type": "categorical", "choices": [64, 128]}}
+    params, reason = base_params({"algo": "ppo", "n_envs": 3, "base_hyperparams": base, "space": space})
+    assert params is None and "batch_size 128 would be refitted to 96 for 3 envs" in reason
+    assert base_params({"algo": "ppo", "n_envs": 4, "base_hyperparams": base, "space": space})[0] == {"n_steps": 64}
 
 
 def test_a_sac_space_sampling_log_std_init_without_use_sde_is_refused(tmp_path):
@@ -399,4 +419,10 @@ def test_a_sac_space_sampling_log_std_init_without_use_sde_is_refused(tmp_path):
     )
     with pytest.raises(ValueError, match="SB3's SAC reads it only with use_sde"):
         study_settings("sac", TOWER, env_kwargs=SHORT, spaces=tmp_path / "space.yaml")
+    sde = {TOWER: {**load_hyperparams("sac", TOWER), "use_sde": True}}
+    (tmp_path / "sde.yaml").write_text(yaml.safe_dump(sde))
+    settings = study_settings(
+        "sac", TOWER, env_kwargs=SHORT, spaces=tmp_path / "space.yaml", hyperparams=tmp_path / "sde.yaml"
+    )
+    assert "log_std_init" in settings["space"]  # with use_sde it is a real dimension
     assert "log_std_init" not in study_settings("sac", TOWER, env_kwargs=SHORT)["space"]  # the packaged space

@@ -25,7 +25,10 @@ Pruning: every validation after the start is reported to the trial (``trial.repo
 MedianPruner (no pruning before ``--pruner-startup`` trials finished, nor before
 ``--pruner-warmup-evals`` x ``--eval-freq`` env steps of a trial) stops a trial whose best score so
 far is below the median of the earlier trials' scores at the same step (``optuna.TrialPruned``, raised from ``train``'s ``on_score`` hook).
-The sampler is TPE, seeded by ``--seed`` (also every trial's training seed).
+The sampler is TPE, seeded by ``--seed`` (also every trial's training seed). A fresh study's first
+trial is its base entry, enqueued (``spaces.base_params``) where the space can give every one of its
+values, so the study measures the recipe it tunes under its own objective; otherwise the command names
+the value it cannot give.
 
 Search spaces: ``configs/tune_spaces.yaml`` (packaged as ``crane_rl.configs``; ``--spaces FILE`` for
 another), one section per algorithm; its header explains the format. Keys not sampled keep the

@@ -44,7 +44,7 @@ def _enqueue_base(study, settings: dict, name: str) -> None:
         print(f"crane-rl tune {name}: the base entry is not enqueued as a trial: {why_not}", flush=True)
         return
     study.enqueue_trial(params, user_attrs={"enqueued": "base entry"}, skip_if_exists=True)
-    print(f"crane-rl tune {name}: trial 0 is the base entry ({params})", flush=True)
+    print(f"crane-rl tune {name}: the first trial is the base entry ({params})", flush=True)
 
 
 def run_tune(

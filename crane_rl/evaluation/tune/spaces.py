@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import inspect
 import math
 import os
 from importlib.resources import files
@@ -19,10 +20,12 @@ from pathlib import Path
 from crane_rl.baselines.hyperparams import (
     ALGOS,
     ZOO_KEYS_UNSUPPORTED,
+    algo_class,
     parse_policy_kwargs,
     valid_hyperparam_keys,
     validate_hyperparams,
 )
+from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.util.checks import parse_yaml
 
 __all__ = ["base_params", "fit_batch_size", "load_spaces", "merge_policy_kwargs", "spaces_source", "trial_hyperparams"]
@@ -240,27 +243,46 @@ def trial_hyperparams(trial, settings: dict) -> tuple[dict, float | None]:
 
 def base_params(settings: dict) -> tuple[dict | None, str]:
     """The base entry as the space's parameters (a labelled choice by its label), or (None, why not): a
-    key the entry leaves at SB3's default, or whose value the space cannot give.
+    key whose value the space cannot give (a key the entry does not set counts as SB3's default; a
+    ``policy_kwargs`` key it does not set cannot be enqueued), or, for PPO, a ``batch_size`` the trial
+    would refit to the study's rollout.
 
     Enqueued as a fresh study's first trial, it measures the recipe being tuned under the study's own
-    objective (budget, seed, validation), so the trials table says whether tuning beat it."""
+    objective (budget, n_envs, seed, validation), so the trials table says whether tuning beat it."""
     base = settings["base_hyperparams"]
-    policy = parse_policy_kwargs(base.get("policy_kwargs"))
+    try:
+        policy = parse_policy_kwargs(base.get("policy_kwargs"))
+    except ValueError as exc:
+        return None, f"its policy_kwargs cannot be read ({exc})"
+    defaults = _constructor_defaults(settings["algo"])
     params = {}
     for key, entry in settings["space"].items():
         if key == "residual_scale":
-            value = 0.5  # TrainConfig's default, what a residual entry without --residual-scale trains with
+            value = TrainConfig.__dataclass_fields__["residual_scale"].default  # what --residual trains with
         elif key in POLICY_KWARGS_KEYS:
             value = policy.get(key)
         else:
-            value = base.get(key)
+            value = base.get(key, defaults.get(key))
         if value is None:
-            return None, f"the base entry leaves {key} at SB3's default"
+            return None, f"the base entry does not set {key}"
         param = _as_param(entry, value)
         if param is None:
             return None, f"the base entry's {key} {value!r} is not in the space"
         params[key] = param
+    if settings["algo"] == "ppo" and "batch_size" in base:
+        fitted = fit_batch_size({**base, "n_envs": settings["n_envs"]})
+        if fitted != base["batch_size"]:
+            return (
+                None,
+                f"its batch_size {base['batch_size']} would be refitted to {fitted} for {settings['n_envs']} envs",
+            )
     return params, ""
+
+
+def _constructor_defaults(algo: str) -> dict:
+    """The SB3 constructor's defaults, what an entry that does not set a key trains with."""
+    signature = inspect.signature(algo_class(algo).__init__)
+    return {k: p.default for k, p in signature.parameters.items() if p.default is not inspect.Parameter.empty}
 
 
 def _as_param(entry: dict, value):
@@ -268,11 +290,14 @@ def _as_param(entry: dict, value):
     if entry["type"] == "categorical":
         choices = entry["choices"]
         labelled = choices.items() if isinstance(choices, dict) else ((c, c) for c in choices)
-        return next((label for label, choice in labelled if choice == value), None)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        same = (label for label, c in labelled if type(c) is type(value) and c == value)  # True is not 1
+        return next(same, None)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         return None  # a schedule ("lin_3e-4") or text: not a point of the range
     if entry["type"] == "int" and value != int(value):
         return None
     inside = entry["low"] <= value <= entry["high"]
-    on_grid = entry["step"] is None or math.isclose((value - entry["low"]) / entry["step"] % 1, 0, abs_tol=1e-9)
-    return (int(value) if entry["type"] == "int" else float(value)) if inside and on_grid else None
+    if entry["step"] is not None:
+        k = (value - entry["low"]) / entry["step"]
+        inside = inside and abs(k - round(k)) < 1e-8  # Optuna's own rule for a stepped distribution
+    return (int(value) if entry["type"] == "int" else float(value)) if inside else None

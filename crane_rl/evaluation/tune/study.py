@@ -209,7 +209,9 @@ def _first_line(exc: BaseException) -> str:
 def make_sampler(settings: dict, worker: int, n_trials: int):
     """A worker's TPE sampler (constant liar), seeded from ``--seed``, its index and the trial count."""
     optuna = import_optuna()
-    seed = (int(settings["seed"]) + 100_000 * worker + n_trials) % 2**32  # a fresh study, one worker: --seed
+    seed = (
+        int(settings["seed"]) + 100_000 * worker + n_trials
+    ) % 2**32  # the study's trial count includes an enqueued base trial
     return optuna.samplers.TPESampler(seed=seed, constant_liar=True)
 
 
