@@ -62,9 +62,9 @@ SPACE = {
 STATES = optuna.trial.TrialState
 
 
-def _inputs(tmp_path: Path, space: dict | None = None) -> tuple[Path, Path]:
+def _inputs(tmp_path: Path, space: dict | None = None, hyperparams: dict | None = None) -> tuple[Path, Path]:
     hp, spaces = tmp_path / "hp.yaml", tmp_path / "space.yaml"
-    hp.write_text(yaml.safe_dump(HP))
+    hp.write_text(yaml.safe_dump(hyperparams or HP))
     spaces.write_text(yaml.safe_dump(space or SPACE))
     return hp, spaces
 
@@ -100,8 +100,8 @@ def _argv(tmp_path: Path, trials: int, *extra: str, timesteps: int = 128) -> lis
     ]
 
 
-def _settings(tmp_path: Path) -> dict:
-    hp, spaces = _inputs(tmp_path)
+def _settings(tmp_path: Path, hyperparams: dict | None = None) -> dict:
+    hp, spaces = _inputs(tmp_path, hyperparams=hyperparams)
     return study_settings(
         "ppo",
         TOWER,
@@ -326,20 +326,7 @@ def test_a_fresh_study_starts_from_its_base_entry(tmp_path, capsys):
     """Trial 0 of a fresh study is the base entry (its hyperparameters exactly), so the trials table says
     whether tuning beat the recipe it started from; a resumed study samples the rest."""
     hp = {TOWER: {**HP[TOWER], "learning_rate": 3.0e-4, "policy_kwargs": "dict(net_arch=[16, 16], log_std_init=-1.0)"}}
-    (tmp_path / "hp.yaml").write_text(yaml.safe_dump(hp))
-    (tmp_path / "space.yaml").write_text(yaml.safe_dump(SPACE))
-    settings = study_settings(
-        "ppo",
-        TOWER,
-        residual=True,
-        timesteps=128,
-        n_envs=4,
-        eval_freq=64,
-        eval_episodes=2,
-        env_kwargs=SHORT,
-        hyperparams=tmp_path / "hp.yaml",
-        spaces=tmp_path / "space.yaml",
-    )
+    settings = _settings(tmp_path, hyperparams=hp)
     out = tmp_path / "study"
     assert run_tune(settings, trials=1, out=out).exit_code == 0
     assert "the first trial is the base entry" in capsys.readouterr().out
