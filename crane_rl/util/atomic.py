@@ -3,13 +3,27 @@
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 
 
+def _mode_for(path: Path) -> int:
+    """The permissions ``path`` should end with: an existing file's own, else what ``open`` would
+    give a new file (0o666 less the umask). ``mkstemp`` creates 0o600, which would leave every result
+    unreadable to the other users of a shared results folder or web server."""
+    try:
+        return stat.S_IMODE(path.stat().st_mode)
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
 def write_files(files: list[tuple[Path, str | bytes]]) -> None:
     """Write each (path, text or bytes) to a temporary file in its folder, flush it to disk, then
-    ``os.replace`` them all (in order); on any error no target is touched and no temporary is left."""
+    ``os.replace`` them all (in order); on any error no target is touched and no temporary is left.
+    A replaced file keeps its permissions; a new one gets the umask's (``_mode_for``)."""
     temps = []
     try:
         for path, data in files:
@@ -17,16 +31,11 @@ def write_files(files: list[tuple[Path, str | bytes]]) -> None:
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
             temps.append(tmp)
-            if isinstance(data, bytes):
-                with os.fdopen(fd, "wb") as fh:
-                    fh.write(data)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-            else:
-                with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                    fh.write(data)
-                    fh.flush()
-                    os.fsync(fh.fileno())
+            os.fchmod(fd, _mode_for(path))
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data if isinstance(data, bytes) else data.encode("utf-8"))
+                fh.flush()
+                os.fsync(fh.fileno())
         for (path, _), tmp in zip(files, temps):
             os.replace(tmp, path)
     finally:

@@ -41,7 +41,7 @@ from crane_rl.evaluation.leaderboard.table import (
     rank_note,
     suite_table,
 )
-from crane_rl.evaluation.leaderboard.verify import verify_runs
+from crane_rl.evaluation.leaderboard.verify import REPRODUCE_RTOL, verify_runs
 from crane_rl.scoring import metrics as metrics_v0
 from crane_rl.scoring import metrics_v1, stats
 from crane_rl.tasks.suites import load_suite
@@ -447,7 +447,10 @@ def _run_cli(args: argparse.Namespace) -> int:
         allow_pickle=args.allow_pickle,
     )
     if args.verify:
-        print(f"verified: {result['verified']} re-run episode(s) reproduce their recorded metrics exactly")
+        print(
+            f"verified: {result['verified']} re-run episode(s) reproduce every recorded metric "
+            f"(to {REPRODUCE_RTOL:g} relative: CPUs differ in the last bits)"
+        )
     for r in result["rows"]:
         print(
             f"{r['suite']:16s} {r['entry']:16s} IQM {r['iqm_score']:7.3f} [{r['ci_low']:.3f}, {r['ci_high']:.3f}]  "

@@ -28,14 +28,16 @@ Sources of records:
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Union
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+
+from crane_rl.util.atomic import write_file
 
 __all__ = [
     "CHANNELS",
@@ -339,28 +341,18 @@ class MotionRecord:
 
         Angles are written in degrees (the format people measure in). Values use 17
         significant digits, so :meth:`from_csv` reads back the same record to rounding of
-        the degree conversion. The write is atomic: a temporary file in the same folder is
-        renamed over ``path`` with ``os.replace``, so a crash never leaves half a file.
+        the degree conversion. The write is atomic (``crane_rl.util.atomic``), so a crash never
+        leaves half a file.
         """
-        p = Path(path)
         out = np.empty((len(self), 7))
         out[:, 0] = self._t
         out[:, 1:4] = self._x[:, 0:3]
         out[:, 4:7] = np.degrees(self._x[:, 3:6])
         header = ["t"] + [f"{c}_m" for c in _LINEAR] + [f"{c}_deg" for c in _ANGULAR]
-        directory = p.parent if str(p.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
-        try:
-            with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-                fh.write(",".join(header) + "\n")
-                np.savetxt(fh, out, delimiter=",", fmt="%.17g")
-            os.replace(tmp, p)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        text = io.StringIO()
+        text.write(",".join(header) + "\n")
+        np.savetxt(text, out, delimiter=",", fmt="%.17g")
+        write_file(Path(path), text.getvalue())
 
 
 def worst_case_motion(
