@@ -258,7 +258,7 @@ def base_params(settings: dict) -> tuple[dict | None, str]:
     params = {}
     for key, entry in settings["space"].items():
         if key == "residual_scale":
-            value = TrainConfig.__dataclass_fields__["residual_scale"].default  # what --residual trains with
+            value = TrainConfig.residual_scale  # what --residual trains with
         elif key in POLICY_KWARGS_KEYS:
             value = policy.get(key)
         else:

@@ -104,7 +104,7 @@ def study_settings(
         )
     scale = residual_scale
     if residual and scale is None and "residual_scale" not in space:
-        scale = 0.5
+        scale = TrainConfig.residual_scale  # what --residual trains with
     if not residual or scale is not None:
         space.pop("residual_scale", None)  # not sampled: not part of the study
     timesteps = timesteps or int(float(base.get("n_timesteps", 1_000_000)))
@@ -209,9 +209,8 @@ def _first_line(exc: BaseException) -> str:
 def make_sampler(settings: dict, worker: int, n_trials: int):
     """A worker's TPE sampler (constant liar), seeded from ``--seed``, its index and the trial count."""
     optuna = import_optuna()
-    seed = (
-        int(settings["seed"]) + 100_000 * worker + n_trials
-    ) % 2**32  # the study's trial count includes an enqueued base trial
+    # n_trials counts an enqueued base trial too
+    seed = (int(settings["seed"]) + 100_000 * worker + n_trials) % 2**32
     return optuna.samplers.TPESampler(seed=seed, constant_liar=True)
 
 
