@@ -34,3 +34,6 @@ def test_unknown_parameter_and_missing_file_are_named(tmp_path, load_tool, capsy
     assert "no parameter 'n_stepz'" in capsys.readouterr().err
     assert tool.main([str(tmp_path / "none.csv")]) == 2
     assert "is not a file" in capsys.readouterr().err
+    (tmp_path / "garbage.csv").write_text("not,a\nstudy\n")
+    assert tool.main([str(tmp_path / "garbage.csv")]) == 2
+    assert "garbage.csv" in capsys.readouterr().err

@@ -24,6 +24,9 @@ PREFIX = "intermediate_values_"
 
 def falls(trials: pd.DataFrame, params: list[str], min_evals: int = 3) -> pd.DataFrame:
     """One row per complete trial with >= ``min_evals`` validations: best, best_at, last, fall, params."""
+    absent = [c for c in ("number", "state") if c not in trials.columns]
+    if absent:
+        raise ValueError(f"not a study's trials table: no {absent[0]!r} column")
     curve_cols = sorted((c for c in trials.columns if c.startswith(PREFIX)), key=lambda c: int(c[len(PREFIX) :]))
     missing = [p for p in params if f"params_{p}" not in trials.columns]
     if missing:
@@ -57,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     params = args.params + ([args.by] if args.by and args.by not in args.params else [])
     try:
         table = falls(pd.read_csv(args.trials_csv), params, args.min_evals)
-    except ValueError as exc:
+    except ValueError as exc:  # pandas' parse errors are ValueErrors too
         print(f"error: {args.trials_csv}: {exc}", file=sys.stderr)
         return 2
     print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
