@@ -32,7 +32,7 @@ from crane_rl.evaluation.tune import (  # noqa: E402
 )
 from crane_rl.evaluation.tune import objective as tune_objective  # noqa: E402
 from crane_rl.evaluation.tune.spaces import base_params  # noqa: E402
-from crane_rl.evaluation.tune.study import make_pruner  # noqa: E402
+from crane_rl.evaluation.tune.study import SETTINGS_ATTR, make_pruner  # noqa: E402
 
 TOWER = "crane_rl/TowerCrane-v1"
 SHORT = {"episode_s": 2.0}
@@ -174,6 +174,35 @@ def test_study_writes_outputs_scores_the_recorded_best_and_resumes_to_n_trials(t
     (out / "trials.csv").unlink()
     assert cli_main(_argv(tmp_path, 3, "--export-only")) == 0
     assert len(pd.read_csv(out / "trials.csv")) == 3
+
+
+def test_tail_objective_is_the_mean_from_half_the_budget_and_never_mixed_with_best(tmp_path, capsys):
+    """--objective tail: a trial's value is the mean of its validations from half its budget on (one that
+    peaks and collapses no longer outranks one that holds), its best validation kept beside it; the study
+    is refused with the other objective, and a study stored before the choice counts as ``best``."""
+    out = tmp_path / "study"
+    assert cli_main(_argv(tmp_path, 1, "--objective", "tail", timesteps=192)) == 0
+    (trial,) = _load(out).trials
+    rows = read_scores(out / "trials" / "0" / "scores.csv")
+    assert [r.env_steps for r in rows] == [0, 64, 128, 192]
+    assert trial.value == pytest.approx((rows[2].iqm_score + rows[3].iqm_score) / 2, abs=1e-12)
+    assert trial.user_attrs["best_iqm_score"] == max(r.iqm_score for r in rows[1:])
+    assert "tail mean IQM v1 score" in capsys.readouterr().out
+    readme = (out / "README.md").read_text()
+    assert "the mean IQM v1 score of a trial's validations from 96 env steps on" in readme
+    assert "--objective tail" in readme
+    assert cli_main(_argv(tmp_path, 1, timesteps=192)) == 2
+    assert "other settings (objective: 'tail' -> 'best')" in capsys.readouterr().err
+
+    settings = _settings(tmp_path)
+    url = f"sqlite:///{tmp_path / 'old.db'}"
+    study = open_study(url, "old", settings)
+    study.set_user_attr(SETTINGS_ATTR, {k: v for k, v in settings.items() if k != "objective"})  # before the choice
+    assert open_study(url, "old", settings).user_attrs[SETTINGS_ATTR] == study.user_attrs[SETTINGS_ATTR]
+    with pytest.raises(ValueError, match="objective: 'best' -> 'tail'"):
+        open_study(url, "old", {**settings, "objective": "tail"})
+    with pytest.raises(ValueError, match="objective 'last' is not one of"):
+        study_settings("ppo", TOWER, objective="last")
 
 
 @pytest.mark.filterwarnings("ignore:Heartbeat of storage")  # study.ask() here plays the killed process

@@ -5,8 +5,8 @@ Usage::
     crane-rl tune --algo {ppo,sac} --env ID [--residual [--residual-base NAME] [--residual-scale S]]
                   [--trials N] [--timesteps T] [--n-envs N] [--vec-env {batched,dummy,subproc}]
                   [--eval-freq N] [--eval-episodes N] [--env-kwargs JSON] [--hyperparams FILE]
-                  [--spaces FILE] [--seed N] [--out DIR] [--storage URL] [--study-name NAME]
-                  [--workers N] [--backend {local,ray}] [--address ADDR] [--connect-timeout S]
+                  [--spaces FILE] [--seed N] [--objective {best,tail}] [--out DIR] [--storage URL]
+                  [--study-name NAME] [--workers N] [--backend {local,ray}] [--address ADDR] [--connect-timeout S]
                   [--pruner-startup N] [--pruner-warmup-evals N] [--heartbeat S] [--export-only]
 
 Each trial is one short ``crane_rl.baselines.train`` run (``TrainConfig``: the flags above, v1-score
@@ -18,7 +18,12 @@ the env's val suite (0 = zero policy, 1 = DPF), over the validations ``ScoreEval
 which for a residual is its base, and counting it would put the base's score under every trial (a
 residual that only loses would tie one that holds; the model selection never takes it either). It is
 read from ``best/selection.json`` and checked against ``scores.csv`` and against the scores the trial
-was told during training. The policies train on
+was told during training. ``--objective tail`` makes the value the mean of the validations from half
+the budget on instead: the best validation ranks a recipe that peaks once and collapses (as short
+PPO rollouts and fast SAC learning rates do here) above one that reaches a little less and holds it,
+and a recipe is tuned to be trained longer. Every trial records both (``best_iqm_score``,
+``objective_num_timesteps``: its best validation and its step). Studies made before the choice use
+``best``; a study is never resumed with the other objective. The policies train on
 the training sampler's draws; test, ood and robust suites are never touched.
 
 Pruning: every validation after the start is reported to the trial (``trial.report(score, env_steps)``); Optuna's

@@ -9,10 +9,10 @@ import sys
 from crane_rl.baselines.hyperparams import ALGOS
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.train_cli import parse_env_kwargs
-from crane_rl.baselines.train_config import VEC_ENVS
+from crane_rl.baselines.train_config import VEC_ENVS, TrainConfig
 from crane_rl.evaluation.sweep.backends import BACKENDS
 from crane_rl.evaluation.tune.driver import run_tune
-from crane_rl.evaluation.tune.study import display_url, study_settings
+from crane_rl.evaluation.tune.study import OBJECTIVES, display_url, study_settings
 from crane_rl.util.checks import int_at_least
 from crane_rl.util.commands import add_command
 
@@ -41,6 +41,7 @@ def _command_line(args: argparse.Namespace) -> str:
         ("hyperparams", "--hyperparams"),
         ("spaces", "--spaces"),
         ("seed", "--seed"),
+        ("objective", "--objective"),
         ("out", "--out"),
         ("storage", "--storage"),
         ("study_name", "--study-name"),
@@ -51,7 +52,14 @@ def _command_line(args: argparse.Namespace) -> str:
         ("pruner_warmup_evals", "--pruner-warmup-evals"),
         ("heartbeat", "--heartbeat"),
     ]
-    defaults = {"residual_base": "dpf", "vec_env": "batched", "seed": 0, "workers": 1, "backend": "local"}
+    defaults = {
+        "residual_base": "dpf",
+        "vec_env": "batched",
+        "seed": 0,
+        "objective": "best",
+        "workers": 1,
+        "backend": "local",
+    }
     for key, flag in flags:
         value = getattr(args, key)
         if value is None or value is False or (key in defaults and value == defaults[key] and key != "seed"):
@@ -80,6 +88,7 @@ def _run_cli(args: argparse.Namespace) -> int:
         hyperparams=args.hyperparams,
         spaces=args.spaces,
         seed=args.seed,
+        objective=args.objective,
     )
     try:
         result = run_tune(
@@ -121,7 +130,7 @@ def add_tune_agent_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--residual-scale",
         type=float,
-        help="fixed residual scale (default: sampled when the space has residual_scale, else 0.5)",
+        help=f"fixed residual scale (default: sampled when the space has residual_scale, else {TrainConfig.residual_scale})",
     )
     p.add_argument("--trials", type=int_at_least(1), default=30, help="finished trials to reach (default 30)")
     p.add_argument("--timesteps", type=int_at_least(1), help="env steps per trial (default: the entry's n_timesteps)")
@@ -135,6 +144,13 @@ def add_tune_agent_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--hyperparams", help="rl-zoo3 YAML of the base entries (default: the packaged one)")
     p.add_argument("--spaces", help="search-space YAML (default: the packaged configs/tune_spaces.yaml)")
     p.add_argument("--seed", type=int, default=0, help="the sampler's seed and every trial's training seed")
+    p.add_argument(
+        "--objective",
+        choices=OBJECTIVES,
+        default="best",
+        help="a trial's value: its best validation (default), or 'tail', the mean of its validations from half "
+        "its budget on",
+    )
     p.add_argument("--out", help="study folder (default: runs/tune/<study-name>)")
     p.add_argument("--storage", help="SQLAlchemy URL of the study database (default: sqlite:///<out>/study.db)")
     p.add_argument("--study-name", help="default: <algo>[-residual[-<base>]]-<env-name>")

@@ -1,8 +1,10 @@
-"""The objective: one short training run per trial, its value the run's recorded best validation after the start.
+"""The objective: one short training run per trial, its value read back from the run's recorded validations.
 
 The trial's run folder is ``<out>/trials/<number>/``; every validation after the start is reported
-to the trial (the pruner may stop the training there), and the value is read back from the run's
-``scores.csv``, checked against ``best/selection.json`` and the scores the trial was told.
+to the trial (the pruner may stop the training there). The value, by the study's ``objective``
+setting, is the best validation after the start (``best``) or the mean of the validations from half
+the budget on (``tail``), read back from the run's ``scores.csv``, checked against
+``best/selection.json`` and the scores the trial was told.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from crane_rl.baselines.training import train
 from crane_rl.evaluation.tune.spaces import trial_hyperparams
 from crane_rl.evaluation.tune.study import import_optuna
 
-__all__ = ["LOG", "TRIALS", "make_objective", "recorded_best_score"]
+__all__ = ["LOG", "TRIALS", "make_objective", "recorded_best_score", "tail_mean_score"]
 
 #: the trials' run folders, ``<out>/trials/<number>/``, and each one's training output
 TRIALS = "trials"
@@ -73,6 +75,15 @@ def recorded_best_score(
     return score, step
 
 
+def tail_mean_score(run_dir: Path, timesteps: int) -> float:
+    """The mean IQM v1 score of a finished trial's validations from half its budget ``timesteps`` on
+    (the ``tail`` objective), read from the ``scores.csv`` that ``recorded_best_score`` has checked.
+    Where the best validation rewards a recipe that peaks once and collapses, this one asks that the
+    score be reached and held, as a longer run of the recipe needs."""
+    rows = [r for r in read_scores(Path(run_dir) / SCORE_LOG) if 2 * r.env_steps >= timesteps]
+    return math.fsum(r.iqm_score for r in rows) / len(rows)  # never empty: the last is at the budget
+
+
 def make_objective(settings: dict, out: Path, verbose: int = 1):
     """The study's objective: one training run per trial (the package docstring), its recorded best score."""
     optuna = import_optuna()
@@ -96,7 +107,7 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
             seed=settings["seed"],
             residual=settings["residual"],
             residual_base=settings["residual_base"] or "dpf",
-            residual_scale=0.5 if scale is None else scale,
+            residual_scale=TrainConfig.residual_scale if scale is None else scale,
             timesteps=settings["timesteps"],
             n_envs=settings["n_envs"],
             vec_env=settings["vec_env"],
@@ -133,6 +144,9 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
             run_dir, settings["val_suite"], settings["val_episodes"], settings["timesteps"], reported
         )
         trial.set_user_attr("objective_num_timesteps", step)
+        trial.set_user_attr("best_iqm_score", score)
+        if settings.get("objective", "best") == "tail":
+            return tail_mean_score(run_dir, settings["timesteps"])
         return score
 
     def objective(trial) -> float:

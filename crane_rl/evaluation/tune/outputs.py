@@ -18,6 +18,13 @@ from crane_rl.util.atomic import write_files
 __all__ = ["export_study"]
 
 
+def objective_text(settings: dict) -> str:
+    """What a trial's value is, in words, by the study's ``objective`` setting."""
+    if settings.get("objective", "best") == "tail":
+        return f"the mean IQM v1 score of a trial's validations from {settings.get('timesteps', 0) // 2} env steps on"
+    return "the best IQM v1 score over a trial's validations after the start"
+
+
 def _cell(value):
     return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else value
 
@@ -57,8 +64,8 @@ def _best_yaml(name: str, settings: dict, best) -> str:
             f"{settings['residual_base']} --residual-scale {scale}\n"
         )
     header = (
-        f"# crane-rl tune, study {name}: the best of its trials, trial {best.number}, IQM v1 score "
-        f"{best.value:.6g} on {settings.get('val_suite')} ({settings.get('val_episodes')} episodes),\n"
+        f"# crane-rl tune, study {name}: the best of its trials, trial {best.number}, value {best.value:.6g}\n"
+        f"# ({objective_text(settings)}) on {settings.get('val_suite')} ({settings.get('val_episodes')} episodes),\n"
         f"# as an rl-zoo3 entry for configs/hyperparams/{settings.get('algo')}.yaml. Trials trained "
         f"{settings.get('timesteps')} env steps (n_envs {settings.get('n_envs')}, vec_env {settings.get('vec_env')}, "
         f"seed {settings.get('seed')});\n# n_timesteps is the packaged entry's.\n" + residual
@@ -99,8 +106,8 @@ def _readme(study, settings: dict, trials, best, command: str | None) -> str:
         "",
         f"    {command}" if command else "    (run from Python: crane_rl.evaluation.tune.run_tune)",
         "",
-        f"- objective (maximised): the best IQM v1 score on `{settings.get('val_suite')}` "
-        f"({settings.get('val_episodes')} episodes; 0 = zero policy, 1 = DPF) over a trial's validations, every "
+        f"- objective (maximised): {objective_text(settings)}, on `{settings.get('val_suite')}` "
+        f"({settings.get('val_episodes')} episodes; 0 = zero policy, 1 = DPF), validated every "
         f"{settings.get('eval_freq')} of its {settings.get('timesteps')} env steps",
         f"- training: {settings.get('algo')} on `{settings.get('env_id')}`"
         + (f", residual on {settings.get('residual_base')}" if settings.get("residual") else "")
@@ -110,9 +117,10 @@ def _readme(study, settings: dict, trials, best, command: str | None) -> str:
     if best is not None:
         lines += [
             "",
-            f"## Best: trial {best.number}, IQM v1 score {best.value:.6g}",
+            f"## Best: trial {best.number}, value {best.value:.6g}",
             "",
-            f"Scored at {best.user_attrs.get('objective_num_timesteps')} env steps (the best validation after the start); run folder "
+            f"Its best validation after the start scored {best.user_attrs.get('best_iqm_score', best.value):.6g} at "
+            f"{best.user_attrs.get('objective_num_timesteps')} env steps (the model selection's checkpoint); run folder "
             f"`{best.user_attrs.get('run_dir')}/`; the rl-zoo3 entry is `best.yaml`.",
             "",
             "| parameter | value |",

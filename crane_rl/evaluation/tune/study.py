@@ -21,6 +21,7 @@ from crane_rl.baselines.training_envs import val_suite
 from crane_rl.evaluation.tune.spaces import load_spaces, spaces_source
 
 __all__ = [
+    "OBJECTIVES",
     "SETTINGS_ATTR",
     "absolute_url",
     "default_study_name",
@@ -35,6 +36,9 @@ __all__ = [
 
 #: where a study's settings live in its storage (the study's user attributes)
 SETTINGS_ATTR = "crane_rl_tune"
+#: what a trial's value is (``objective.trial_value``): its best validation after the start, or the mean
+#: of its validations from half its budget on (a recipe that peaks and collapses ranks below one that holds)
+OBJECTIVES = ("best", "tail")
 
 
 def import_optuna():
@@ -64,9 +68,13 @@ def study_settings(
     hyperparams: str | os.PathLike | None = None,
     spaces: str | os.PathLike | None = None,
     seed: int = 0,
+    objective: str = "best",
 ) -> dict:
     """Everything that decides a trial's value, checked (as plain data: stored in the study, sent to
-    workers). ``residual_scale`` None: sampled when the space has it, else TrainConfig's 0.5."""
+    workers). ``residual_scale`` None: sampled when the space has it, else TrainConfig's.
+    ``objective``: one of ``OBJECTIVES``."""
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective {objective!r} is not one of {OBJECTIVES}")
     env_kwargs = dict(env_kwargs or {})
     probe = dict(
         algo=algo,
@@ -74,7 +82,7 @@ def study_settings(
         seed=seed,
         residual=residual,
         residual_base=residual_base,
-        residual_scale=0.5 if residual_scale is None else residual_scale,
+        residual_scale=TrainConfig.residual_scale if residual_scale is None else residual_scale,
         timesteps=timesteps,
         n_envs=n_envs,
         vec_env=vec_env,
@@ -135,6 +143,7 @@ def study_settings(
         "val_episodes": len(suite) if eval_episodes is None else min(eval_episodes, len(suite)),
         "env_kwargs": env_kwargs,
         "seed": seed,
+        "objective": objective,
         "base_hyperparams": base,
         "space": space,
     }
@@ -246,6 +255,8 @@ def open_study(
     if study.direction != optuna.study.StudyDirection.MAXIMIZE:
         raise ValueError(f"study {name!r} in {shown} minimises; crane-rl tune's studies maximise the v1 score")
     stored = study.user_attrs.get(SETTINGS_ATTR)
+    if stored is not None and "objective" not in stored:
+        stored = {**stored, "objective": "best"}  # studies made before the choice: the best validation
     if stored is None:
         if study.trials:
             raise ValueError(f"study {name!r} in {shown} was not made by crane-rl tune; choose another --study-name")

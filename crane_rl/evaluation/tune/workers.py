@@ -48,6 +48,9 @@ def run_worker(spec: dict) -> dict:
         c = trial_counts(study)
         if trial.state == optuna.trial.TrialState.COMPLETE:
             what = f"IQM v1 score {trial.value:.4f} (at {trial.user_attrs.get('objective_num_timesteps')} steps)"
+            if settings.get("objective", "best") == "tail":
+                best = trial.user_attrs.get("best_iqm_score", float("nan"))
+                what = f"tail mean IQM v1 score {trial.value:.4f} (best {best:.4f} at {trial.user_attrs.get('objective_num_timesteps')} steps)"
         elif trial.state == optuna.trial.TrialState.PRUNED:
             what = f"at {trial.user_attrs.get('pruned_at_steps')} env steps"
         else:
