@@ -325,14 +325,19 @@ def test_ray_local_sweep_completes_then_skips(tmp_path):
         ray.shutdown()
 
 
-def test_the_ship_study_base_is_the_campaign_recipe():
-    """configs/hyperparams/ppo_ship_scratch.yaml, the ship PPO study's base, is entry 14's sweep
-    recipe (the packaged ship entry with the sweep's params), budget and env count aside."""
-    sweep = load_sweep_config("campaign_ship_scratch_ppo_gl099_ent")
-    base = load_hyperparams(
-        "ppo", "crane_rl/ShipCrane-v1", files("crane_rl.configs") / "hyperparams" / "ppo_ship_scratch.yaml"
-    )
-    recipe = load_hyperparams("ppo", "crane_rl/ShipCrane-v1", overrides=sweep.train_args["params"])
+@pytest.mark.parametrize(
+    "base_file, env_id, sweep_name",
+    [
+        ("ppo_ship_scratch.yaml", "crane_rl/ShipCrane-v1", "campaign_ship_scratch_ppo_gl099_ent"),
+        ("ppo_tower_scratch.yaml", "crane_rl/TowerCrane-v1", "campaign_tower_scratch_ppo"),
+    ],
+)
+def test_a_study_base_is_its_campaign_recipe(base_file, env_id, sweep_name):
+    """configs/hyperparams/ppo_{ship,tower}_scratch.yaml, the PPO studies' bases, are entry 14's and
+    entry 5's sweep recipes (the packaged entry with the sweep's params), budget and env count aside."""
+    sweep = load_sweep_config(sweep_name)
+    base = load_hyperparams("ppo", env_id, files("crane_rl.configs") / "hyperparams" / base_file)
+    recipe = load_hyperparams("ppo", env_id, overrides=sweep.train_args["params"])
     drop = ("n_timesteps", "n_envs")
     assert {k: v for k, v in base.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
     assert (base["n_timesteps"], base["n_envs"]) == (sweep.timesteps, sweep.train_args["n_envs"])
