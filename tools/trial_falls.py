@@ -5,8 +5,10 @@
 A ``crane-rl tune`` trial's value is its best val score, so a trial that peaks and falls (the ship's
 PPO from scratch does) scores like one that holds its level; the study's objective cannot see the fall.
 This reads the validations each trial recorded (``trials.csv``'s ``intermediate_values_<steps>``
-columns) and prints, per complete trial with at least ``--min-evals`` of them: the best score and its
-env step, the last score and the fall (best - last), beside the hyperparameters named by ``--params``;
+columns) and prints, per complete or pruned trial with at least ``--min-evals`` of them (a trial pruned
+late has a real curve: the median pruner stops a falling trial at its last validations), its state, the
+best score and its env step, the last score and the fall (best - last), beside the hyperparameters named
+by ``--params``;
 ``--by PARAM`` adds the median fall and the count of trials per value of one of them. A table to read,
 not a test: which settings fall is a hypothesis for a longer run to check.
 """
@@ -23,7 +25,8 @@ PREFIX = "intermediate_values_"
 
 
 def falls(trials: pd.DataFrame, params: list[str], min_evals: int = 3) -> pd.DataFrame:
-    """One row per complete trial with >= ``min_evals`` validations: best, best_at, last, fall, params."""
+    """One row per complete or pruned trial with >= ``min_evals`` validations: state, best, best_at, last,
+    fall, params."""
     absent = [c for c in ("number", "state") if c not in trials.columns]
     if absent:
         raise ValueError(f"not a study's trials table: no {absent[0]!r} column")
@@ -32,15 +35,16 @@ def falls(trials: pd.DataFrame, params: list[str], min_evals: int = 3) -> pd.Dat
     if missing:
         raise ValueError(f"trials.csv has no parameter {missing[0]!r} (its params: {_param_names(trials)})")
     rows = []
-    for _, trial in trials[trials.state == "COMPLETE"].iterrows():
+    for _, trial in trials[trials.state.isin(("COMPLETE", "PRUNED"))].iterrows():
         curve = [(int(c[len(PREFIX) :]), float(trial[c])) for c in curve_cols if pd.notna(trial[c])]
         if len(curve) < min_evals:
             continue
         best_at, best = max(curve, key=lambda step_score: step_score[1])
         last = curve[-1][1]
-        row = {"trial": int(trial["number"]), "best": best, "best_at": best_at, "last": last, "fall": best - last}
+        row = {"trial": int(trial["number"]), "state": trial["state"], "best": best, "best_at": best_at, "last": last}
+        row["fall"] = best - last
         rows.append(row | {p: trial[f"params_{p}"] for p in params})
-    return pd.DataFrame(rows, columns=["trial", "best", "best_at", "last", "fall", *params])
+    return pd.DataFrame(rows, columns=["trial", "state", "best", "best_at", "last", "fall", *params])
 
 
 def _param_names(trials: pd.DataFrame) -> str:

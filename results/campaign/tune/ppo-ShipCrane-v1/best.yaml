@@ -1,4 +1,5 @@
-# crane-rl tune, study ppo-ShipCrane-v1: the best of its trials, trial 13, IQM v1 score 1.16682 on ship_v1_val (64 episodes),
+# crane-rl tune, study ppo-ShipCrane-v1: the best of its trials, trial 13, value 1.16682
+# (the best IQM v1 score over a trial's validations after the start) on ship_v1_val (64 episodes),
 # as an rl-zoo3 entry for configs/hyperparams/ppo.yaml. Trials trained 2000000 env steps (n_envs 64, vec_env batched, seed 0);
 # n_timesteps is the packaged entry's.
 crane_rl/ShipCrane-v1:
