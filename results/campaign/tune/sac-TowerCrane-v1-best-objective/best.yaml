@@ -1,4 +1,5 @@
-# crane-rl tune, study sac-TowerCrane-v1: the best of its trials, trial 2, IQM v1 score 0.744805 on tower_v1_val (64 episodes),
+# crane-rl tune, study sac-TowerCrane-v1: the best of its trials, trial 2, value 0.744805
+# (the best IQM v1 score over a trial's validations after the start) on tower_v1_val (64 episodes),
 # as an rl-zoo3 entry for configs/hyperparams/sac.yaml. Trials trained 100000 env steps (n_envs 1, vec_env dummy, seed 0);
 # n_timesteps is the packaged entry's.
 crane_rl/TowerCrane-v1:
