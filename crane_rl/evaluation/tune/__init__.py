@@ -6,8 +6,9 @@ Usage::
                   [--trials N] [--timesteps T] [--n-envs N] [--vec-env {batched,dummy,subproc}]
                   [--eval-freq N] [--eval-episodes N] [--env-kwargs JSON] [--hyperparams FILE]
                   [--spaces FILE] [--seed N] [--objective {best,tail}] [--out DIR] [--storage URL]
-                  [--study-name NAME] [--workers N] [--backend {local,ray}] [--address ADDR] [--connect-timeout S]
-                  [--pruner-startup N] [--pruner-warmup-evals N] [--heartbeat S] [--export-only]
+                  [--study-name NAME] [--workers N] [--backend {local,ray}] [--address ADDR]
+                  [--connect-timeout S] [--pruner-startup N] [--pruner-warmup-evals N] [--heartbeat S]
+                  [--export-only]
 
 Each trial is one short ``crane_rl.baselines.train`` run (``TrainConfig``: the flags above, v1-score
 selection, the trial's hyperparameters in ``<out>/trials/<number>/hyperparams.yaml``) in

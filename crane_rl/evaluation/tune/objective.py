@@ -85,7 +85,8 @@ def tail_mean_score(run_dir: Path, timesteps: int) -> float:
 
 
 def make_objective(settings: dict, out: Path, verbose: int = 1):
-    """The study's objective: one training run per trial (the package docstring), its recorded best score."""
+    """The study's objective: one training run per trial (the package docstring), its value by the study's
+    ``objective`` setting (``recorded_best_score`` or ``tail_mean_score``)."""
     optuna = import_optuna()
     out = Path(out)
 

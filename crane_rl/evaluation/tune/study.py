@@ -36,7 +36,7 @@ __all__ = [
 
 #: where a study's settings live in its storage (the study's user attributes)
 SETTINGS_ATTR = "crane_rl_tune"
-#: what a trial's value is (``objective.trial_value``): its best validation after the start, or the mean
+#: what a trial's value is (``objective.make_objective``): its best validation after the start, or the mean
 #: of its validations from half its budget on (a recipe that peaks and collapses ranks below one that holds)
 OBJECTIVES = ("best", "tail")
 
