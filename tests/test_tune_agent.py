@@ -187,7 +187,9 @@ def test_tail_objective_is_the_mean_from_half_the_budget_and_never_mixed_with_be
     assert [r.env_steps for r in rows] == [0, 64, 128, 192]
     assert trial.value == pytest.approx((rows[2].iqm_score + rows[3].iqm_score) / 2, abs=1e-12)
     assert trial.user_attrs["best_iqm_score"] == max(r.iqm_score for r in rows[1:])
-    assert "tail mean IQM v1 score" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert f"trial 0 complete tail mean IQM v1 score {trial.value:.4f} (best" in printed
+    assert f"best trial 0: tail mean IQM v1 score {trial.value:.4f}" in printed
     readme = (out / "README.md").read_text()
     assert "the mean IQM v1 score of a trial's validations from 96 env steps on" in readme
     assert "--objective tail" in readme

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from crane_rl.evaluation.sweep.backends import BACKENDS
 from crane_rl.evaluation.tune.objective import TRIALS
-from crane_rl.evaluation.tune.outputs import export_study
+from crane_rl.evaluation.tune.outputs import export_study, value_name
 from crane_rl.evaluation.tune.spaces import base_params
 from crane_rl.evaluation.tune.study import absolute_url, default_study_name, display_url, open_study, trial_counts
 from crane_rl.evaluation.tune.workers import run_pool, run_ray, run_worker
@@ -153,7 +153,7 @@ def run_tune(
     counts = ", ".join(f"{v} {words.get(k, k.lower())}" for k, v in result.counts.items() if k != "finished")
     print(
         f"crane-rl tune {name}: {result.counts['finished']}/{trials} finished ({counts or 'no trials'})"
-        + (f"; best trial {best.number}: IQM v1 score {best.value:.4f}" if best else "")
+        + (f"; best trial {best.number}: {value_name(settings)} {best.value:.4f}" if best else "")
         + f"; wrote {out}/trials.csv, README.md"
         + (", best.yaml" if best else ""),
         flush=True,

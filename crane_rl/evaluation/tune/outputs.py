@@ -15,7 +15,12 @@ import yaml
 from crane_rl.evaluation.tune.study import SETTINGS_ATTR, import_optuna
 from crane_rl.util.atomic import write_files
 
-__all__ = ["export_study"]
+__all__ = ["export_study", "objective_text", "value_name"]
+
+
+def value_name(settings: dict) -> str:
+    """A trial's value, named in the progress lines by the study's ``objective`` setting."""
+    return "tail mean IQM v1 score" if settings.get("objective", "best") == "tail" else "IQM v1 score"
 
 
 def objective_text(settings: dict) -> str:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from crane_rl.evaluation.sweep.backends import connect_ray
 from crane_rl.evaluation.tune.objective import LOG, make_objective
-from crane_rl.evaluation.tune.outputs import export_study
+from crane_rl.evaluation.tune.outputs import export_study, value_name
 from crane_rl.evaluation.tune.study import import_optuna, make_pruner, make_sampler, open_study, trial_counts
 from crane_rl.util.lifetime import die_with_parent
 
@@ -47,10 +47,10 @@ def run_worker(spec: dict) -> dict:
         failures = failures + 1 if trial.state == optuna.trial.TrialState.FAIL else 0
         c = trial_counts(study)
         if trial.state == optuna.trial.TrialState.COMPLETE:
-            what = f"IQM v1 score {trial.value:.4f} (at {trial.user_attrs.get('objective_num_timesteps')} steps)"
+            at = f"at {trial.user_attrs.get('objective_num_timesteps')} steps"
             if settings.get("objective", "best") == "tail":
-                best = trial.user_attrs.get("best_iqm_score", float("nan"))
-                what = f"tail mean IQM v1 score {trial.value:.4f} (best {best:.4f} at {trial.user_attrs.get('objective_num_timesteps')} steps)"
+                at = f"best {trial.user_attrs.get('best_iqm_score', float('nan')):.4f} {at}"
+            what = f"{value_name(settings)} {trial.value:.4f} ({at})"
         elif trial.state == optuna.trial.TrialState.PRUNED:
             what = f"at {trial.user_attrs.get('pruned_at_steps')} env steps"
         else:
