@@ -246,6 +246,20 @@ def test_pruned_trial_stops_its_training_at_the_pruned_validation(tmp_path):
     assert not (run_dir / "model.zip").exists()  # stopped before the end of its 128 steps
 
 
+class _PruneAtTheBudget(optuna.pruners.BasePruner):
+    def prune(self, study, trial) -> bool:
+        return (trial.last_step or 0) >= 128
+
+
+def test_a_trial_that_spent_its_budget_is_not_pruned(tmp_path):
+    """The validation at the end of the budget is reported but never prunes: stopping there saves no
+    training, and a pruned trial would lose the value it earned (PPO's last rollout may end past the budget)."""
+    study = optuna.create_study(direction="maximize", pruner=_PruneAtTheBudget())
+    study.optimize(make_objective(_settings(tmp_path), tmp_path, verbose=0), n_trials=1)
+    trial = study.trials[0]
+    assert trial.state == STATES.COMPLETE and sorted(trial.intermediate_values) == [64, 128]
+
+
 def test_a_worker_stops_after_three_failed_trials_in_a_row(tmp_path, monkeypatch):
     def broken(config, on_score=None):
         raise RuntimeError("the simulator is on fire")

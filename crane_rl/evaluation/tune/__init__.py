@@ -30,7 +30,9 @@ the training sampler's draws; test, ood and robust suites are never touched.
 Pruning: every validation after the start is reported to the trial (``trial.report(score, env_steps)``); Optuna's
 MedianPruner (no pruning before ``--pruner-startup`` trials finished, nor before
 ``--pruner-warmup-evals`` x ``--eval-freq`` env steps of a trial) stops a trial whose best score so
-far is below the median of the earlier trials' scores at the same step (``optuna.TrialPruned``, raised from ``train``'s ``on_score`` hook).
+far is below the median of the earlier trials' scores at the same step (``optuna.TrialPruned``, raised from ``train``'s ``on_score`` hook),
+never at a validation at or past the budget: stopping there saves no training and would discard the
+trial's value (studies before this rule pruned some trials at their last validation).
 The sampler is TPE, seeded by ``--seed`` (also every trial's training seed). A fresh study's first
 trial is its base entry, enqueued (``spaces.base_params``) where the space can give every one of its
 values, so the study measures the recipe it tunes under its own objective; otherwise the command names

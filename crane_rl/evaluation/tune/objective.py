@@ -128,6 +128,8 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
             if row.env_steps == 0:
                 return  # the untrained policy (a residual's base): not the trial's result
             trial.report(row.iqm_score, row.env_steps)
+            if row.env_steps >= settings["timesteps"]:
+                return  # the budget is spent: pruning saves nothing, and the trial's value is its own record
             if trial.should_prune():
                 trial.set_user_attr("pruned_at_steps", row.env_steps)
                 raise optuna.TrialPruned(f"IQM v1 score {row.iqm_score:.4f} at {row.env_steps} env steps")
