@@ -1,4 +1,4 @@
-# crane-rl tune, study ppo-TowerCrane-v1: the best of its trials, trial 12, value 1.01308
+# crane-rl tune, study ppo-TowerCrane-v1: the best of its trials, trial 15, value 1.03116
 # (the mean IQM v1 score of a trial's validations from 500000 env steps on) on tower_v1_val (64 episodes),
 # as an rl-zoo3 entry for configs/hyperparams/ppo.yaml. Trials trained 1000000 env steps (n_envs 64, vec_env batched, seed 0);
 # n_timesteps is the packaged entry's.
@@ -9,11 +9,11 @@ crane_rl/TowerCrane-v1:
   normalize: "{'norm_obs': True, 'norm_reward': True}"
   n_steps: 128
   batch_size: 128
-  n_epochs: 8
-  gamma: 0.995
-  gae_lambda: 0.9636226591297608
-  learning_rate: 1.4251566157780587e-05
-  ent_coef: 0.0005892788093487114
-  clip_range: 0.21888694223884161
+  n_epochs: 7
+  gamma: 0.99
+  gae_lambda: 0.9423466075652588
+  learning_rate: 3.499863987110777e-05
+  ent_coef: 0.00015861171162859022
+  clip_range: 0.2298020164543653
   max_grad_norm: 0.5
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-0.5087811766737945)
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-0.7744058047080183)
