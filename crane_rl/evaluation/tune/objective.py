@@ -19,7 +19,7 @@ from crane_rl.baselines.score_log import SCORE_LOG, ScoreRow, read_scores, read_
 from crane_rl.baselines.train_config import TrainConfig
 from crane_rl.baselines.training import train
 from crane_rl.evaluation.tune.spaces import trial_hyperparams
-from crane_rl.evaluation.tune.study import import_optuna
+from crane_rl.evaluation.tune.study import import_optuna, objective_of
 
 __all__ = ["LOG", "TRIALS", "make_objective", "recorded_best_score", "tail_mean_score"]
 
@@ -148,7 +148,7 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
         )
         trial.set_user_attr("objective_num_timesteps", step)
         trial.set_user_attr("best_iqm_score", score)
-        if settings.get("objective", "best") == "tail":
+        if objective_of(settings) == "tail":
             return tail_mean_score(run_dir, settings["timesteps"])
         return score
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from crane_rl.evaluation.tune.study import SETTINGS_ATTR, import_optuna
+from crane_rl.evaluation.tune.study import SETTINGS_ATTR, import_optuna, objective_of
 from crane_rl.util.atomic import write_files
 
 __all__ = ["export_study", "objective_text", "value_name"]
@@ -20,12 +20,12 @@ __all__ = ["export_study", "objective_text", "value_name"]
 
 def value_name(settings: dict) -> str:
     """A trial's value, named in the progress lines by the study's ``objective`` setting."""
-    return "tail mean IQM v1 score" if settings.get("objective", "best") == "tail" else "IQM v1 score"
+    return "tail mean IQM v1 score" if objective_of(settings) == "tail" else "IQM v1 score"
 
 
 def objective_text(settings: dict) -> str:
     """What a trial's value is, in words, by the study's ``objective`` setting."""
-    if settings.get("objective", "best") == "tail":
+    if objective_of(settings) == "tail":
         return f"the mean IQM v1 score of a trial's validations from {settings.get('timesteps', 0) // 2} env steps on"
     return "the best IQM v1 score over a trial's validations after the start"
 

@@ -29,6 +29,7 @@ __all__ = [
     "import_optuna",
     "make_pruner",
     "make_sampler",
+    "objective_of",
     "open_study",
     "study_settings",
     "trial_counts",
@@ -39,6 +40,11 @@ SETTINGS_ATTR = "crane_rl_tune"
 #: what a trial's value is (``objective.make_objective``): its best validation after the start, or the mean
 #: of its validations from half its budget on (a recipe that peaks and collapses ranks below one that holds)
 OBJECTIVES = ("best", "tail")
+
+
+def objective_of(settings: dict) -> str:
+    """A study's objective; ``best`` for the studies stored before the setting existed."""
+    return settings.get("objective", "best")
 
 
 def import_optuna():
@@ -255,8 +261,8 @@ def open_study(
     if study.direction != optuna.study.StudyDirection.MAXIMIZE:
         raise ValueError(f"study {name!r} in {shown} minimises; crane-rl tune's studies maximise the v1 score")
     stored = study.user_attrs.get(SETTINGS_ATTR)
-    if stored is not None and "objective" not in stored:
-        stored = {**stored, "objective": "best"}  # studies made before the choice: the best validation
+    if stored is not None:
+        stored = {**stored, "objective": objective_of(stored)}
     if stored is None:
         if study.trials:
             raise ValueError(f"study {name!r} in {shown} was not made by crane-rl tune; choose another --study-name")

@@ -17,7 +17,14 @@ from pathlib import Path
 from crane_rl.evaluation.sweep.backends import connect_ray
 from crane_rl.evaluation.tune.objective import LOG, make_objective
 from crane_rl.evaluation.tune.outputs import export_study, value_name
-from crane_rl.evaluation.tune.study import import_optuna, make_pruner, make_sampler, open_study, trial_counts
+from crane_rl.evaluation.tune.study import (
+    import_optuna,
+    make_pruner,
+    make_sampler,
+    objective_of,
+    open_study,
+    trial_counts,
+)
 from crane_rl.util.lifetime import die_with_parent
 
 __all__ = ["MAX_CONSECUTIVE_FAILURES", "run_pool", "run_ray", "run_worker"]
@@ -48,7 +55,7 @@ def run_worker(spec: dict) -> dict:
         c = trial_counts(study)
         if trial.state == optuna.trial.TrialState.COMPLETE:
             at = f"at {trial.user_attrs.get('objective_num_timesteps')} steps"
-            if settings.get("objective", "best") == "tail":
+            if objective_of(settings) == "tail":
                 at = f"best {trial.user_attrs.get('best_iqm_score', float('nan')):.4f} {at}"
             what = f"{value_name(settings)} {trial.value:.4f} ({at})"
         elif trial.state == optuna.trial.TrialState.PRUNED:
