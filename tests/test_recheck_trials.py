@@ -34,6 +34,17 @@ def test_the_best_complete_trials_and_the_packaged_entry_are_rechecked(tmp_path,
     assert packaged["timesteps"] == 300000  # the trials' budget, not the packaged entry's
 
 
+def test_the_reference_can_be_the_studys_own_base(tmp_path, load_tool):
+    tool = load_tool("recheck_trials")
+    base = tmp_path / "ppo_tower_scratch.yaml"
+    base.write_text("crane_rl/TowerCrane-v1: {n_steps: 256}\n")
+    found = tool.candidates(_study(tmp_path / "study"), top=1, reference_hyperparams=base)
+    assert list(found) == ["trial2", "ppo_tower_scratch"]
+    assert found["ppo_tower_scratch"]["hyperparams"] == str(base) and found["ppo_tower_scratch"]["params"] == {}
+    with pytest.raises(SystemExit, match="no such file"):
+        tool.candidates(tmp_path / "study", top=1, reference_hyperparams=tmp_path / "missing.yaml")
+
+
 def test_a_study_without_a_complete_trial_is_refused(tmp_path, load_tool):
     (tmp_path / "trials.csv").write_text("number,state,value\n0,PRUNED,1.0\n")
     with pytest.raises(SystemExit, match="no complete trial"):
@@ -52,7 +63,8 @@ def test_only_a_finished_run_of_the_same_settings_is_kept(tmp_path, load_tool, m
         run_dir.mkdir(parents=True)
         (run_dir / "config.yaml").write_text(yaml.safe_dump({"cli": config.to_dict()}))
         (run_dir / "scores.csv").write_text(
-            "env_steps,wall_s,iqm_score,mean_score,mean_return,episodes\n0,1.0,2.0,2.0,-1.0,64\n100,2.0,1.5,1.4,-1.0,64\n"
+            "env_steps,wall_s,iqm_score,mean_score,mean_return,episodes\n0,1.0,2.0,2.0,-1.0,64\n"
+            f"100000,2.0,1.5,1.4,-1.0,64\n200000,3.0,1.2,1.1,-1.0,64\n{config.timesteps},4.0,1.0,1.0,-1.0,64\n"
         )
         (run_dir / "model.zip").write_bytes(b"")
 
@@ -60,6 +72,10 @@ def test_only_a_finished_run_of_the_same_settings_is_kept(tmp_path, load_tool, m
     out = tmp_path / "recheck"
     table = tool.recheck(study, top=1, seeds=[1], out=out)
     assert len(trained) == 2 and list(table.best_val_score) == [1.5, 1.5]  # the start's 2.0 is not counted
+    assert list(table.tail_val_score) == pytest.approx([1.1, 1.1])  # from half the 300000-step budget on
+    summary = tool.summary_table(table).splitlines()
+    assert summary[2].startswith("| trial2 | 1.5000 |") and "| 1.1000 |" in summary[2]
+    assert summary[3].startswith("| packaged |") and len(summary) == 4
     tool.recheck(study, top=1, seeds=[1], out=out)
     assert len(trained) == 2  # both finished: kept
 

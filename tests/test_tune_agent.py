@@ -205,6 +205,10 @@ def test_tail_objective_is_the_mean_from_half_the_budget_and_never_mixed_with_be
         open_study(url, "old", {**settings, "objective": "tail"})
     with pytest.raises(ValueError, match="objective 'last' is not one of"):
         study_settings("ppo", TOWER, objective="last")
+    (tmp_path / "killed").mkdir()
+    (tmp_path / "killed" / "scores.csv").write_text((out / "trials" / "0" / "scores.csv").read_text())
+    with pytest.raises(ValueError, match="killed/scores.csv: no validation from 200 env steps on"):
+        tune_objective.tail_mean_score(tmp_path / "killed", 400)  # a run killed before half its budget
 
 
 @pytest.mark.filterwarnings("ignore:Heartbeat of storage")  # study.ask() here plays the killed process

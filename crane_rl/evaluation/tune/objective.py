@@ -81,7 +81,9 @@ def tail_mean_score(run_dir: Path, timesteps: int) -> float:
     Where the best validation rewards a recipe that peaks once and collapses, this one asks that the
     score be reached and held, as a longer run of the recipe needs."""
     rows = [r for r in read_scores(Path(run_dir) / SCORE_LOG) if 2 * r.env_steps >= timesteps]
-    return math.fsum(r.iqm_score for r in rows) / len(rows)  # never empty: the last is at the budget
+    if not rows:  # a finished run's last validation is at its budget; a killed or foreign one may have none
+        raise ValueError(f"{Path(run_dir) / SCORE_LOG}: no validation from {timesteps // 2} env steps on")
+    return math.fsum(r.iqm_score for r in rows) / len(rows)
 
 
 def make_objective(settings: dict, out: Path, verbose: int = 1):
