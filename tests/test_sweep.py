@@ -341,3 +341,16 @@ def test_a_study_base_is_its_campaign_recipe(base_file, env_id, sweep_name):
     drop = ("n_timesteps", "n_envs")
     assert {k: v for k, v in base.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
     assert (base["n_timesteps"], base["n_envs"]) == (sweep.timesteps, sweep.train_args["n_envs"])
+
+
+def test_a_candidate_from_a_study_trains_its_trials_hyperparameters():
+    """Candidate 18's sweep (the packaged entry with the sweep's params) is trial 13 of the tower PPO study,
+    as the trial's own file records it, budget and env count aside: a typo in a copied float would
+    otherwise train another recipe under the trial's name."""
+    study = Path(__file__).resolve().parents[1] / "results" / "campaign" / "tune" / "ppo-TowerCrane-v1"
+    sweep = load_sweep_config("campaign_tower_scratch_ppo_tuned")
+    trial = load_hyperparams("ppo", "crane_rl/TowerCrane-v1", study / "trial13_hyperparams.yaml")
+    recipe = load_hyperparams("ppo", "crane_rl/TowerCrane-v1", overrides=sweep.train_args["params"])
+    drop = ("n_timesteps", "n_envs")
+    assert {k: v for k, v in trial.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
+    assert trial["n_envs"] == sweep.train_args["n_envs"]
