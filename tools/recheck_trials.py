@@ -57,7 +57,7 @@ def _cli(trial_dir: Path) -> dict:
 
 
 def best_score(run_dir: Path) -> float:
-    """The run's best val score after the start (the model selection's, as the study's objective)."""
+    """The run's best val score after the start (the model selection's; a `best` study's objective)."""
     scores = [r.iqm_score for r in read_scores(run_dir / SCORE_LOG) if r.env_steps > 0]
     if not scores:
         raise ValueError(f"{run_dir / SCORE_LOG}: no validation after the start")
