@@ -2,8 +2,8 @@
 
     python tools/recheck_trials.py STUDY_DIR [--top 3] [--seeds 1 2] [--reference-hyperparams FILE] [--out DIR]
 
-A ``crane-rl tune`` trial's value is the best val score of one training seed (the study's
-``--seed``) at a reduced budget, the maximum over a study's trials of such single-seed values is
+A ``crane-rl tune`` trial's value is the val score (its best, or its tail) of one training seed (the
+study's ``--seed``) at a reduced budget, the maximum over a study's trials of such single-seed values is
 optimistic: part of the best trial's lead is its seed's luck. Before a winner replaces the packaged
 rl-zoo3 entry it is re-trained here on other seeds with the trial's exact settings (its ``config.yaml``
 ``cli`` section: hyperparameters, residual scale, budget, validation), and so is the packaged entry
