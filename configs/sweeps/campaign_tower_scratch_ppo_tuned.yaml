@@ -7,7 +7,8 @@
 # best of the three re-checked trials, where entry 5's recipe scored 0.938 / 0.935. Against entry 5: 128 steps
 # per env per rollout (256), mini-batches of 64 (1024), 8 epochs (5), gamma 0.995 (the same), GAE lambda 0.972
 # (0.95), learning rate 2.7e-5 (3e-4), ent_coef 1.0e-3 (0), clip 0.193 (0.2), log_std_init -0.882 (-1).
-# Env, action mode and selection as entry 5's; seeds 1-3, not the study's seed 0. tests/test_sweep.py pins
+# Env, action mode and selection as entry 5's; seeds 1-5, not the study's seed 0 (1-3 first; 4 and 5 added when the
+# three pooled above entry 5 on PyBullet tower_v1_val, 1.083 against 1.066, by its rule). tests/test_sweep.py pins
 # these params to the trial's file (results/campaign/tune/ppo-TowerCrane-v1/trial13_hyperparams.yaml).
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_tower_scratch_ppo_tuned.yaml --workers 2
 # Re-running the same command skips finished seeds and resumes a killed one from its last checkpoint.
@@ -15,7 +16,7 @@ name: campaign_tower_scratch_ppo_tuned
 out: runs/campaign/tower_scratch_ppo_tuned
 algos: [ppo]
 envs: [crane_rl/TowerCrane-v1]
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
 residual: [false]
 timesteps: 5000000
 train_args:
