@@ -338,8 +338,7 @@ def test_a_study_base_is_its_campaign_recipe(base_file, env_id, sweep_name):
     sweep = load_sweep_config(sweep_name)
     base = load_hyperparams("ppo", env_id, files("crane_rl.configs") / "hyperparams" / base_file)
     recipe = load_hyperparams("ppo", env_id, overrides=sweep.train_args["params"])
-    drop = ("n_timesteps", "n_envs")
-    assert {k: v for k, v in base.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
+    assert _without_budget(base) == _without_budget(recipe)
     assert (base["n_timesteps"], base["n_envs"]) == (sweep.timesteps, sweep.train_args["n_envs"])
 
 
@@ -351,6 +350,10 @@ def test_a_candidate_from_a_study_trains_its_trials_hyperparameters():
     sweep = load_sweep_config("campaign_tower_scratch_ppo_tuned")
     trial = load_hyperparams("ppo", "crane_rl/TowerCrane-v1", study / "trial13_hyperparams.yaml")
     recipe = load_hyperparams("ppo", "crane_rl/TowerCrane-v1", overrides=sweep.train_args["params"])
-    drop = ("n_timesteps", "n_envs")
-    assert {k: v for k, v in trial.items() if k not in drop} == {k: v for k, v in recipe.items() if k not in drop}
+    assert _without_budget(trial) == _without_budget(recipe)
     assert trial["n_envs"] == sweep.train_args["n_envs"]
+
+
+def _without_budget(hyperparams: dict) -> dict:
+    """An rl-zoo3 entry without what a study or a sweep sets on its own: the budget and the env count."""
+    return {k: v for k, v in hyperparams.items() if k not in ("n_timesteps", "n_envs")}
