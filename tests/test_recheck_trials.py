@@ -45,6 +45,23 @@ def test_the_reference_can_be_the_studys_own_base(tmp_path, load_tool):
         tool.candidates(tmp_path / "study", top=1, reference_hyperparams=tmp_path / "missing.yaml")
 
 
+def test_a_reference_named_like_a_candidate_is_refused(tmp_path, load_tool):
+    study = _study(tmp_path / "study")
+    for stem in ("trial2", "packaged"):
+        base = tmp_path / f"{stem}.yaml"
+        base.write_text("crane_rl/TowerCrane-v1: {n_steps: 256}\n")
+        with pytest.raises(SystemExit, match="its stem names a candidate"):
+            load_tool("recheck_trials").candidates(study, top=1, reference_hyperparams=base)
+
+
+@pytest.mark.parametrize("text", ["cli: [unclosed", "just a string", "other: {}"])
+def test_a_corrupt_trial_config_is_refused_naming_its_path(tmp_path, load_tool, text):
+    study = _study(tmp_path / "study")
+    (study / "trials" / "2" / "config.yaml").write_text(text)
+    with pytest.raises(SystemExit, match=r"trials/2/config\.yaml: not a crane-rl tune trial's config"):
+        load_tool("recheck_trials").candidates(study, top=1)
+
+
 def test_a_study_without_a_complete_trial_is_refused(tmp_path, load_tool):
     (tmp_path / "trials.csv").write_text("number,state,value\n0,PRUNED,1.0\n")
     with pytest.raises(SystemExit, match="no complete trial"):

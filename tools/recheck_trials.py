@@ -47,13 +47,21 @@ def candidates(study_dir: Path, top: int, reference_hyperparams: Path | None = N
     else:
         if not reference_hyperparams.is_file():
             raise SystemExit(f"--reference-hyperparams {reference_hyperparams}: no such file")
+        if reference_hyperparams.stem in out or reference_hyperparams.stem == PACKAGED:
+            raise SystemExit(
+                f"--reference-hyperparams {reference_hyperparams}: its stem names a candidate; rename the file"
+            )
         out[reference_hyperparams.stem] = {**reference, "hyperparams": str(reference_hyperparams)}
     return out
 
 
 def _cli(trial_dir: Path) -> dict:
-    config = yaml.safe_load((trial_dir / "config.yaml").read_text())
-    return dict(config["cli"])
+    """A trial's ``cli`` section; a missing, corrupt or foreign ``config.yaml`` stops with its path."""
+    path = trial_dir / "config.yaml"
+    try:
+        return dict(yaml.safe_load(path.read_text())["cli"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as error:
+        raise SystemExit(f"{path}: not a crane-rl tune trial's config ({error})") from error
 
 
 def best_score(run_dir: Path) -> float:
