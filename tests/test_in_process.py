@@ -6,6 +6,7 @@ import json
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 
 import crane_rl
@@ -32,6 +33,16 @@ def test_references_score_zero_and_one():
         crane_rl.evaluate_policy(object(), suite=SUITE)
     with pytest.raises(EvaluationError, match="training sampler"):
         crane_rl.evaluate_policy(lambda obs: np.zeros(2), suite="tower_v1_train")
+
+
+def test_a_policy_in_another_action_mode_is_scored_against_the_references_in_theirs():
+    """A target_offset policy's references run in DPF's own mode: DPF refuses target_offset, and the
+    references' episodes must not depend on the evaluated policy's interface."""
+    rate = crane_rl.evaluate_policy(lambda obs: np.zeros(2), suite=SUITE, n_boot=100)
+    offset = crane_rl.evaluate_policy(
+        lambda obs: np.zeros(2), suite=SUITE, n_boot=100, env_kwargs={"action_mode": "target_offset"}
+    )
+    pd.testing.assert_frame_equal(offset.references, rate.references)  # (before: DPF refused the mode)
 
 
 def test_in_memory_ppo_matches_cli_on_exported_weights(tmp_path):

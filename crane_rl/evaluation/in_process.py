@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from crane_rl.baselines import make_policy
+from crane_rl.baselines.factory import policy_env_kwargs
 from crane_rl.evaluation.evaluate import EvaluationError, run_episode
 from crane_rl.evaluation.leaderboard.runs import Run
 from crane_rl.evaluation.leaderboard.table import REFERENCES, suite_table
@@ -104,6 +105,17 @@ def _frozen(suite: str | Suite) -> Suite:
     return s
 
 
+def _reference_env_kwargs(name: str, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """A reference's ``gym.make`` keywords: the policy's, but in the reference's own action mode.
+
+    ``action_mode`` is the policy's interface, not the task: DPF drives rates and refuses the
+    ``target_offset`` mode, and the leaderboard's reference rows run in their own mode
+    (``policy_env_kwargs``). Every other keyword (an episode length, ...) shapes the task, so the
+    references share it and the score compares like with like."""
+    task = {key: value for key, value in (env_kwargs or {}).items() if key != "action_mode"}
+    return {**task, **policy_env_kwargs(name)}
+
+
 def evaluate_policy(
     policy: Any,
     suite: str | Suite,
@@ -119,25 +131,29 @@ def evaluate_policy(
     :param suite: a frozen suite's name (``tower_v1_quick``, ``ship_v1_test``, ...) or a loaded Suite
     :param vec_normalize: the SB3 VecNormalize the policy was trained behind (default: the model's own)
     :param env_kwargs: ``gym.make`` keywords, as the suite's env was built for the policy
-        (default none: the benchmark's env, as the leaderboard evaluates it)
+        (default none: the benchmark's env, as the leaderboard evaluates it); the references share
+        them except ``action_mode`` (they run in their own)
     :param n_boot: bootstrap replicates of the interval
     :param seed: bootstrap seed
     """
     s = _frozen(suite)
     metrics = metric_module(s.env_id)
     predictor = as_predictor(policy, vec_normalize)
-    env = gym.make(s.env_id, **(env_kwargs or {}))
+    envs = {ENTRY: gym.make(s.env_id, **(env_kwargs or {}))}
     try:
-        policies = {ENTRY: predictor, **{name: make_policy(name, env) for name in REFERENCES}}
+        for name in REFERENCES:
+            envs[name] = gym.make(s.env_id, **_reference_env_kwargs(name, env_kwargs))
+        policies = {ENTRY: predictor, **{name: make_policy(name, envs[name]) for name in REFERENCES}}
         episodes = {
             name: {
-                sid: run_episode(env, p, scenario, seed_, name, metrics)
+                sid: run_episode(envs[name], p, scenario, seed_, name, metrics)
                 for sid, scenario, seed_ in zip(s.scenario_ids, s.scenarios, s.seeds)
             }
             for name, p in policies.items()
         }
     finally:
-        env.close()
+        for env in envs.values():
+            env.close()
     runs = [
         Run(path=Path("<in-process>"), run=name, entry=name, seed=None, suite=s.name, summary={}, episodes=eps)
         for name, eps in episodes.items()
