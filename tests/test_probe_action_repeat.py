@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 
 import crane_rl  # noqa: F401  (registers the envs)
 
@@ -74,3 +75,18 @@ def test_training_with_action_repeat_and_evaluating_with_held_actions_run_the_sa
     np.testing.assert_array_equal(np.array(decisions), np.array(at_decisions))
     summed = [sum(rewards[i : i + repeat]) for i in range(0, len(rewards), repeat)]
     np.testing.assert_allclose(returns, summed, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_the_probe_counts_env_steps_and_scores_its_selection_on_pybullet(load_tool, tmp_path, capsys):
+    """A tiny run end to end: its decisions x K are the env steps it reports, and its selected model is
+    scored on the PyBullet val suite with the same held decisions (to the printed 4 decimals: the batched backend is pinned to PyBullet)."""
+    tool = load_tool("probe_action_repeat")
+    tool.main(["4", str(tmp_path / "run"), "2000", "--eval-every", "1000"])
+    decisions = tool.read_scores(tmp_path / "run" / "scores.csv")
+    env_steps = tool.read_scores(tmp_path / "run" / "scores_env_steps.csv")
+    assert [r.env_steps * 4 for r in decisions] == [r.env_steps for r in env_steps]
+    assert env_steps[-1].env_steps >= 2000
+    selected = yaml.safe_load((tmp_path / "run" / "best" / "selection.json").read_text())["iqm_score"]
+    printed = capsys.readouterr().out
+    assert f"selected model on PyBullet tower_v1_val: IQM {selected:.4f}" in printed

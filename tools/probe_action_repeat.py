@@ -12,11 +12,13 @@ through :class:`HeldAction`, which holds each decision for K steps of the batche
 trained agent acted (so the score is the benchmark's, at 20 Hz, of the policy as trained). The budget
 and the validation interval are given in env steps; ``crane-rl train`` counts agent decisions, so its
 ``scores.csv`` counts decisions too, and this tool writes ``scores_env_steps.csv`` beside it (env steps =
-decisions x K) and prints that curve. Weights-only export is not wired for held actions: the probe's run
+decisions x K) and prints that curve. Then the selected model (``RUN_DIR/best``) is scored on the
+PyBullet val suite with its decisions held the same way (``crane_rl.evaluate_policy``; ``--score-only``:
+only that, for a finished run). Weights-only export is not wired for held actions: the probe's run
 folder is for its curve, not for the leaderboard.
 
     python tools/probe_action_repeat.py K RUN_DIR ENV_STEPS [--env crane_rl/TowerCrane-v1]
-        [--eval-every ENV_STEPS] [--hyperparams FILE] [--env-kwargs JSON] [--seed N]
+        [--eval-every ENV_STEPS] [--hyperparams FILE] [--env-kwargs JSON] [--seed N] [--score-only]
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ import gymnasium as gym
 import numpy as np
 
 import crane_rl.baselines.training_envs as training_envs
-from crane_rl.baselines import TrainConfig, train
+from crane_rl import evaluate_policy
+from crane_rl.baselines import TrainConfig, load_trained, train
 from crane_rl.baselines.score_log import SCORE_LOG, read_scores, write_scores
 
 
@@ -103,6 +106,12 @@ def env_step_scores(run_dir: Path, repeat: int) -> Path:
     return out
 
 
+def pybullet_val(run_dir: Path, repeat: int, env_id: str, env_kwargs: dict) -> dict:
+    """The selected model's leaderboard row on the env's PyBullet val suite, its decisions held."""
+    held = HeldAction(load_trained(run_dir / "best"), repeat)
+    return evaluate_policy(held, training_envs.val_suite(env_id), env_kwargs=env_kwargs).summary
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("repeat", type=int)
@@ -113,9 +122,21 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--hyperparams", type=Path, default=None)
     p.add_argument("--env-kwargs", type=json.loads, default={"action_mode": "target_offset"})
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--score-only", action="store_true", help="no training: score RUN_DIR/best on PyBullet val")
     args = p.parse_args(argv)
     if args.repeat < 1:
         p.error(f"K must be >= 1, got {args.repeat}")
+    if not args.score_only:
+        _train(args)
+    row = pybullet_val(args.run_dir, args.repeat, args.env, args.env_kwargs)
+    print(
+        f"selected model on PyBullet {row['suite']}: IQM {row['iqm_score']:.4f} [{row['ci_low']:.4f}, "
+        f"{row['ci_high']:.4f}], {row['n_failed']} of {row['n_episodes']} failed, "
+        f"{row['median_sign_changes_per_s']:.2f} sign changes per s"
+    )
+
+
+def _train(args: argparse.Namespace) -> None:
     _install(args.repeat)
     decisions = args.env_steps // args.repeat
     train(
