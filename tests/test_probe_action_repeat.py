@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 import crane_rl  # noqa: F401  (registers the envs)
+import crane_rl.baselines.training_envs as training_envs
 
 
 class _Linear:
@@ -75,6 +76,18 @@ def test_training_with_action_repeat_and_evaluating_with_held_actions_run_the_sa
     np.testing.assert_array_equal(np.array(decisions), np.array(at_decisions))
     summed = [sum(rewards[i : i + repeat]) for i in range(0, len(rewards), repeat)]
     np.testing.assert_allclose(returns, summed, rtol=1e-12, atol=1e-12)
+
+
+def test_the_swap_is_undone_on_the_way_out(load_tool):
+    """Training in the same process after the probe (a test session) gets the plain envs back."""
+    import crane_rl.baselines.callbacks as callbacks
+
+    tool = load_tool("probe_action_repeat")
+    before = training_envs.make_env, callbacks._CurrentPolicy
+    with pytest.raises(RuntimeError, match="killed"), tool.held_actions(4):
+        assert training_envs.make_env is not before[0] and callbacks._CurrentPolicy is not before[1]
+        raise RuntimeError("killed mid-training")
+    assert (training_envs.make_env, callbacks._CurrentPolicy) == before
 
 
 @pytest.mark.slow

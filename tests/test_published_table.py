@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _table(text: str) -> list[str]:
     lines = text.splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("| suite | entry | seeds | IQM score"))
+    start = next((i for i, line in enumerate(lines) if line.startswith("| suite | entry | seeds | IQM score")), None)
+    assert start is not None, "no published table (its header '| suite | entry | seeds | IQM score ...')"
     end = start
     while end < len(lines) and lines[end].startswith("|"):
         end += 1

@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -78,11 +80,14 @@ class HeldAction:
         fresh, _ = self.policy.predict(obs, deterministic=deterministic)
         fresh = np.asarray(fresh, dtype=np.float64).reshape(rows, -1)
         action = fresh if held is None else np.where((since % self.repeat == 0)[:, None], fresh, held)
-        return action.reshape(np.shape(fresh) if obs.ndim > 1 else (-1,)), (since + 1, action)
+        return (action if obs.ndim > 1 else action[0]), (since + 1, action)
 
 
-def _install(repeat: int) -> None:
-    """Swap ``crane-rl train``'s training-env factory and the validations' policy for held actions."""
+@contextmanager
+def held_actions(repeat: int) -> Iterator[None]:
+    """Within: ``crane-rl train``'s training envs repeat each action and its validations hold each decision
+    (module docstring); the factory and the validations' policy are restored on the way out, so nothing
+    else trained in this process (a test session) inherits the swap."""
     import crane_rl.baselines.callbacks as callbacks
 
     make_env, current_policy = training_envs.make_env, callbacks._CurrentPolicy
@@ -94,8 +99,11 @@ def _install(repeat: int) -> None:
     def held_current_policy(model):
         return HeldAction(current_policy(model), repeat)
 
-    training_envs.make_env = make_repeated_env
-    callbacks._CurrentPolicy = held_current_policy
+    training_envs.make_env, callbacks._CurrentPolicy = make_repeated_env, held_current_policy
+    try:
+        yield
+    finally:
+        training_envs.make_env, callbacks._CurrentPolicy = make_env, current_policy
 
 
 def env_step_scores(run_dir: Path, repeat: int) -> Path:
@@ -137,24 +145,23 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _train(args: argparse.Namespace) -> None:
-    _install(args.repeat)
     decisions = args.env_steps // args.repeat
-    train(
-        TrainConfig(
-            algo="sac",
-            env_id=args.env,
-            seed=args.seed,
-            n_envs=1,
-            vec_env="dummy",
-            timesteps=decisions,
-            eval_freq=max(1, args.eval_every // args.repeat),
-            checkpoint_freq=max(1, args.eval_every // args.repeat),
-            run_dir=args.run_dir,
-            hyperparams=args.hyperparams,
-            env_kwargs=args.env_kwargs,
-            verbose=0,
-        )
+    config = TrainConfig(
+        algo="sac",
+        env_id=args.env,
+        seed=args.seed,
+        n_envs=1,
+        vec_env="dummy",
+        timesteps=decisions,
+        eval_freq=max(1, args.eval_every // args.repeat),
+        checkpoint_freq=max(1, args.eval_every // args.repeat),
+        run_dir=args.run_dir,
+        hyperparams=args.hyperparams,
+        env_kwargs=args.env_kwargs,
+        verbose=0,
     )
+    with held_actions(args.repeat):
+        train(config)
     out = env_step_scores(args.run_dir, args.repeat)
     for row in read_scores(out):
         print(f"{row.env_steps:>8} env steps  IQM v1 val score {row.iqm_score:.4f}  ({row.wall_s:.0f} s)")
