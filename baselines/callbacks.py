@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback  # noqa: TID253 - see the docstring
 
+from crane_rl.baselines.action_repeat import hold_decisions
 from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import save_atomic, save_checkpoint, write_json
 from crane_rl.baselines.score_log import SCORE_LOG, SELECTION_FILE, ScoreRow, read_scores, read_selection, write_scores
@@ -148,6 +149,10 @@ class ScoreEval(BaseCallback):
 
     ``on_score``: called with every validation's row once it is logged (and a new best saved); an
     exception it raises ends the training there (``crane-rl tune`` raises Optuna's TrialPruned).
+
+    ``action_repeat`` K: the model decides every K env steps (:mod:`crane_rl.baselines.action_repeat`), so
+    the validations hold its decisions the same way (under a residual, the learned part only, as the
+    training env holds it), and ``every``, the log and the selection count env steps: K x SB3's steps.
     """
 
     def __init__(
@@ -160,8 +165,10 @@ class ScoreEval(BaseCallback):
         verbose: int = 0,
         on_score: Callable[[ScoreRow], None] | None = None,
         training_base: bool = False,
+        action_repeat: int = 1,
     ):
         super().__init__(verbose)
+        self.action_repeat = int(action_repeat)
         self.training_base = training_base
         self.on_score = on_score
         self.scorer = scorer
@@ -173,10 +180,15 @@ class ScoreEval(BaseCallback):
         self.rows: list[ScoreRow] = []
         self.best = -math.inf
 
+    @property
+    def env_steps(self) -> int:
+        """The env steps trained so far (SB3 counts decisions)."""
+        return int(self.model.num_timesteps) * self.action_repeat
+
     def _init_callback(self) -> None:
-        steps = self.model.num_timesteps
+        steps = self.env_steps
         self._env = self.scorer.make_env()
-        learned = _CurrentPolicy(self.model)
+        learned = hold_decisions(_CurrentPolicy(self.model), self.action_repeat)
         residual, base = self.residual, self.training_base
         self._policy = compose_residual(residual, learned, self._env, training_base=base) if residual else learned
         if self.resume:
@@ -193,20 +205,20 @@ class ScoreEval(BaseCallback):
             self._evaluate()  # the starting point of the curve (a residual run starts at its base)
 
     def _on_step(self) -> bool:
-        mark = self.num_timesteps // self.every
+        mark = self.env_steps // self.every
         if mark > self._mark:
             self._mark = mark
             self._evaluate()
         return True
 
     def _on_training_end(self) -> None:
-        if not self.rows or self.rows[-1].env_steps != self.model.num_timesteps:
+        if not self.rows or self.rows[-1].env_steps != self.env_steps:
             self._evaluate()
         self._env.close()
 
     def _evaluate(self) -> None:
         result = self.scorer.score(self._policy, self._env)
-        steps = int(self.model.num_timesteps)
+        steps = self.env_steps
         row = ScoreRow(
             env_steps=steps,
             wall_s=round(self._wall0 + time.perf_counter() - self._t0, 3),
@@ -235,6 +247,7 @@ class ScoreEval(BaseCallback):
                     "num_timesteps": steps,
                     "iqm_score": row.iqm_score,
                     "mean_return": row.mean_return,
+                    **({"action_repeat": self.action_repeat} if self.action_repeat > 1 else {}),
                 },
             )
         if self.verbose:

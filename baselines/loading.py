@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from crane_rl.baselines.action_repeat import check_action_repeat, hold_decisions
 from crane_rl.baselines.hyperparams import ALGOS, algo_class
 from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import CHECKPOINT_RE
@@ -132,6 +133,7 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
     ``path``: a run folder (``model.zip``), its ``best/`` folder, a checkpoint or any model zip
     (``vecnormalize*.pkl`` next to it is used). For a residual run the result composes the base
     policy (a built-in reference, built for ``env``) and the residual: ``clip(a_base + scale * a_residual)``.
+    A run trained with action repeat holds its (learned) decisions as it was trained (``HeldAction``).
     """
     model, vec_normalize, config, model_path = load_run_files(path, device)
     if env is not None and model.observation_space.shape != env.observation_space.shape:
@@ -145,7 +147,8 @@ def load_trained(path: str | os.PathLike, env=None, device: str = "cpu"):
             f"{model_path} was trained with action_mode={_action_mode(config)!r}, the env has {env_mode!r}: "
             f"its actions would mean something else; make the env with action_mode={_action_mode(config)!r}"
         )
-    policy = TrainedPolicy(model, vec_normalize, config, model_path)
+    repeat = check_action_repeat(config.get("action_repeat", 1), where=f"{model_path}: action_repeat")
+    policy = hold_decisions(TrainedPolicy(model, vec_normalize, config, model_path), repeat)
     residual = config.get("residual")
     if residual:
         if env is None:

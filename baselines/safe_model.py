@@ -20,7 +20,9 @@ The weights-only format is a folder of three files (``FORMAT``)::
                          model.json without it was written before the key and means ``rate``), the
                          crane_rl version, sha256 of policy.pt and normalization.json, and an
                          informational ``source`` block (seed, num_timesteps, selection: how this
-                         checkpoint was chosen, e.g. best by v1 score at step T with score S; git commit, ...)
+                         checkpoint was chosen, e.g. best by v1 score at step T with score S; git commit, ...),
+                         and for a policy trained with action repeat ``action_repeat`` K > 1 (each decision
+                         held for K env steps; absent: 1): loading holds the decisions the same way
 
 :func:`export_weights` converts a run folder (yours: it unpickles it) to this format and checks
 that the result acts identically; :func:`load_weights` rebuilds the SB3 policy from model.json,
@@ -55,6 +57,7 @@ import numpy as np
 from gymnasium import spaces
 
 import crane_rl
+from crane_rl.baselines.action_repeat import check_action_repeat, hold_decisions
 from crane_rl.baselines.loading import load_run_files, load_sb3_model
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.residual import check_filter_s, compose_residual
@@ -102,8 +105,9 @@ _MODEL_KEYS_REQUIRED = (
     "residual",
     "sha256",
 )
-#: ``source`` is informational only, never interpreted; ``action_mode`` is (absent: "rate")
-_MODEL_KEYS_OPTIONAL = ("source", "action_mode")
+#: ``source`` is informational only, never interpreted; ``action_mode`` is (absent: "rate"), and so is
+#: ``action_repeat`` (absent: 1, written only above 1, so older folders and their hashes stay as they were)
+_MODEL_KEYS_OPTIONAL = ("source", "action_mode", "action_repeat")
 DEFAULT_ACTION_MODE = "rate"
 _BOOL, _FLOAT, _INT = "bool", "float", "int"
 #: policy_kwargs model.json may carry, per algo, with their JSON types
@@ -320,6 +324,10 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
     action_mode = manifest.get("action_mode", DEFAULT_ACTION_MODE)
     if action_mode not in ACTION_MODES:
         raise _fail(path, f"action_mode {action_mode!r} is not one of {list(ACTION_MODES)}")
+    try:
+        action_repeat = check_action_repeat(manifest.get("action_repeat", 1))
+    except ValueError as exc:
+        raise _fail(path, str(exc)) from None
     if not isinstance(manifest.get("source", {}), dict):
         raise _fail(path, "source must be an object (informational: seed, timesteps, git commit, ...)")
     hashes = manifest["sha256"]
@@ -338,6 +346,7 @@ def _check_manifest(path: Path, manifest: dict) -> dict:
         "policy_kwargs": kwargs,
         "residual": residual,
         "action_mode": action_mode,
+        "action_repeat": action_repeat,
         "sha256": hashes,
     }
 
@@ -545,17 +554,20 @@ def load_weights(folder: str | os.PathLike, env=None, device: str = "cpu"):
     ``env`` (recommended; required for residual models, whose base policy is built for it) is
     checked against the model's observation/action shapes and action bounds. Returns a
     :class:`WeightsPolicy`, or a :class:`~crane_rl.baselines.residual.ResidualPolicy` composing
-    the built-in base policy and the residual. Raises :class:`WeightsFormatError` (ValueError)
+    the built-in base policy and the residual; a model trained with action repeat holds its learned
+    decisions as trained (:class:`~crane_rl.baselines.action_repeat.HeldAction`, inside the residual
+    composition, as the training env held them). Raises :class:`WeightsFormatError` (ValueError)
     for missing, corrupt or tampered files, unknown keys, or a model that does not fit ``env``.
     """
     if device != "cpu":
         raise WeightsFormatError(f"weights-only models run on the CPU, got device={device!r}")
-    policy = _load_learned(Path(folder), env)
-    residual = policy.manifest["residual"]
+    learned = _load_learned(Path(folder), env)
+    policy = hold_decisions(learned, learned.manifest.get("action_repeat", 1))  # checked by _load_learned
+    residual = learned.manifest["residual"]
     if residual:
         if env is None:
             raise _fail(
-                policy.path, f"a residual policy on {residual['base']!r}: pass the env to build its base policy"
+                learned.path, f"a residual policy on {residual['base']!r}: pass the env to build its base policy"
             )
         return compose_residual(residual, policy, env)
     return policy
@@ -699,7 +711,7 @@ def export_model(
 ) -> Path:
     """Write an in-memory SB3 model (PPO or SAC MlpPolicy) and its VecNormalize as a weights-only folder.
 
-    ``config``: the run's config.yaml contents (``algo``, ``env_id``, ``residual``). Checks that
+    ``config``: the run's config.yaml contents (``algo``, ``env_id``, ``residual``, ``action_repeat``). Checks that
     the reloaded folder predicts the same deterministic actions as ``model``, then returns ``out_dir``.
     """
     import torch
@@ -708,6 +720,7 @@ def export_model(
     algo = config.get("algo")
     if algo not in ALGOS:
         raise WeightsFormatError(f"the run's algo {algo!r} is not one of {list(ALGOS)}")
+    repeat = check_action_repeat(config.get("action_repeat", 1))
     residual = config.get("residual")
     if residual:
         if residual.get("base") not in RESIDUAL_BASES:
@@ -744,6 +757,7 @@ def export_model(
         "policy_kwargs": policy_kwargs,
         "residual": residual,
         "action_mode": str((config.get("env_kwargs") or {}).get("action_mode", DEFAULT_ACTION_MODE)),
+        **({"action_repeat": repeat} if repeat > 1 else {}),
         "sha256": {POLICY_FILE: _sha256(policy_bytes), NORM_FILE: _sha256(norm_bytes)},
         "source": _plain(source or {}),
     }
@@ -781,7 +795,7 @@ def export_weights(run_dir: str | os.PathLike, out_dir: str | os.PathLike, *, ov
     zip, as for ``load_trained``. This UNPICKLES the run: export only runs you trust (your own).
     """
     model, vec_normalize, config, model_path = load_run_files(Path(run_dir))
-    steps = int(getattr(model, "num_timesteps", 0))
+    steps = int(getattr(model, "num_timesteps", 0)) * check_action_repeat(config.get("action_repeat", 1))  # env steps
     source = {
         "model_file": model_path.name,
         "num_timesteps": steps,

@@ -4,7 +4,8 @@ Usage::
 
     crane-rl train --algo {ppo,sac} --env ID --seed N [--residual [--residual-base dpf] [--residual-scale 0.5]
                    [--residual-filter-s 0]]
-                   [--timesteps T] [--n-envs N] [--vec-env {subproc,dummy,batched} [--stagger-resets]]
+                   [--timesteps T] [--action-repeat K] [--n-envs N]
+                   [--vec-env {subproc,dummy,batched} [--stagger-resets]]
                    [--noise-correlation-s TAU]
                    [--run-dir DIR] [--resume]
                    [--hyperparams FILE] [--params KEY=VALUE ...] [--env-kwargs JSON] [--eval-episodes N]
@@ -84,6 +85,14 @@ def _configure(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="time constant (s) of a first-order low-pass on the residual's output (default: 0, none)",
     )
     p.add_argument("--timesteps", type=int, help="total env steps (default: the YAML's n_timesteps)")
+    p.add_argument(
+        "--action-repeat",
+        type=int,
+        default=1,
+        metavar="K",
+        help="hold each decision for K env steps, in training and in the validations (default: 1); budgets and "
+        "frequencies stay in env steps (baselines.action_repeat)",
+    )
     p.add_argument("--n-envs", type=int, help="parallel envs (default: the YAML's n_envs)")
     p.add_argument(
         "--vec-env",

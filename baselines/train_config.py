@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from crane_rl.baselines.action_repeat import check_action_repeat
 from crane_rl.baselines.hyperparams import ALGOS
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.residual import check_filter_s
@@ -50,6 +51,11 @@ class TrainConfig:
     residual_scale: float = 0.5
     residual_filter_s: float = 0.0
     """time constant (s) of the residual's first-order low-pass (0: none; ``residual.filter_gain``)"""
+    action_repeat: int = 1
+    """env steps each decision is held for (``action_repeat.ActionRepeat``; the validations hold it too).
+    Budgets, frequencies and curves stay in env steps: the agent makes ``timesteps // action_repeat``
+    decisions, and SB3's own hyperparameters (``learning_starts``, ``train_freq``, ``buffer_size``, ``n_steps``)
+    count decisions. PyBullet training envs only (``subproc`` or ``dummy``) and v1-score selection"""
     timesteps: int | None = None
     """total env steps (None: the hyperparameter file's ``n_timesteps``)"""
     n_envs: int | None = None
@@ -141,6 +147,12 @@ class TrainConfig:
         object.__setattr__(self, "noise_correlation_s", float(noise_s))
         if self.vec_env not in VEC_ENVS:
             _fail("vec_env", f"one of {list(VEC_ENVS)}", self.vec_env)
+        try:
+            object.__setattr__(self, "action_repeat", check_action_repeat(self.action_repeat))
+        except ValueError:
+            _fail("action_repeat", "an integer >= 1 (env steps per decision)", self.action_repeat)
+        if self.action_repeat > 1:
+            self._check_repeat_allowed()
         if self.stagger_resets and self.vec_env != "batched":
             _fail("stagger_resets", f"false unless vec_env is 'batched' (vec_env is {self.vec_env!r})", True)
         for name in ("params", "env_kwargs"):
@@ -148,6 +160,19 @@ class TrainConfig:
             if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
                 _fail(name, "a mapping with string keys", value)
             object.__setattr__(self, name, dict(value))  # a copy: the caller's mapping may change later
+
+    def _check_repeat_allowed(self) -> None:
+        """What action repeat is not wired for yet (refused rather than silently trained differently)."""
+        if self.vec_env == "batched":
+            _fail(
+                "action_repeat",
+                "1 with vec_env 'batched' (the batched env does not hold actions yet)",
+                self.action_repeat,
+            )
+        if self.noise_correlation_s > 0:
+            _fail("action_repeat", "1 with correlated exploration noise (noise_correlation_s > 0)", self.action_repeat)
+        if self.resolved_selection != "v1-score":
+            _fail("action_repeat", "1 unless the selection is 'v1-score' (the held validations)", self.action_repeat)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> TrainConfig:

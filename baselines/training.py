@@ -9,7 +9,8 @@ Run folder (default ``runs/{algo}[-residual]/{env-name}/seed{N}``)::
                         selection: selection.json names its step and score)
     scores.csv          v1-score selection: env steps, wall s, IQM v1 score, mean return per validation
     checkpoints/        model_{T}_steps.zip, vecnormalize_{T}_steps.pkl, replay_buffer_{T}_steps.pkl
-                        (SAC; the two latest buffers are kept); ``resume`` continues from the latest
+                        (SAC; the two latest buffers are kept); ``resume`` continues from the latest.
+                        T is SB3's counter: decisions, which are env steps unless action_repeat > 1
     evaluations.npz     return selection: EvalCallback's log;  tb/  TensorBoard logs
 
 Model selection (``TrainConfig.selection``): on the v1 ids the IQM benchmark-v1 score of the
@@ -17,8 +18,14 @@ deterministic policy on the val suite, every ``eval_freq`` steps on the batched 
 (:class:`~crane_rl.baselines.callbacks.ScoreEval`: the leaderboard's score, not the shaped return);
 on v0 the mean validation return (SB3's EvalCallback on pinned PyBullet episodes).
 
+Action repeat (``TrainConfig.action_repeat`` K > 1, :mod:`crane_rl.baselines.action_repeat`): the
+training envs hold each decision for K env steps and the validations hold it the same way. Everything
+this module writes or takes counts env steps (``timesteps``, the frequencies, ``scores.csv``,
+``selection.json``, provenance, ``TrainResult``); SB3 learns ``n_timesteps // K`` decisions, and only
+its own files (the zips, the checkpoint names) count decisions.
+
 A resumed run keeps the run's stored hyperparameters and n_envs (a different ``n_envs`` is
-refused); its algo, env, seed, residual settings and env kwargs must match the stored ones. A
+refused); its algo, env, seed, residual settings, action repeat and env kwargs must match the stored ones. A
 corrupt latest checkpoint (or one with a missing companion) is skipped with a warning and the
 previous one used. A run that began but never checkpointed (it failed at its first reset, say)
 is started again from scratch by a plain re-run, without ``resume``.
@@ -70,7 +77,9 @@ class TrainResult:
     vec_normalize: Any  # the training VecNormalize (closed envs; its statistics stay usable) or None
     run_dir: Path
     num_timesteps: int
+    """env steps trained (decisions x action repeat)"""
     steps_per_s: float
+    """env steps per second of this segment"""
 
 
 def train(config: TrainConfig, *, on_score: Callable[[ScoreRow], None] | None = None) -> Path:
@@ -98,6 +107,7 @@ def _stored_hyperparams(config: TrainConfig, run_dir: Path) -> tuple[dict, list[
         ("residual", config.residual_spec, None),
         ("env_kwargs", config.env_kwargs, None),
         ("noise_correlation_s", config.noise_correlation_s, 0.0),  # absent: a run from before the option
+        ("action_repeat", config.action_repeat, 1),
     ):
         if stored.get(key, absent) != mine:
             raise ValueError(f"--resume: {key} {mine!r} differs from the run's {stored.get(key)!r} in {config_path}")
@@ -204,8 +214,10 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
     if config.n_envs is not None and not config.resume:
         hp["n_envs"] = config.n_envs
     res = resolve_hyperparams(algo, hp)
+    repeat = config.action_repeat
     every_eval = config.eval_freq or max(res.n_timesteps // 10, 1)
     every_ckpt = config.checkpoint_freq or max(res.n_timesteps // 10, 1)
+    decisions = res.n_timesteps // repeat  # what SB3 counts (module docstring)
     selection = config.resolved_selection
     n_eval = config.resolved_eval_episodes
     scorer = None
@@ -218,7 +230,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
     if config.vec_env == "batched":
         venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.stagger_resets)
     else:
-        venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env)
+        venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env, repeat)
     eval_env = None
     try:
         if res.normalize is not None and not config.resume:
@@ -257,6 +269,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
             "residual": residual,
             "env_kwargs": env_kwargs,
             "noise_correlation_s": config.noise_correlation_s,
+            "action_repeat": repeat,
             "hyperparams": hp,
             "resolved": {
                 "n_timesteps": res.n_timesteps,
@@ -282,10 +295,10 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
         prov = provenance(config.seed)
         if config.resume and prov_path.exists():
             old = json.loads(prov_path.read_text())
-            prov = {**old, "resumes": old.get("resumes", []) + [{**prov, "from_timesteps": start_steps}]}
+            prov = {**old, "resumes": old.get("resumes", []) + [{**prov, "from_timesteps": start_steps * repeat}]}
         write_json(prov_path, prov)
 
-        callbacks = [AtomicCheckpoint(every_ckpt, run_dir / "checkpoints")]
+        callbacks = [AtomicCheckpoint(max(every_ckpt // repeat, 1), run_dir / "checkpoints")]
         if scorer is not None:
             callbacks.append(
                 ScoreEval(
@@ -297,6 +310,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
                     config.verbose,
                     on_score=on_score,
                     training_base=config.vec_env == "batched",
+                    action_repeat=repeat,
                 )
             )
         if eval_env is not None:
@@ -314,7 +328,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
                 )
             )
 
-        remaining = res.n_timesteps - start_steps
+        remaining = decisions - start_steps
         t0 = time.perf_counter()
         if remaining > 0:
             model.learn(
@@ -325,9 +339,10 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
                 tb_log_name=algo,
             )
         elif config.verbose:
-            print(f"crane-rl train: {run_dir} is already at {start_steps} >= {res.n_timesteps} timesteps")
+            print(f"crane-rl train: {run_dir} is already at {start_steps * repeat} >= {res.n_timesteps} env steps")
         wall = time.perf_counter() - t0
-        steps_per_s = (model.num_timesteps - start_steps) / wall if wall > 0 else float("nan")
+        env_steps = model.num_timesteps * repeat
+        steps_per_s = (env_steps - start_steps * repeat) / wall if wall > 0 else float("nan")
 
         save_atomic(model.save, run_dir / "model.zip")
         vn = model.get_vec_normalize_env()
@@ -338,8 +353,8 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
             save_checkpoint(model, run_dir / "checkpoints")
         prov = json.loads(prov_path.read_text())
         segment = {
-            "from_timesteps": start_steps,
-            "to_timesteps": model.num_timesteps,
+            "from_timesteps": start_steps * repeat,
+            "to_timesteps": env_steps,
             "wall_s": round(wall, 2),
             "env_steps_per_s": round(steps_per_s, 1),
             "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
@@ -357,11 +372,11 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
                 overwrite=True,
                 source={
                     "model_file": "model.zip",
-                    "num_timesteps": model.num_timesteps,
+                    "num_timesteps": env_steps,
                     "seed": config.seed,
                     "env_kwargs": env_kwargs,
                     "hyperparams": hp,
-                    "selection": {"selected_by": "final", "num_timesteps": model.num_timesteps},
+                    "selection": {"selected_by": "final", "num_timesteps": env_steps},
                     **{k: prov.get(k) for k in ("version", "git_commit", "git_dirty", "libraries", "timestamp")},
                 },
             )
@@ -371,7 +386,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
             eval_env.close()
     if config.verbose:
         print(
-            f"crane-rl train: {model.num_timesteps} timesteps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
+            f"crane-rl train: {env_steps} env steps, {steps_per_s:.0f} env steps/s; wrote {run_dir}"
             + (f" and the weights-only {config.export_weights}" if config.export_weights else "")
         )
-    return TrainResult(model, vn, run_dir, model.num_timesteps, steps_per_s)
+    return TrainResult(model, vn, run_dir, env_steps, steps_per_s)

@@ -13,6 +13,7 @@ from functools import partial
 import gymnasium as gym
 
 import crane_rl
+from crane_rl.baselines.action_repeat import ActionRepeat
 from crane_rl.baselines.policies import make_reference
 from crane_rl.baselines.residual import ResidualActionWrapper
 from crane_rl.tasks.suites import Suite, available_suites, load_suite
@@ -83,13 +84,22 @@ def check_env_id(env_id: str) -> None:
 
 
 def make_env(
-    env_id: str, env_kwargs: dict | None = None, residual: dict | None = None, scenarios: list[dict] | None = None
+    env_id: str,
+    env_kwargs: dict | None = None,
+    residual: dict | None = None,
+    scenarios: list[dict] | None = None,
+    action_repeat: int = 1,
 ):
     """One env with episode statistics; ``residual`` = {"base": name, "scale": s[, "filter_s": tau]}; ``scenarios`` = eval resets.
 
     The residual's base is a built-in reference policy (``make_reference``: numpy only, so
     subprocess workers stay free of torch), evaluated on the raw observation below any normalisation.
+    ``action_repeat`` > 1 (training envs only): each action is held for that many env steps around the
+    residual, so the base still acts at every env step while the learned correction is held
+    (``ActionRepeat``; the episode statistics stay in env steps).
     """
+    if action_repeat > 1 and scenarios is not None:
+        raise ValueError("action_repeat is for training envs; validations hold the policy's decisions instead")
     env = gym.make(env_id, **(env_kwargs or {}))
     if residual:
         base = make_reference(residual["base"], env)
@@ -100,12 +110,17 @@ def make_env(
         env = ScenarioSequence(Monitor(env), scenarios)
     else:
         env = gym.wrappers.RecordEpisodeStatistics(env)
+        if action_repeat > 1:
+            env = ActionRepeat(env, action_repeat)
     return env
 
 
-def make_vec_env(env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int, vec_env: str = "subproc"):
-    """SubprocVecEnv for n_envs > 1 (``vec_env="dummy"``: all envs in this process), else DummyVecEnv."""
+def make_vec_env(
+    env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int, vec_env: str = "subproc", action_repeat: int = 1
+):
+    """SubprocVecEnv for n_envs > 1 (``vec_env="dummy"``: all envs in this process), else DummyVecEnv;
+    each env holds its actions for ``action_repeat`` env steps (:func:`make_env`)."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    fns = [partial(make_env, env_id, env_kwargs, residual) for _ in range(n_envs)]
+    fns = [partial(make_env, env_id, env_kwargs, residual, None, action_repeat) for _ in range(n_envs)]
     return SubprocVecEnv(fns) if n_envs > 1 and vec_env == "subproc" else DummyVecEnv(fns)

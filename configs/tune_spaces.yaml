@@ -6,6 +6,8 @@
 #                   only with use_sde (its actor computes the log std otherwise), so a SAC space without
 #                   use_sde may not sample it
 #   residual_scale  TrainConfig.residual_scale: sampled in residual studies without --residual-scale
+#   action_repeat   TrainConfig.action_repeat (env steps per decision): sampled without --action-repeat;
+#                   the trials then need PyBullet envs (--vec-env dummy or subproc)
 # and its value the distribution:
 #   {type: float, low: L, high: H}        optional log: true, step: S (not with log)
 #   {type: int, low: L, high: H}          optional log: true, step: S
@@ -35,7 +37,11 @@ ppo:
 # 2026-12-22 (fifth)), so a trial costs about its replay ratio, gradient_steps / train_freq, times its env
 # steps. The choices bound that ratio to [1/16, 1] and the networks to at most [256, 256]: rl-zoo3's wider
 # space (train_freq 1 with 16 gradient steps, [400, 300]) makes single trials 16x and more the cost of the
-# packaged entry's (ratio 1/2), hours each on 2 cores.
+# packaged entry's (ratio 1/2), hours each on 2 cores. Holding each decision for K env steps lifted the
+# packaged entry from about 0.69 (K = 1) to about 1.0 (K = 8) on the tower's val suite and cuts the gradient
+# steps per env step K-fold (results/campaign/sac_probe/action_repeat/): K = 1 is left out of the space (its
+# measured 14-trial study: results/campaign/tune/sac-TowerCrane-v1-tail/), so a study's base entry (at K = 1)
+# is not enqueued.
 sac:
   learning_rate: {type: float, low: 1.0e-5, high: 1.0e-3, log: true}
   batch_size: {type: categorical, choices: [64, 128, 256, 512]}
@@ -47,3 +53,4 @@ sac:
   gradient_steps: {type: categorical, choices: [1, 2, 4]}
   net_arch: {type: categorical, choices: {64x64: [64, 64], 128x128: [128, 128], 256x256: [256, 256]}}
   residual_scale: {type: float, low: 0.1, high: 1.0}
+  action_repeat: {type: categorical, choices: [2, 4, 8, 16]}

@@ -461,4 +461,71 @@ def test_a_sac_space_sampling_log_std_init_without_use_sde_is_refused(tmp_path):
         "sac", TOWER, env_kwargs=SHORT, spaces=tmp_path / "space.yaml", hyperparams=tmp_path / "sde.yaml"
     )
     assert "log_std_init" in settings["space"]  # with use_sde it is a real dimension
-    assert "log_std_init" not in study_settings("sac", TOWER, env_kwargs=SHORT)["space"]  # the packaged space
+    packaged = study_settings("sac", TOWER, env_kwargs=SHORT, vec_env="dummy")["space"]
+    assert "log_std_init" not in packaged and "action_repeat" in packaged
+
+
+SAC_HP = {
+    TOWER: {
+        "n_timesteps": 256,
+        "policy": "MlpPolicy",
+        "n_envs": 1,
+        "normalize": "{'norm_obs': True, 'norm_reward': False}",
+        "buffer_size": 1000,
+        "learning_starts": 0,
+        "batch_size": 16,
+        "train_freq": 4,
+        "gradient_steps": 1,
+        "policy_kwargs": "dict(net_arch=[8, 8])",
+    }
+}
+HELD_SPACE = {
+    "sac": {
+        "learning_rate": {"type": "float", "low": 1.0e-4, "high": 1.0e-3, "log": True},
+        "action_repeat": {"type": "categorical", "choices": [2, 4]},
+    }
+}
+
+
+def test_a_study_samples_the_action_repeat_and_its_trials_train_and_export_with_it(tmp_path):
+    """``action_repeat`` in a space is a TrainConfig field, not an SB3 argument: each trial trains and
+    validates with its sampled hold, in env steps; best.yaml names the flag; the base entry is the one at
+    one decision per step (not enqueued where the space cannot give 1); a fixed ``--action-repeat`` is not
+    sampled; and the batched env, which cannot hold actions, is refused before any trial."""
+    hp, spaces = _inputs(tmp_path, space=HELD_SPACE, hyperparams=SAC_HP)
+    common = dict(timesteps=256, n_envs=1, eval_freq=128, eval_episodes=2, env_kwargs=SHORT, hyperparams=hp)
+    with pytest.raises(ValueError, match="action_repeat is sampled, and the batched env does not hold actions"):
+        study_settings("sac", TOWER, spaces=spaces, **common)
+    assert study_settings("sac", TOWER, spaces=spaces, action_repeat=1, **common)["vec_env"] == "batched"
+    fixed = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, action_repeat=4, **common)
+    assert fixed["action_repeat"] == 4 and "action_repeat" not in fixed["space"]
+    settings = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, **common)
+    assert settings["action_repeat"] is None and "action_repeat" in settings["space"]
+    assert base_params(settings) == (None, "the base entry's action_repeat 1 is not in the space")
+
+    out = tmp_path / "study"
+    run_tune(settings, trials=2, out=out, verbose=0)
+    study = _load(out, "sac-TowerCrane-v1")
+    assert [t.state for t in study.trials] == [STATES.COMPLETE] * 2
+    for t in study.trials:
+        run_dir = out / "trials" / str(t.number)
+        record = yaml.safe_load((run_dir / "config.yaml").read_text())
+        assert record["action_repeat"] == t.params["action_repeat"] == t.user_attrs["action_repeat"]
+        assert [r.env_steps for r in read_scores(run_dir / "scores.csv")] == [0, 128, 256]
+        assert read_selection(run_dir / "best")["action_repeat"] == t.params["action_repeat"]
+    best = max(study.trials, key=lambda t: t.value)
+    k = best.params["action_repeat"]
+    assert (
+        f"# each decision held for {k} env steps: crane-rl train --action-repeat {k}" in (out / "best.yaml").read_text()
+    )
+
+
+def test_a_study_stored_before_the_action_repeat_setting_resumes_as_one_decision_per_step(tmp_path):
+    settings = _settings(tmp_path)
+    assert settings["action_repeat"] == 1  # the space does not sample it
+    url = f"sqlite:///{tmp_path / 'old.db'}"
+    study = open_study(url, "old", settings)
+    study.set_user_attr(SETTINGS_ATTR, {k: v for k, v in settings.items() if k != "action_repeat"})
+    open_study(url, "old", settings)  # as that study ran: accepted
+    with pytest.raises(ValueError, match="action_repeat: 1 -> 2"):
+        open_study(url, "old", {**settings, "action_repeat": 2})

@@ -1,13 +1,15 @@
 """Re-check an Optuna study's best trials on other training seeds, beside the packaged hyperparameters.
 
-    python tools/recheck_trials.py STUDY_DIR [--top 3] [--seeds 1 2] [--reference-hyperparams FILE] [--out DIR]
+    python tools/recheck_trials.py STUDY_DIR [--top 3] [--seeds 1 2] [--reference-hyperparams FILE]
+        [--reference-action-repeat K] [--out DIR]
 
 A ``crane-rl tune`` trial's value is the val score (its best, or its tail) of one training seed (the
 study's ``--seed``) at a reduced budget, the maximum over a study's trials of such single-seed values is
 optimistic: part of the best trial's lead is its seed's luck. Before a winner replaces the packaged
 rl-zoo3 entry it is re-trained here on other seeds with the trial's exact settings (its ``config.yaml``
 ``cli`` section: hyperparameters, residual scale, budget, validation), and so is the packaged entry
-(the same settings with the packaged hyperparameters and the default residual scale), or the study's own
+(the same settings with the packaged hyperparameters, the default residual scale and one decision per env
+step, or ``--reference-action-repeat K``'s hold where the study sampled the hold), or the study's own
 base (``--reference-hyperparams``, the study's ``--hyperparams`` file) where the study did not start from the
 packaged entry. The table gives each candidate's best val score and tail score per seed and their means:
 the tail (``crane_rl.evaluation.tune.objective.tail_mean_score``, the mean of the validations from half
@@ -32,7 +34,9 @@ from crane_rl.evaluation.tune.objective import tail_mean_score
 PACKAGED = "packaged"
 
 
-def candidates(study_dir: Path, top: int, reference_hyperparams: Path | None = None) -> dict[str, dict]:
+def candidates(
+    study_dir: Path, top: int, reference_hyperparams: Path | None = None, reference_action_repeat: int = 1
+) -> dict[str, dict]:
     """The ``top`` complete trials by value and the reference, as ``TrainConfig`` fields: the packaged
     entry, or the rl-zoo3 file ``reference_hyperparams`` (named by its stem)."""
     trials = pd.read_csv(study_dir / "trials.csv")
@@ -41,7 +45,12 @@ def candidates(study_dir: Path, top: int, reference_hyperparams: Path | None = N
         raise SystemExit(f"{study_dir}/trials.csv has no complete trial")
     out = {f"trial{n}": _cli(study_dir / "trials" / str(n)) for n in best.number}
     first = next(iter(out.values()))
-    reference = {**first, "params": {}, "residual_scale": TrainConfig.residual_scale}
+    reference = {
+        **first,
+        "params": {},
+        "residual_scale": TrainConfig.residual_scale,
+        "action_repeat": reference_action_repeat,
+    }
     if reference_hyperparams is None:
         out[PACKAGED] = {**reference, "hyperparams": None}
     else:
@@ -83,10 +92,15 @@ def finished(run_dir: Path, config: TrainConfig) -> bool:
 
 
 def recheck(
-    study_dir: Path, top: int, seeds: list[int], out: Path, reference_hyperparams: Path | None = None
+    study_dir: Path,
+    top: int,
+    seeds: list[int],
+    out: Path,
+    reference_hyperparams: Path | None = None,
+    reference_action_repeat: int = 1,
 ) -> pd.DataFrame:
     rows = []
-    for name, cli in candidates(study_dir, top, reference_hyperparams).items():
+    for name, cli in candidates(study_dir, top, reference_hyperparams, reference_action_repeat).items():
         for seed in seeds:
             run_dir = out / name / f"seed{seed}"
             config = TrainConfig.from_dict(
@@ -110,10 +124,13 @@ def main() -> None:
         "--reference-hyperparams", type=Path, default=None,
         help="the reference's rl-zoo3 file (the study's --hyperparams base); default: the packaged entry",
     )  # fmt: skip
+    parser.add_argument(
+        "--reference-action-repeat", type=int, default=1, help="env steps per decision of the reference (default 1)"
+    )
     parser.add_argument("--out", type=Path, default=None, help="default: STUDY_DIR/recheck")
     args = parser.parse_args()
     out = args.out or args.study_dir / "recheck"
-    table = recheck(args.study_dir, args.top, args.seeds, out, args.reference_hyperparams)
+    table = recheck(args.study_dir, args.top, args.seeds, out, args.reference_hyperparams, args.reference_action_repeat)
     print(summary_table(table))
 
 

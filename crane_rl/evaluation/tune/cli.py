@@ -31,6 +31,7 @@ def _command_line(args: argparse.Namespace) -> str:
         ("residual", "--residual"),
         ("residual_base", "--residual-base"),
         ("residual_scale", "--residual-scale"),
+        ("action_repeat", "--action-repeat"),
         ("trials", "--trials"),
         ("timesteps", "--timesteps"),
         ("n_envs", "--n-envs"),
@@ -79,6 +80,7 @@ def _run_cli(args: argparse.Namespace) -> int:
         residual=args.residual,
         residual_base=args.residual_base,
         residual_scale=args.residual_scale,
+        action_repeat=args.action_repeat,
         timesteps=args.timesteps,
         n_envs=args.n_envs,
         vec_env=args.vec_env,
@@ -131,6 +133,12 @@ def add_tune_agent_parser(subparsers) -> argparse.ArgumentParser:
         "--residual-scale",
         type=float,
         help=f"fixed residual scale (default: sampled when the space has residual_scale, else {TrainConfig.residual_scale})",
+    )
+    p.add_argument(
+        "--action-repeat",
+        type=int_at_least(1),
+        metavar="K",
+        help="fixed env steps per decision (default: sampled when the space has action_repeat, else 1)",
     )
     p.add_argument("--trials", type=int_at_least(1), default=30, help="finished trials to reach (default 30)")
     p.add_argument("--timesteps", type=int_at_least(1), help="env steps per trial (default: the entry's n_timesteps)")

@@ -93,7 +93,7 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
     out = Path(out)
 
     def run(trial) -> float:
-        hp, scale = trial_hyperparams(trial, settings)
+        hp, fields = trial_hyperparams(trial, settings)
         run_dir = out / TRIALS / str(trial.number)
         if (run_dir / "config.yaml").exists():
             raise ValueError(f"{run_dir} already holds a run (another study's trial?); use another --out")
@@ -102,15 +102,17 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
         write_yaml(hp_file, {settings["env_id"]: hp})
         trial.set_user_attr("hyperparams", hp)
         trial.set_user_attr("run_dir", f"{TRIALS}/{trial.number}")
-        if scale is not None:
-            trial.set_user_attr("residual_scale", scale)
+        for key, value in fields.items():
+            if key == "residual_scale" or value != TrainConfig.action_repeat:  # (studies before the option: none)
+                trial.set_user_attr(key, value)
         config = TrainConfig(
             algo=settings["algo"],
             env_id=settings["env_id"],
             seed=settings["seed"],
             residual=settings["residual"],
             residual_base=settings["residual_base"] or "dpf",
-            residual_scale=TrainConfig.residual_scale if scale is None else scale,
+            residual_scale=fields.get("residual_scale") or TrainConfig.residual_scale,
+            action_repeat=fields["action_repeat"],
             timesteps=settings["timesteps"],
             n_envs=settings["n_envs"],
             vec_env=settings["vec_env"],

@@ -68,6 +68,9 @@ def _best_yaml(name: str, settings: dict, best) -> str:
             f"# residual on {settings['residual_base']}: crane-rl train --residual --residual-base "
             f"{settings['residual_base']} --residual-scale {scale}\n"
         )
+    repeat = best.user_attrs.get("action_repeat", settings.get("action_repeat") or 1)
+    if repeat != 1:
+        residual += f"# each decision held for {repeat} env steps: crane-rl train --action-repeat {repeat}\n"
     header = (
         f"# crane-rl tune, study {name}: the best of its trials, trial {best.number}, value {best.value:.6g}\n"
         f"# ({objective_text(settings)}) on {settings.get('val_suite')} ({settings.get('val_episodes')} episodes),\n"

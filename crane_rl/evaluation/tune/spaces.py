@@ -17,6 +17,7 @@ import os
 from importlib.resources import files
 from pathlib import Path
 
+from crane_rl.baselines.action_repeat import check_action_repeat
 from crane_rl.baselines.hyperparams import (
     ALGOS,
     ZOO_KEYS_UNSUPPORTED,
@@ -35,7 +36,10 @@ SPECIAL_KEYS = {
     "net_arch": "policy_kwargs' net_arch (choices: label -> layers)",
     "log_std_init": "policy_kwargs' log_std_init",
     "residual_scale": "TrainConfig.residual_scale (residual studies)",
+    "action_repeat": "TrainConfig.action_repeat (env steps per decision; PyBullet training envs)",
 }
+#: space keys that are TrainConfig fields, not hyperparameters: a trial passes them to its run
+TRAIN_CONFIG_KEYS = ("residual_scale", "action_repeat")
 POLICY_KWARGS_KEYS = ("net_arch", "log_std_init")
 #: hyperparameters a space may not sample, and why
 NOT_SAMPLED = {
@@ -165,6 +169,8 @@ def _check_value(algo: str, key: str, value, where: str) -> None:
     elif key == "residual_scale":
         if _number(value, f"{where} value") <= 0:
             raise ValueError(f"{where}: residual_scale must be > 0, got {value!r}")
+    elif key == "action_repeat":
+        check_action_repeat(value, where=f"{where}: action_repeat")
     else:
         validate_hyperparams(algo, {key: value}, where=where)
 
@@ -217,17 +223,20 @@ def fit_batch_size(hp: dict) -> int:
     return next((d for d in range(wanted, 1, -1) if rollout % d == 0), rollout)
 
 
-def trial_hyperparams(trial, settings: dict) -> tuple[dict, float | None]:
-    """(the trial's whole hyperparameter entry, its residual scale or None): the base entry with the
-    sampled values, the trial budget and n_envs; validated."""
+def trial_hyperparams(trial, settings: dict) -> tuple[dict, dict]:
+    """(the trial's whole hyperparameter entry, its ``TRAIN_CONFIG_KEYS`` fields): the base entry with
+    the sampled values, the trial budget and n_envs, validated; the residual scale (residual studies) and
+    the action repeat, sampled or the study's."""
     hp = dict(settings["base_hyperparams"])
     hp.update(n_timesteps=settings["timesteps"], n_envs=settings["n_envs"])
-    scale = settings["residual_scale"] if settings["residual"] else None
+    fields = {"action_repeat": settings.get("action_repeat") or TrainConfig.action_repeat}
+    if settings["residual"]:
+        fields["residual_scale"] = settings["residual_scale"]
     policy = {}
     for key, entry in settings["space"].items():
         value = _suggest(trial, key, entry)
-        if key == "residual_scale":
-            scale = float(value)
+        if key in TRAIN_CONFIG_KEYS:
+            fields[key] = float(value) if key == "residual_scale" else int(value)
         elif key in POLICY_KWARGS_KEYS:
             policy[key] = value
         else:
@@ -238,7 +247,7 @@ def trial_hyperparams(trial, settings: dict) -> tuple[dict, float | None]:
     if settings["algo"] == "ppo":
         hp["batch_size"] = fit_batch_size(hp)
     validate_hyperparams(settings["algo"], hp, where=f"trial {trial.number}")
-    return hp, scale
+    return hp, fields
 
 
 def base_params(settings: dict) -> tuple[dict | None, str]:
@@ -257,8 +266,8 @@ def base_params(settings: dict) -> tuple[dict | None, str]:
     defaults = _constructor_defaults(settings["algo"])
     params = {}
     for key, entry in settings["space"].items():
-        if key == "residual_scale":
-            value = TrainConfig.residual_scale  # what --residual trains with
+        if key in TRAIN_CONFIG_KEYS:
+            value = getattr(TrainConfig, key)  # what crane-rl train trains with by default
         elif key in POLICY_KWARGS_KEYS:
             value = policy.get(key)
         else:

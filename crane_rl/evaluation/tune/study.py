@@ -65,6 +65,7 @@ def study_settings(
     residual: bool = False,
     residual_base: str = "dpf",
     residual_scale: float | None = None,
+    action_repeat: int | None = None,
     timesteps: int | None = None,
     n_envs: int | None = None,
     vec_env: str = "batched",
@@ -77,7 +78,8 @@ def study_settings(
     objective: str = "best",
 ) -> dict:
     """Everything that decides a trial's value, checked (as plain data: stored in the study, sent to
-    workers). ``residual_scale`` None: sampled when the space has it, else TrainConfig's.
+    workers). ``residual_scale`` None: sampled when the space has it, else TrainConfig's; so is
+    ``action_repeat`` (a given one is fixed for every trial, and the space's is not sampled).
     ``objective``: one of ``OBJECTIVES``."""
     if objective not in OBJECTIVES:
         raise ValueError(f"objective {objective!r} is not one of {OBJECTIVES}")
@@ -89,6 +91,7 @@ def study_settings(
         residual=residual,
         residual_base=residual_base,
         residual_scale=TrainConfig.residual_scale if residual_scale is None else residual_scale,
+        action_repeat=TrainConfig.action_repeat if action_repeat is None else action_repeat,
         timesteps=timesteps,
         n_envs=n_envs,
         vec_env=vec_env,
@@ -121,6 +124,13 @@ def study_settings(
         scale = TrainConfig.residual_scale  # what --residual trains with
     if not residual or scale is not None:
         space.pop("residual_scale", None)  # not sampled: not part of the study
+    if action_repeat is not None:
+        space.pop("action_repeat", None)
+    elif "action_repeat" in space and vec_env == "batched":
+        raise ValueError(
+            f"{spaces_source(spaces)} [{algo}]: action_repeat is sampled, and the batched env does not hold "
+            "actions: pass --vec-env dummy or subproc, or fix the hold with --action-repeat 1"
+        )
     timesteps = timesteps or int(float(base.get("n_timesteps", 1_000_000)))
     env = None
     try:
@@ -140,6 +150,7 @@ def study_settings(
         "residual": residual,
         "residual_base": residual_base if residual else None,
         "residual_scale": float(scale) if residual and scale is not None else None,
+        "action_repeat": None if "action_repeat" in space else (action_repeat or TrainConfig.action_repeat),
         "timesteps": int(timesteps),
         "n_envs": int(n_envs or base.get("n_envs", 1)),
         "vec_env": vec_env,
@@ -261,8 +272,8 @@ def open_study(
     if study.direction != optuna.study.StudyDirection.MAXIMIZE:
         raise ValueError(f"study {name!r} in {shown} minimises; crane-rl tune's studies maximise the v1 score")
     stored = study.user_attrs.get(SETTINGS_ATTR)
-    if stored is not None:
-        stored = {**stored, "objective": objective_of(stored)}
+    if stored is not None:  # the settings added since the first studies, as those studies ran
+        stored = {**stored, "objective": objective_of(stored), "action_repeat": stored.get("action_repeat", 1)}
     if stored is None:
         if study.trials:
             raise ValueError(f"study {name!r} in {shown} was not made by crane-rl tune; choose another --study-name")
