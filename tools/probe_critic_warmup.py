@@ -62,7 +62,15 @@ def main(argv: list[str]) -> None:
     overrides = {k: yaml.safe_load(v) for k, v in (a.split("=", 1) for a in argv[4:])}
     import crane_rl.baselines.callbacks as callbacks
 
+    plain = callbacks.AtomicCheckpoint
     callbacks.AtomicCheckpoint = frozen_actor_checkpoint(warmup)
+    try:
+        _train(base, run_dir, steps, overrides)
+    finally:  # whatever else trains in this process (a test session) gets the library's class back
+        callbacks.AtomicCheckpoint = plain
+
+
+def _train(base: str, run_dir: str, steps: int, overrides: dict) -> None:
     train(
         TrainConfig(
             algo="ppo",
