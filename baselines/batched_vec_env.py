@@ -19,6 +19,13 @@ A residual run (``residual={"base": name, "scale": s[, "filter_s": tau]}``) appl
 ``clip(a_base + s * r, -1, 1)`` (``r`` the action, low-passed with time constant tau) with the
 built-in base policy acting on the whole batch of RAW observations in one call, as
 ``crane_rl.baselines.residual.ResidualActionWrapper`` does per env (below any VecNormalize).
+``action_repeat`` K > 1 (:mod:`crane_rl.baselines.action_repeat`): one ``step`` holds each sub-env's
+action for K env steps (a residual's base still acts at every one), sums its rewards, and ends early for a
+sub-env whose episode ends, as ``ActionRepeat`` does per env. The sub-envs step in lock-step, so one that
+finished mid-hold cannot wait: it is stepped through the hold's remaining env steps in an episode the
+backend starts for it and then reset again, so that its next episode begins with the next decision (its
+scenario sequence skips the discarded one; training draws scenarios at random, so nothing is biased).
+Sub-envs whose episodes end together (equal lengths, no stagger) never need that.
 Only SB3 users import this module (nothing in the package does), so it imports SB3 at the top.
 """
 
@@ -31,6 +38,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: TID253 - see the docstring
 
+from crane_rl.baselines.action_repeat import check_action_repeat
 from crane_rl.baselines.policies import make_training_base
 from crane_rl.baselines.residual import filter_gain, low_pass
 from crane_rl.envs.batched.vector_env import BatchedCraneEnv
@@ -49,8 +57,10 @@ class BatchedVecEnv(VecEnv):
         scale: float = 0.5,
         filter_s: float = 0.0,
         stagger_resets: bool = False,
+        action_repeat: int = 1,
     ):
         self.env = env
+        self.action_repeat = check_action_repeat(action_repeat)
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         if base_policy is not None and not (np.isfinite(scale) and scale > 0):
             raise ValueError(f"residual scale must be a positive number, got {scale!r}")
@@ -79,24 +89,39 @@ class BatchedVecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        if self.base_policy is not None:
-            base, _ = self.base_policy.predict(self._obs, episode_start=self._episode_start, deterministic=True)
-            self._filtered = low_pass(self._filtered, actions, self.gain, self._episode_start)
-            self._episode_start[:] = False
-            actions = np.clip(np.asarray(base, dtype=np.float64) + self.scale * self._filtered, -1.0, 1.0)
-        self._actions = actions
+        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+
+    def _applied(self, actions: np.ndarray) -> np.ndarray:
+        """What one env step applies: the action, or a residual's ``clip(base + scale * filtered)``."""
+        if self.base_policy is None:
+            return actions
+        base, _ = self.base_policy.predict(self._obs, episode_start=self._episode_start, deterministic=True)
+        self._filtered = low_pass(self._filtered, actions, self.gain, self._episode_start)
+        self._episode_start[:] = False
+        return np.clip(np.asarray(base, dtype=np.float64) + self.scale * self._filtered, -1.0, 1.0)
 
     def step_wait(self):
-        obs, rewards, terminated, truncated, _ = self.env.step(self._actions)
-        self._returns += rewards
-        self._lengths += 1
-        cut = ~(terminated | truncated) & (self._lengths >= self._cut_at)
-        truncated = truncated | cut
-        dones = terminated | truncated
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        n = self.num_envs
+        rewards = np.zeros(n)
+        dones, terminated, truncated, cut = (np.zeros(n, dtype=bool) for _ in range(4))
+        final = np.empty_like(self._obs)
+        for _ in range(self.action_repeat):
+            obs, step_rewards, step_terminated, step_truncated, _ = self.env.step(self._applied(self._actions))
+            live = ~dones  # sub-envs still in the episode the decision began in
+            rewards[live] += step_rewards[live]
+            self._returns[live] += step_rewards[live]
+            self._lengths[live] += 1
+            ends = live & (step_terminated | step_truncated | (self._lengths >= self._cut_at))
+            final[ends] = obs[ends]
+            terminated[ends] = step_terminated[ends]
+            cut[ends] = ~(step_terminated | step_truncated)[ends]
+            truncated[ends] = ~step_terminated[ends]
+            dones |= ends
+            self._obs = obs
+            if dones.all():
+                break
+        infos: list[dict[str, Any]] = [{} for _ in range(n)]
         if dones.any():
-            final = obs.copy()
             obs, _ = self.env.reset_sub_envs(dones)
             elapsed = round(time.time() - self._start, 6)
             for i in np.flatnonzero(dones):
@@ -138,15 +163,20 @@ class BatchedVecEnv(VecEnv):
 
 
 def make_batched_vec_env(
-    env_id: str, env_kwargs: dict, residual: dict | None, n_envs: int, stagger_resets: bool = False
+    env_id: str,
+    env_kwargs: dict,
+    residual: dict | None,
+    n_envs: int,
+    stagger_resets: bool = False,
+    action_repeat: int = 1,
 ) -> VecEnv:
     """``crane-rl train --vec-env batched``: ``n_envs`` sub-envs of the batched backend as one SB3 ``VecEnv``
-    (``stagger_resets``: :class:`BatchedVecEnv`)."""
+    (``stagger_resets``, ``action_repeat``: :class:`BatchedVecEnv`)."""
     spec = gym.spec(env_id)
     if spec.vector_entry_point is None:
         raise NotImplementedError(f"{env_id} has no batched backend (the v1 ids have); use subproc or dummy")
     batched = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if residual is None:
-        return BatchedVecEnv(batched, stagger_resets=stagger_resets)
+        return BatchedVecEnv(batched, stagger_resets=stagger_resets, action_repeat=action_repeat)
     base = make_training_base(residual["base"], batched)
-    return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0), stagger_resets)
+    return BatchedVecEnv(batched, base, residual["scale"], residual.get("filter_s", 0.0), stagger_resets, action_repeat)

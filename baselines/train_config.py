@@ -55,7 +55,7 @@ class TrainConfig:
     """env steps each decision is held for (``action_repeat.ActionRepeat``; the validations hold it too).
     Budgets, frequencies and curves stay in env steps: the agent makes ``timesteps // action_repeat``
     decisions, and SB3's own hyperparameters (``learning_starts``, ``train_freq``, ``buffer_size``, ``n_steps``)
-    count decisions. PyBullet training envs only (``subproc`` or ``dummy``) and v1-score selection"""
+    count decisions. v1-score selection only (its validations hold the decisions too)"""
     timesteps: int | None = None
     """total env steps (None: the hyperparameter file's ``n_timesteps``)"""
     n_envs: int | None = None
@@ -163,12 +163,6 @@ class TrainConfig:
 
     def _check_repeat_allowed(self) -> None:
         """What action repeat is not wired for yet (refused rather than silently trained differently)."""
-        if self.vec_env == "batched":
-            _fail(
-                "action_repeat",
-                "1 with vec_env 'batched' (the batched env does not hold actions yet)",
-                self.action_repeat,
-            )
         if self.noise_correlation_s > 0:
             _fail("action_repeat", "1 with correlated exploration noise (noise_correlation_s > 0)", self.action_repeat)
         if self.resolved_selection != "v1-score":

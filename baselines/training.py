@@ -228,7 +228,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
         scenarios = eval_scenarios(config.env_id, n_eval)
 
     if config.vec_env == "batched":
-        venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.stagger_resets)
+        venv = make_batched_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.stagger_resets, repeat)
     else:
         venv = make_vec_env(config.env_id, env_kwargs, residual, res.n_envs, config.vec_env, repeat)
     eval_env = None

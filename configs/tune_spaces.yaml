@@ -6,8 +6,7 @@
 #                   only with use_sde (its actor computes the log std otherwise), so a SAC space without
 #                   use_sde may not sample it
 #   residual_scale  TrainConfig.residual_scale: sampled in residual studies without --residual-scale
-#   action_repeat   TrainConfig.action_repeat (env steps per decision): sampled without --action-repeat;
-#                   the trials then need PyBullet envs (--vec-env dummy or subproc)
+#   action_repeat   TrainConfig.action_repeat (env steps per decision): sampled without --action-repeat
 # and its value the distribution:
 #   {type: float, low: L, high: H}        optional log: true, step: S (not with log)
 #   {type: int, low: L, high: H}          optional log: true, step: S

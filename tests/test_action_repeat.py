@@ -15,12 +15,13 @@ import yaml
 import crane_rl  # noqa: F401  (registers the envs)
 from crane_rl.baselines import TrainConfig, load_trained, train
 from crane_rl.baselines.action_repeat import HeldAction, hold_decisions
+from crane_rl.baselines.batched_vec_env import make_batched_vec_env  # noqa: TID253 - its test
 from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import checkpoints
 from crane_rl.baselines.safe_model import WeightsFormatError, export_weights, load_weights
 from crane_rl.baselines.score_log import read_scores, read_selection
 from crane_rl.baselines.suite_score import SuiteScorer
-from crane_rl.baselines.training_envs import make_env
+from crane_rl.baselines.training_envs import make_env, make_vec_env
 from crane_rl.evaluation.evaluate import run_episode
 from crane_rl.scoring import metrics_v1
 
@@ -119,14 +120,67 @@ def test_action_repeat_refuses_what_it_is_not_wired_for():
     for bad in (0, 2.5, True):
         with pytest.raises(ValueError, match="TrainConfig.action_repeat must be an integer >= 1"):
             TrainConfig(**base, action_repeat=bad)
-    with pytest.raises(ValueError, match="vec_env 'batched'"):
-        TrainConfig(**base, action_repeat=2, vec_env="batched")
     with pytest.raises(ValueError, match="correlated exploration noise"):
         TrainConfig(algo="ppo", env_id=TOWER, seed=0, action_repeat=2, noise_correlation_s=0.5)
     with pytest.raises(ValueError, match="'v1-score'"):
         TrainConfig(**base, action_repeat=2, selection="return")
     with pytest.raises(ValueError, match="validations hold"):
         make_env(TOWER, SHORT, scenarios=[{"seed": 0}], action_repeat=2)
+
+
+@pytest.mark.parametrize("residual", [None, {"base": "dpf", "scale": 0.5, "filter_s": 0.2}])
+def test_the_batched_training_env_holds_actions_as_the_pybullet_one(residual):
+    """Two sub-envs, 1 s episodes (20 env steps) at K = 3 (the last decision of each is 2 steps long), for
+    two episodes: the batched adapter's decisions see the observations, summed rewards, ends and episode
+    records of ``make_env``'s ``ActionRepeat`` on PyBullet (to the backends' agreement)."""
+    kwargs = {"episode_s": 1.0}
+    batched = make_batched_vec_env(TOWER, kwargs, residual, 2, action_repeat=3)
+    pybullet = make_vec_env(TOWER, kwargs, residual, 2, "dummy", 3)
+    batched.seed(7), pybullet.seed(7)
+    obs_b, obs_p = batched.reset(), pybullet.reset()
+    policy = _Linear(obs_p.shape[1], 2)
+    ends = 0
+    for _ in range(14):
+        np.testing.assert_allclose(obs_b, obs_p, rtol=1e-5, atol=1e-5)
+        action = policy.predict(obs_p)[0]
+        obs_b, rew_b, done_b, info_b = batched.step(action)
+        obs_p, rew_p, done_p, info_p = pybullet.step(action)
+        np.testing.assert_allclose(rew_b, rew_p, rtol=1e-6, atol=1e-9)
+        assert done_b.tolist() == done_p.tolist()
+        for i in np.flatnonzero(done_b):
+            ends += 1
+            assert info_b[i]["episode"]["l"] == info_p[i]["episode"]["l"] == 20  # env steps, not decisions
+            np.testing.assert_allclose(info_b[i]["episode"]["r"], info_p[i]["episode"]["r"], rtol=1e-6)
+            np.testing.assert_allclose(
+                info_b[i]["terminal_observation"], info_p[i]["terminal_observation"], rtol=1e-5, atol=1e-5
+            )
+    assert ends == 4
+
+
+def test_a_sub_env_that_ends_mid_hold_stops_there_and_starts_its_next_episode_with_a_decision():
+    """Staggered first episodes end at drawn env steps, most of them inside a hold: at K = 4 each decision's
+    reward is the sum of the env steps the K = 1 env (the same draws) gives that sub-env up to its cut,
+    and the sub-env's next decision begins at the start of a fresh episode."""
+    n, kwargs = 12, {"episode_s": 1.0}
+    held = make_batched_vec_env(TOWER, kwargs, None, n, stagger_resets=True, action_repeat=4)
+    single = make_batched_vec_env(TOWER, kwargs, None, n, stagger_resets=True)
+    held.seed(5), single.seed(5)
+    held.reset(), single.reset()
+    cut_at = held._cut_at.copy()
+    np.testing.assert_array_equal(cut_at, single._cut_at)  # the same draws
+    per_step = np.stack([single.step(np.zeros((n, 2)))[1] for _ in range(20)])  # (step, sub-env)
+    mid_hold = 0
+    for decision in range(5):
+        _, rewards, dones, infos = held.step(np.zeros((n, 2)))
+        for i in range(n):
+            first, last = 4 * decision, min(4 * decision + 4, cut_at[i])
+            if first < cut_at[i]:
+                np.testing.assert_allclose(rewards[i], per_step[first:last, i].sum(), rtol=1e-6)
+            assert dones[i] == (first < cut_at[i] <= first + 4)
+        for i in np.flatnonzero(dones):
+            assert infos[i]["TimeLimit.truncated"] and held.env.t[i] == 0.0  # a fresh episode, not yet stepped
+            mid_hold += int(cut_at[i] % 4 != 0)
+    assert mid_hold >= 3
 
 
 PPO_PARAMS = {"n_steps": 32, "batch_size": 32, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[16, 16])"}

@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-import crane_rl.baselines.callbacks as callbacks  # noqa: E402
+import crane_rl.baselines.callbacks as callbacks  # noqa: E402,TID253 - the module the tool swaps a class of
 
 
 def test_the_swapped_checkpoint_class_is_restored_when_the_run_fails(load_tool):

@@ -491,12 +491,9 @@ def test_a_study_samples_the_action_repeat_and_its_trials_train_and_export_with_
     """``action_repeat`` in a space is a TrainConfig field, not an SB3 argument: each trial trains and
     validates with its sampled hold, in env steps; best.yaml names the flag; the base entry is the one at
     one decision per step (not enqueued where the space cannot give 1); a fixed ``--action-repeat`` is not
-    sampled; and the batched env, which cannot hold actions, is refused before any trial."""
+    sampled."""
     hp, spaces = _inputs(tmp_path, space=HELD_SPACE, hyperparams=SAC_HP)
     common = dict(timesteps=256, n_envs=1, eval_freq=128, eval_episodes=2, env_kwargs=SHORT, hyperparams=hp)
-    with pytest.raises(ValueError, match="action_repeat is sampled, and the batched env does not hold actions"):
-        study_settings("sac", TOWER, spaces=spaces, **common)
-    assert study_settings("sac", TOWER, spaces=spaces, action_repeat=1, **common)["vec_env"] == "batched"
     fixed = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, action_repeat=4, **common)
     assert fixed["action_repeat"] == 4 and "action_repeat" not in fixed["space"]
     settings = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, **common)

@@ -36,7 +36,7 @@ SPECIAL_KEYS = {
     "net_arch": "policy_kwargs' net_arch (choices: label -> layers)",
     "log_std_init": "policy_kwargs' log_std_init",
     "residual_scale": "TrainConfig.residual_scale (residual studies)",
-    "action_repeat": "TrainConfig.action_repeat (env steps per decision; PyBullet training envs)",
+    "action_repeat": "TrainConfig.action_repeat (env steps per decision)",
 }
 #: space keys that are TrainConfig fields, not hyperparameters: a trial passes them to its run
 TRAIN_CONFIG_KEYS = ("residual_scale", "action_repeat")

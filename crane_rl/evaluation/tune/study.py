@@ -126,11 +126,6 @@ def study_settings(
         space.pop("residual_scale", None)  # not sampled: not part of the study
     if action_repeat is not None:
         space.pop("action_repeat", None)
-    elif "action_repeat" in space and vec_env == "batched":
-        raise ValueError(
-            f"{spaces_source(spaces)} [{algo}]: action_repeat is sampled, and the batched env does not hold "
-            "actions: pass --vec-env dummy or subproc, or fix the hold with --action-repeat 1"
-        )
     timesteps = timesteps or int(float(base.get("n_timesteps", 1_000_000)))
     env = None
     try:
