@@ -59,18 +59,18 @@ class HeldAction:
     row: steps since the decision, the held action) travels through ``predict``'s ``state`` as a
     recurrent policy's does, so the evaluators' episode loops (``episode_start``) reset it.
 
-    ``policy`` is the wrapped one (its ``manifest``, ``config`` and ``path`` stay readable there)."""
+    ``inner`` is the wrapped policy (its ``manifest``, ``config`` and ``path`` stay readable there)."""
 
     def __init__(self, policy, repeat: int):
-        self.policy, self.repeat = policy, check_action_repeat(repeat)
+        self.inner, self.repeat = policy, check_action_repeat(repeat)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(obs)
         rows = obs.shape[0] if obs.ndim > 1 else 1
         since, held = (np.zeros(rows, dtype=int), None) if state is None else state
         if episode_start is not None:
-            since = np.where(np.asarray(episode_start, dtype=bool).reshape(rows), 0, since)
-        fresh, _ = self.policy.predict(obs, deterministic=deterministic)
+            since = np.where(np.broadcast_to(np.asarray(episode_start, dtype=bool).reshape(-1), (rows,)), 0, since)
+        fresh, _ = self.inner.predict(obs, deterministic=deterministic)
         fresh = np.asarray(fresh, dtype=np.float64).reshape(rows, -1)
         action = fresh if held is None else np.where((since % self.repeat == 0)[:, None], fresh, held)
         return (action if obs.ndim > 1 else action[0]), (since + 1, action)

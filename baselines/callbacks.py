@@ -28,7 +28,8 @@ __all__ = ["AtomicCheckpoint", "SaveVecNormalize", "ScenarioEval", "ScoreEval"]
 
 
 class AtomicCheckpoint(BaseCallback):
-    """Every ``every`` env steps: VecNormalize stats, replay buffer (latest only), then the model.
+    """Every ``every`` of SB3's steps (env steps, or decisions of a held run): VecNormalize stats, replay
+    buffer (latest only), then the model.
 
     The model zip is written last and every file is renamed into place, so the newest
     ``model_{T}_steps.zip`` always has complete companions.

@@ -53,7 +53,7 @@ class TrainConfig:
     """time constant (s) of the residual's first-order low-pass (0: none; ``residual.filter_gain``)"""
     action_repeat: int = 1
     """env steps each decision is held for (``action_repeat.ActionRepeat``; the validations hold it too).
-    Budgets, frequencies and curves stay in env steps: the agent makes ``timesteps // action_repeat``
+    Budgets, frequencies and curves stay in env steps: the agent makes ``ceil(timesteps / action_repeat)``
     decisions, and SB3's own hyperparameters (``learning_starts``, ``train_freq``, ``buffer_size``, ``n_steps``)
     count decisions. v1-score selection only (its validations hold the decisions too)"""
     timesteps: int | None = None

@@ -21,8 +21,9 @@ on v0 the mean validation return (SB3's EvalCallback on pinned PyBullet episodes
 Action repeat (``TrainConfig.action_repeat`` K > 1, :mod:`crane_rl.baselines.action_repeat`): the
 training envs hold each decision for K env steps and the validations hold it the same way. Everything
 this module writes or takes counts env steps (``timesteps``, the frequencies, ``scores.csv``,
-``selection.json``, provenance, ``TrainResult``); SB3 learns ``n_timesteps // K`` decisions, and only
-its own files (the zips, the checkpoint names) count decisions.
+``selection.json``, provenance, ``TrainResult``); SB3 learns ``ceil(n_timesteps / K)`` decisions, and only
+its own files (the zips, the checkpoint names) count decisions. A held run's env steps are nominal,
+decisions x K: a decision cut short by its episode's end counts K.
 
 A resumed run keeps the run's stored hyperparameters and n_envs (a different ``n_envs`` is
 refused); its algo, env, seed, residual settings, action repeat and env kwargs must match the stored ones. A
@@ -217,7 +218,7 @@ def _run_training_locked(config: TrainConfig, on_score: Callable[[ScoreRow], Non
     repeat = config.action_repeat
     every_eval = config.eval_freq or max(res.n_timesteps // 10, 1)
     every_ckpt = config.checkpoint_freq or max(res.n_timesteps // 10, 1)
-    decisions = res.n_timesteps // repeat  # what SB3 counts (module docstring)
+    decisions = -(-res.n_timesteps // repeat)  # what SB3 counts (module docstring), reaching the budget
     selection = config.resolved_selection
     n_eval = config.resolved_eval_episodes
     scorer = None

@@ -95,6 +95,13 @@ def test_only_a_finished_run_of_the_same_settings_is_kept(tmp_path, load_tool, m
     assert summary[3].startswith("| packaged |") and len(summary) == 4
     tool.recheck(study, top=1, seeds=[1], out=out)
     assert len(trained) == 2  # both finished: kept
+    for name in ("trial2", "packaged"):  # recorded before TrainConfig had action_repeat: its default, 1
+        path = out / name / "seed1" / "config.yaml"
+        record = yaml.safe_load(path.read_text())
+        del record["cli"]["action_repeat"]
+        path.write_text(yaml.safe_dump(record))
+    tool.recheck(study, top=1, seeds=[1], out=out)
+    assert len(trained) == 2  # still finished: kept
 
     (out / "trial2" / "seed1" / "model.zip").unlink()  # killed before its end
     packaged = yaml.safe_load((out / "packaged" / "seed1" / "config.yaml").read_text())

@@ -526,3 +526,21 @@ def test_a_study_stored_before_the_action_repeat_setting_resumes_as_one_decision
     open_study(url, "old", settings)  # as that study ran: accepted
     with pytest.raises(ValueError, match="action_repeat: 1 -> 2"):
         open_study(url, "old", {**settings, "action_repeat": 2})
+
+
+def test_a_held_trial_is_told_its_validations_at_the_marks_it_validated_just_past(tmp_path):
+    """At K = 3 a mark every 128 env steps falls inside a decision: the validations run at 129 and 258 env
+    steps (the budget of 256 rounded up to whole decisions), and the pruner is told them at 128 and 256,
+    the steps at which trials of other K report theirs; the run's end (SAC collects 4 decisions at a time:
+    88 decisions, 264 env steps) is validated once more and told at its own step."""
+    hp, spaces = _inputs(tmp_path, space=HELD_SPACE, hyperparams=SAC_HP)
+    settings = study_settings(
+        "sac", TOWER, timesteps=256, n_envs=1, vec_env="dummy", eval_freq=128, eval_episodes=2,
+        env_kwargs=SHORT, hyperparams=hp, spaces=spaces, action_repeat=3,
+    )  # fmt: skip
+    run_tune(settings, trials=1, out=tmp_path / "study", verbose=0)
+    (trial,) = _load(tmp_path / "study", "sac-TowerCrane-v1").trials
+    assert trial.state == STATES.COMPLETE
+    rows = read_scores(tmp_path / "study" / "trials" / "0" / "scores.csv")
+    assert [r.env_steps for r in rows] == [0, 129, 258, 264]
+    assert trial.intermediate_values == {128: rows[1].iqm_score, 256: rows[2].iqm_score, 264: rows[3].iqm_score}

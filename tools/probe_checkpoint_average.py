@@ -10,7 +10,8 @@ checkpoint from FIRST_STEP to LAST_STEP (every EVERY-th one, default all) and no
 observations with the last checkpoint's VecNormalize statistics (the running mean and variance move
 little late in training; the probe prints how much). It prints the IQM v1 score of each checkpoint
 and of the average on the suite (batched backend, the training's model selection). A probe, not a
-leaderboard entry: it reads pickled checkpoints, so use it on your own runs only.
+leaderboard entry: it reads pickled checkpoints, so use it on your own runs only. FIRST_STEP and
+LAST_STEP count env steps; a run trained with action repeat is scored with its decisions held.
 """
 
 from __future__ import annotations
@@ -19,15 +20,24 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 import crane_rl  # noqa: F401  (registers the ids)
+from crane_rl.baselines.action_repeat import check_action_repeat, hold_decisions
 from crane_rl.baselines.loading import TrainedPolicy, load_run_files, run_env_kwargs
 from crane_rl.baselines.runfiles import checkpoints
 from crane_rl.baselines.suite_score import SuiteScorer
 
 
-def _window(run_dir: Path, first: int, last: int, every: int) -> list[Path]:
-    chosen = sorted((steps, path) for steps, path in checkpoints(run_dir) if first <= steps <= last)[::every]
+def _action_repeat(run_dir: Path) -> int:
+    """The run's env steps per decision (its config.yaml; absent: 1): its checkpoints count decisions."""
+    config = yaml.safe_load((run_dir / "config.yaml").read_text()) or {}
+    return check_action_repeat(config.get("action_repeat", 1), where=f"{run_dir}/config.yaml action_repeat")
+
+
+def _window(run_dir: Path, first: int, last: int, every: int, repeat: int = 1) -> list[Path]:
+    found = ((steps * repeat, path) for steps, path in checkpoints(run_dir))
+    chosen = sorted((steps, path) for steps, path in found if first <= steps <= last)[::every]
     if not chosen:
         raise SystemExit(f"no checkpoint of {run_dir} between {first} and {last} env steps")
     return [path for _, path in chosen]
@@ -57,12 +67,14 @@ def main(suite: str, run_dir: str, first: int, last: int, every: int = 1) -> Non
     run = Path(run_dir)
     scorer = SuiteScorer(suite, env_kwargs=run_env_kwargs(run))
     env = scorer.make_env()
-    paths = _window(run, first, last, every)
+    repeat = _action_repeat(run)
+    paths = _window(run, first, last, every, repeat)
     print(f"| policy | IQM v1 score on {suite} |\n|---|---|")
     for path in paths:
         model, vec_normalize, config, _ = load_run_files(path)
-        print(f"| {path.name} | {scorer.score(TrainedPolicy(model, vec_normalize, config), env).iqm_score:.4f} |")
-    average = average_policy(paths)
+        policy = hold_decisions(TrainedPolicy(model, vec_normalize, config), repeat)
+        print(f"| {path.name} | {scorer.score(policy, env).iqm_score:.4f} |")
+    average = hold_decisions(average_policy(paths), repeat)
     print(f"| mean of {len(paths)} | {scorer.score(average, env).iqm_score:.4f} |")
     env.close()
 

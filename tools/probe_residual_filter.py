@@ -44,8 +44,8 @@ def main(suite: str, models: list[str]) -> None:
         model_env = model_scorer.make_env()
         with gym.make(scorer.suite.env_id, **kwargs) as check_env:
             policy = load_weights(folder, check_env)
-        learned = getattr(policy, "residual", policy)
-        record = learned.manifest["residual"] or {"base": "zero", "scale": 1.0}
+        learned = getattr(policy, "residual", policy)  # a held model's hold stays inside the filter
+        record = getattr(learned, "inner", learned).manifest["residual"] or {"base": "zero", "scale": 1.0}
         for tau in TIME_CONSTANTS_S:
             composed = compose_residual({**record, "filter_s": tau}, learned, model_env)
             print(_row(f"{folder} filter {tau} s", model_scorer.score(composed, model_env)), flush=True)

@@ -83,10 +83,13 @@ def best_score(run_dir: Path) -> float:
 
 def finished(run_dir: Path, config: TrainConfig) -> bool:
     """Whether ``run_dir`` holds a finished run of exactly ``config`` (``model.zip`` is written last,
-    ``config.yaml`` first): a killed run, or one of other settings left in the folder, is retrained."""
+    ``config.yaml`` first): a killed run, or one of other settings left in the folder, is retrained. The
+    record is read back as a TrainConfig, so a run recorded before a field existed (``action_repeat``)
+    compares with that field's default."""
     try:
         recorded = yaml.safe_load((run_dir / "config.yaml").read_text())["cli"]
-    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        recorded = TrainConfig.from_dict(recorded).to_dict()
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
         return False
     return (run_dir / "model.zip").is_file() and recorded == config.to_dict()
 

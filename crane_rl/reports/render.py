@@ -78,8 +78,9 @@ def rollout(policy: str, suite: str, scenario: int, stride: int | None, allow_pi
         stride = stride or max(1, steps // TARGET_FRAMES)
         out = Rollout(policy)
         out.keep(info, env.render())
+        state = None  # a stateful policy's (a filter, held decisions), as the evaluation threads it
         for k in range(1, steps + 1):
-            action, _ = pol.predict(obs, deterministic=True)
+            action, state = pol.predict(obs, state=state, episode_start=np.array([k == 1]), deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
             out.keep(info, env.render() if done or k % stride == 0 else None)

@@ -126,12 +126,18 @@ def make_objective(settings: dict, out: Path, verbose: int = 1):
             verbose=verbose,
         )
         reported: list[ScoreRow] = []
+        steps_told: set[int] = set()
 
         def on_score(row: ScoreRow) -> None:
             reported.append(row)
             if row.env_steps == 0:
                 return  # the untrained policy (a residual's base): not the trial's result
-            trial.report(row.iqm_score, row.env_steps)
+            # a held trial validates at its first decision past each mark (25008 env steps at K = 16 for a
+            # mark at 25000): told at the mark, so that the pruner compares trials of every K at one step
+            step = row.env_steps // settings["eval_freq"] * settings["eval_freq"]
+            step = row.env_steps if step == 0 or step in steps_told else step
+            steps_told.add(step)
+            trial.report(row.iqm_score, step)
             if row.env_steps >= settings["timesteps"]:
                 return  # the budget is spent: pruning saves nothing, and the trial's value is its own record
             if trial.should_prune():

@@ -170,7 +170,7 @@ def _check_value(algo: str, key: str, value, where: str) -> None:
         if _number(value, f"{where} value") <= 0:
             raise ValueError(f"{where}: residual_scale must be > 0, got {value!r}")
     elif key == "action_repeat":
-        check_action_repeat(value, where=f"{where}: action_repeat")
+        check_action_repeat(value, where=f"{where}: action_repeat")  # a float range gives 2.0: refused
     else:
         validate_hyperparams(algo, {key: value}, where=where)
 
