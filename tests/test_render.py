@@ -34,3 +34,21 @@ def test_compare_shares_the_scenario():
     assert zero.sway_in_deg[0] == dpf.sway_in_deg[0] and zero.t == dpf.t
     assert len(zero.frames) == len(zero.frame_t) == 9  # 400 steps: frames at 0, 50, ..., 400
     assert max(map(abs, dpf.sway_in_deg[-100:])) < max(map(abs, zero.sway_in_deg[-100:]))
+
+
+class _NeedsItsState:
+    """Refuses a step whose state was not handed back (held decisions, a filter, the LQG keep one)."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        if state is None and not bool(episode_start[0]):
+            raise AssertionError("the state of the previous step was not passed back")
+        return [0.0, 0.0], (0 if state is None else state + 1)
+
+
+def stateful_policy(env):
+    return _NeedsItsState()
+
+
+def test_render_threads_a_stateful_policy_s_state():
+    rollout = render.rollout(f"{__name__}:stateful_policy", "tower_quick", 0, stride=100)
+    assert len(rollout.t) > 300  # the whole episode ran
