@@ -25,6 +25,8 @@ def test_the_average_is_the_parameter_mean_with_the_newest_normalisation(tmp_pat
     assert tool._window(run_dir, 100, 400, 2) == window[::2]
     with pytest.raises(SystemExit, match="no checkpoint"):
         tool._window(run_dir, 1000, 2000, 1)
+    assert tool._action_repeat(run_dir) == 1
+    assert tool._window(run_dir, 200, 800, 1, repeat=2) == window  # a held run's names count decisions
 
     import torch
 
