@@ -21,7 +21,7 @@ from crane_rl.baselines.hyperparams import ALGOS, algo_class
 from crane_rl.baselines.residual import compose_residual
 from crane_rl.baselines.runfiles import CHECKPOINT_RE
 
-__all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained", "run_env_kwargs"]
+__all__ = ["TrainedPolicy", "load_run_files", "load_sb3_model", "load_trained", "run_config_path", "run_env_kwargs"]
 
 
 class TrainedPolicy:
@@ -59,10 +59,16 @@ def _find_run_files(path: Path) -> tuple[Path, Path | None, Path | None]:
         raise FileNotFoundError(f"no trained model at {path} (expected a run folder with model.zip, or a .zip)")
     m = CHECKPOINT_RE.match(model_path.name)
     vn = model_path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
-    config = next(
+    return model_path, (vn if vn.exists() else None), run_config_path(model_path)
+
+
+def run_config_path(model_path: str | os.PathLike) -> Path | None:
+    """The ``config.yaml`` of the crane-rl train run a model zip belongs to: beside it (``model.zip``) or
+    one folder up (``best/``, ``checkpoints/``); None for a zip outside a run folder."""
+    model_path = Path(model_path)
+    return next(
         (d / "config.yaml" for d in (model_path.parent, model_path.parent.parent) if (d / "config.yaml").exists()), None
     )
-    return model_path, (vn if vn.exists() else None), config
 
 
 def _action_mode(config: dict) -> str:

@@ -58,7 +58,7 @@ from gymnasium import spaces
 
 import crane_rl
 from crane_rl.baselines.action_repeat import check_action_repeat, hold_decisions
-from crane_rl.baselines.loading import load_run_files, load_sb3_model
+from crane_rl.baselines.loading import load_run_files, load_sb3_model, run_config_path
 from crane_rl.baselines.policies import RESIDUAL_BASE_NAMES
 from crane_rl.baselines.residual import check_filter_s, compose_residual
 from crane_rl.baselines.score_log import read_selection
@@ -888,7 +888,16 @@ def export_sb3_zip(
     A plain model has no config.yaml, so what the run folder would say is given here: the env id it
     was trained on (checked against the model's spaces) and its VecNormalize statistics file, if it
     was trained behind one. Not a residual policy. This UNPICKLES both files: your own models only.
+    A zip of a crane-rl train run is refused: its run folder records what the zip alone does not (its
+    residual, action mode and action repeat), so exporting the run is the only faithful copy.
     """
+    run_config = run_config_path(model_zip)
+    if run_config is not None:
+        raise WeightsFormatError(
+            f"{model_zip} belongs to a crane-rl train run ({run_config}): export the run folder instead "
+            f"(crane-rl export-weights {Path(model_zip).parent} OUT_DIR), which keeps its residual, action mode "
+            "and action repeat; --env and --vecnormalize are for models trained outside crane-rl train"
+        )
     try:
         env = gym.make(env_id)
     except gym.error.Error as exc:

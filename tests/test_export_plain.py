@@ -33,6 +33,10 @@ def test_plain_sb3_export_evaluates_like_the_pickled_model(tmp_path, capsys):
     assert "expects observations of shape" in capsys.readouterr().err and not out.exists()
     assert main([*export, "--env", TOWER]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["model.json", "normalization.json", "policy.pt"]
+    (plain / "config.yaml").write_text("algo: ppo\naction_repeat: 4\n")  # a crane-rl train run's zip
+    assert main([*export[:2], str(tmp_path / "again"), *export[3:], "--env", TOWER]) == 2
+    assert "belongs to a crane-rl train run" in capsys.readouterr().err and not (tmp_path / "again").exists()
+    (plain / "config.yaml").unlink()
 
     weights = evaluate(str(out), SUITE, out_dir=None, progress=False)
     pickled = evaluate(str(plain / "model.zip"), SUITE, out_dir=None, progress=False, allow_pickle=True)
