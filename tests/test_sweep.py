@@ -112,6 +112,17 @@ def test_failed_job_is_reported_does_not_stop_others_and_is_retried(tmp_path, ca
     assert good.stat().st_mtime_ns == stamp and not (bad / "failed.json").exists()
 
 
+def test_seeds_run_a_part_of_the_sweep_that_the_whole_config_then_skips(tmp_path, capsys):
+    cfg = _config(tmp_path, algos=["ppo"])
+    assert _cli([cfg, "--seeds", "1"]) == 0
+    assert "(--seeds [1] of [0, 1])" in capsys.readouterr().out
+    assert _status(tmp_path / "out") == {IDS[1]: "done"}
+    whole = run_sweep(cfg, dry_run=True)
+    assert {r["id"]: r["status"] for r in whole.records} == {IDS[0]: "to run (new)", IDS[1]: "skipped"}
+    assert _cli([cfg, "--seeds", "1", "7"]) == 2
+    assert "--seeds [7] not in the config's seeds [0, 1]" in capsys.readouterr().err
+
+
 def test_ray_backend_with_stand_in_ray_resumes_partial_run_and_reports_lost_task(tmp_path, fake_ray):
     cfg_path = _config(tmp_path, algos=["ppo"])
     cfg = load_sweep_config(cfg_path)

@@ -3,7 +3,7 @@
 Usage::
 
     crane-rl sweep CONFIG [--backend {local,ray}] [--workers N] [--address ADDR] [--cpus-per-job N]
-                          [--connect-timeout S] [--dry-run]
+                          [--connect-timeout S] [--seeds N [N ...]] [--dry-run]
 
 ``CONFIG`` is a YAML file, or the name of a packaged one (``configs/sweeps/<name>.yaml``, e.g.
 ``tiny``, ``example``)::
@@ -42,7 +42,9 @@ leaderboard's layout: ``crane-rl leaderboard`` can read ``<out>/eval``). A secon
 the jobs with ``done.json``, resumes interrupted training from its latest checkpoint, skips the
 training of jobs whose training finished (``train.json``) and re-runs what is missing. A finished
 job whose evaluation settings changed is re-evaluated (not retrained); a job whose training
-settings changed is refused (choose a new ``out`` or delete its folder).
+settings changed is refused (choose a new ``out`` or delete its folder). ``--seeds`` runs only the
+jobs of some of the config's seeds (a sweep split across machines or sessions); their folders are
+the whole config's, so a later run of the whole config skips them.
 
 Backends: ``local`` (default) runs the jobs in a ``ProcessPoolExecutor`` (``spawn``) of
 ``--workers`` processes (default 1). ``ray`` runs one Ray task per job (``num_cpus=--cpus-per-job``,
@@ -79,6 +81,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             cpus_per_job=args.cpus_per_job,
             connect_timeout=args.connect_timeout,
             dry_run=args.dry_run,
+            seeds=args.seeds,
         )
     except KeyboardInterrupt:  # before any job started (while validating or connecting)
         print("crane-rl sweep: interrupted", file=sys.stderr)
@@ -114,6 +117,9 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--cpus-per-job", type=int_at_least(1), default=1, help="Ray CPUs reserved per job (default 1)")
     p.add_argument(
         "--connect-timeout", type=float, default=15.0, help="seconds to wait for the Ray address to answer (default 15)"
+    )
+    p.add_argument(
+        "--seeds", type=int, nargs="+", default=None, help="run only these of the config's seeds (default: all)"
     )
     p.add_argument("--dry-run", action="store_true", help="validate and list the jobs and their state; run nothing")
     p.set_defaults(func=_run_cli, error_note="no job was started")

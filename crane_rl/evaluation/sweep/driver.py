@@ -129,11 +129,14 @@ def run_sweep(
     cpus_per_job: int = 1,
     connect_timeout: float = 15.0,
     dry_run: bool = False,
+    seeds: list[int] | None = None,
     stream=None,
 ) -> SweepResult:
     """Validate ``config``, connect the backend, run the jobs not yet done, print and return the summary.
 
-    Everything that can be checked (config, conflicting earlier runs, Ray address) is checked
+    ``seeds`` runs only the jobs of those seeds (each must be one of the config's): a sweep split
+    across machines or sessions, whose jobs keep the folders and fingerprints of the whole config, so
+    the whole config later skips them as done. Everything that can be checked (config, conflicting earlier runs, Ray address) is checked
     before any job starts and raises :class:`SweepError`. Failed jobs do not stop the others.
     """
     stream = stream or sys.stdout
@@ -152,6 +155,11 @@ def run_sweep(
         raise SweepError("--address is for --backend ray only")
     cfg = config if isinstance(config, SweepConfig) else load_sweep_config(config)
     specs = job_specs(cfg)
+    if seeds is not None:
+        unknown = sorted(set(seeds) - set(cfg.seeds))
+        if unknown:
+            raise SweepError(f"--seeds {unknown} not in the config's seeds {cfg.seeds}")
+        specs = [s for s in specs if s["seed"] in seeds]
     states = {s["id"]: job_state(s) for s in specs}
     conflicts = [s for s in specs if states[s["id"]] == "conflict"]
     if conflicts:
@@ -165,7 +173,8 @@ def run_sweep(
     n = {k: sum(v == k for v in states.values()) for k in ("done", "new", "resume", "eval")}
     grid = (
         f"{len(cfg.algos)} algo(s) x {len(cfg.envs)} env(s) x {len(cfg.residual)} residual setting(s) x "
-        f"{len(cfg.seeds)} seed(s)"
+        f"{len(cfg.seeds) if seeds is None else len(set(seeds))} seed(s)"
+        + ("" if seeds is None else f" (--seeds {sorted(set(seeds))} of {cfg.seeds})")
     )
     say(f"crane-rl sweep {cfg.name}: {len(specs)} jobs ({grid}) -> {cfg.out}")
     say(
