@@ -490,8 +490,8 @@ HELD_SPACE = {
 def test_a_study_samples_the_action_repeat_and_its_trials_train_and_export_with_it(tmp_path):
     """``action_repeat`` in a space is a TrainConfig field, not an SB3 argument: each trial trains and
     validates with its sampled hold, in env steps; best.yaml names the flag; the base entry is the one at
-    one decision per step (not enqueued where the space cannot give 1); a fixed ``--action-repeat`` is not
-    sampled."""
+    one decision per step (not enqueued where the space cannot give 1) unless ``--base-action-repeat``
+    gives its hold; a fixed ``--action-repeat`` is not sampled."""
     hp, spaces = _inputs(tmp_path, space=HELD_SPACE, hyperparams=SAC_HP)
     common = dict(timesteps=256, n_envs=1, eval_freq=128, eval_episodes=2, env_kwargs=SHORT, hyperparams=hp)
     fixed = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, action_repeat=4, **common)
@@ -499,11 +499,17 @@ def test_a_study_samples_the_action_repeat_and_its_trials_train_and_export_with_
     settings = study_settings("sac", TOWER, vec_env="dummy", spaces=spaces, **common)
     assert settings["action_repeat"] is None and "action_repeat" in settings["space"]
     assert base_params(settings) == (None, "the base entry's action_repeat 1 is not in the space")
+    assert base_params(settings, action_repeat=4) == ({"learning_rate": 3e-4, "action_repeat": 4}, "")  # SB3's lr
+    with pytest.raises(ValueError, match="this study's hold is fixed at 4"):
+        run_tune(fixed, trials=1, out=tmp_path / "fixed", base_action_repeat=2)
+    with pytest.raises(ValueError, match="--base-action-repeat must be"):
+        run_tune(settings, trials=1, out=tmp_path / "zero", base_action_repeat=0)
 
     out = tmp_path / "study"
-    run_tune(settings, trials=2, out=out, verbose=0)
+    run_tune(settings, trials=2, out=out, verbose=0, base_action_repeat=4)
     study = _load(out, "sac-TowerCrane-v1")
     assert [t.state for t in study.trials] == [STATES.COMPLETE] * 2
+    assert study.trials[0].params["action_repeat"] == 4 and study.trials[0].user_attrs["enqueued"] == "base entry"
     for t in study.trials:
         run_dir = out / "trials" / str(t.number)
         record = yaml.safe_load((run_dir / "config.yaml").read_text())

@@ -3,6 +3,7 @@
 Usage::
 
     crane-rl tune --algo {ppo,sac} --env ID [--residual [--residual-base NAME] [--residual-scale S]]
+                  [--action-repeat K | --base-action-repeat K]
                   [--trials N] [--timesteps T] [--n-envs N] [--vec-env {batched,dummy,subproc}]
                   [--eval-freq N] [--eval-episodes N] [--env-kwargs JSON] [--hyperparams FILE]
                   [--spaces FILE] [--seed N] [--objective {best,tail}] [--out DIR] [--storage URL]
@@ -36,7 +37,8 @@ trial's value (studies before this rule pruned some trials at their last validat
 The sampler is TPE, seeded by ``--seed`` (also every trial's training seed). A fresh study's first
 trial is its base entry, enqueued (``spaces.base_params``) where the space can give every one of its
 values, so the study measures the recipe it tunes under its own objective; otherwise the command names
-the value it cannot give.
+the value it cannot give. Where the space samples the hold (``action_repeat``), the base entry's is 1
+(one decision per env step) unless ``--base-action-repeat K`` gives it.
 
 Search spaces: ``configs/tune_spaces.yaml`` (packaged as ``crane_rl.configs``; ``--spaces FILE`` for
 another), one section per algorithm; its header explains the format. Keys not sampled keep the

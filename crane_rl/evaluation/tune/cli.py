@@ -32,6 +32,7 @@ def _command_line(args: argparse.Namespace) -> str:
         ("residual_base", "--residual-base"),
         ("residual_scale", "--residual-scale"),
         ("action_repeat", "--action-repeat"),
+        ("base_action_repeat", "--base-action-repeat"),
         ("trials", "--trials"),
         ("timesteps", "--timesteps"),
         ("n_envs", "--n-envs"),
@@ -107,6 +108,7 @@ def _run_cli(args: argparse.Namespace) -> int:
             pruner_startup=args.pruner_startup,
             pruner_warmup_evals=args.pruner_warmup_evals,
             export_only=args.export_only,
+            base_action_repeat=args.base_action_repeat,
             command=_command_line(args),
             verbose=args.verbose,
         )
@@ -139,6 +141,12 @@ def add_tune_agent_parser(subparsers) -> argparse.ArgumentParser:
         type=int_at_least(1),
         metavar="K",
         help="fixed env steps per decision (default: sampled when the space has action_repeat, else 1)",
+    )
+    p.add_argument(
+        "--base-action-repeat",
+        type=int_at_least(1),
+        metavar="K",
+        help="where the hold is sampled: the base entry's, enqueued as a fresh study's first trial (default 1)",
     )
     p.add_argument("--trials", type=int_at_least(1), default=30, help="finished trials to reach (default 30)")
     p.add_argument("--timesteps", type=int_at_least(1), help="env steps per trial (default: the entry's n_timesteps)")

@@ -8,6 +8,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from crane_rl.baselines.action_repeat import check_action_repeat
 from crane_rl.evaluation.sweep.backends import BACKENDS
 from crane_rl.evaluation.tune.objective import TRIALS
 from crane_rl.evaluation.tune.outputs import export_study, value_name
@@ -37,9 +38,9 @@ class TuneResult:
         return 0 if self.counts.get("finished", 0) >= self.target and not self.errors else 1
 
 
-def _enqueue_base(study, settings: dict, name: str) -> None:
+def _enqueue_base(study, settings: dict, name: str, action_repeat: int | None) -> None:
     """A fresh study's first trial is its base entry, where the space can give every one of its values."""
-    params, why_not = base_params(settings)
+    params, why_not = base_params(settings, action_repeat=action_repeat)
     if params is None:
         print(f"crane-rl tune {name}: the base entry is not enqueued as a trial: {why_not}", flush=True)
         return
@@ -62,11 +63,14 @@ def run_tune(
     pruner_startup: int = 5,
     pruner_warmup_evals: int = 1,
     export_only: bool = False,
+    base_action_repeat: int | None = None,
     command: str | None = None,
     verbose: int = 1,
 ) -> TuneResult:
     """Create or resume the study of ``settings`` (:func:`study_settings`) and run trials until it
-    holds ``trials`` finished ones (the package docstring); write the outputs."""
+    holds ``trials`` finished ones (the package docstring); write the outputs. ``base_action_repeat``:
+    the hold of the base entry enqueued as a fresh study's first trial, where the space samples the
+    hold (the packaged entries act every env step, which a held space may not hold)."""
     for name, value, low in (
         ("trials", trials, 1),
         ("workers", workers, 1),
@@ -80,6 +84,13 @@ def run_tune(
         raise ValueError(f"unknown backend {backend!r}; valid backends are {list(BACKENDS)}")
     if address is not None and backend != "ray":
         raise ValueError("--address is for --backend ray only")
+    if base_action_repeat is not None:
+        check_action_repeat(base_action_repeat, where="--base-action-repeat")
+        if "action_repeat" not in settings["space"]:
+            raise ValueError(
+                "--base-action-repeat sets the base trial's hold where the study samples it: this study's hold "
+                f"is fixed at {settings['action_repeat']} (--action-repeat, or a space without action_repeat)"
+            )
     name = study_name or default_study_name(settings)
     if not _NAME.match(name):
         raise ValueError(f"--study-name must be made of [A-Za-z0-9_.-], got {name!r}")
@@ -111,7 +122,9 @@ def run_tune(
             flush=True,
         )
         if not study.trials:
-            _enqueue_base(study, settings, name)
+            _enqueue_base(study, settings, name, base_action_repeat)
+        elif base_action_repeat is not None:
+            print(f"crane-rl tune {name}: --base-action-repeat ignored: the study has its trials", flush=True)
         spec = {
             "settings": settings,
             "storage": url,

@@ -250,15 +250,17 @@ def trial_hyperparams(trial, settings: dict) -> tuple[dict, dict]:
     return hp, fields
 
 
-def base_params(settings: dict) -> tuple[dict | None, str]:
+def base_params(settings: dict, action_repeat: int | None = None) -> tuple[dict | None, str]:
     """The base entry as the space's parameters (a labelled choice by its label), or (None, why not): a
     key whose value the space cannot give (a key the entry does not set counts as SB3's default; a
     ``policy_kwargs`` key it does not set cannot be enqueued), or, for PPO, a ``batch_size`` the trial
-    would refit to the study's rollout.
+    would refit to the study's rollout. ``action_repeat``: the base entry's hold where the space samples
+    it (default TrainConfig's, one decision per env step).
 
     Enqueued as a fresh study's first trial, it measures the recipe being tuned under the study's own
     objective (budget, n_envs, seed, validation), so the trials table says whether tuning beat it."""
     base = settings["base_hyperparams"]
+    train_fields = {"action_repeat": action_repeat} if action_repeat is not None else {}
     try:
         policy = parse_policy_kwargs(base.get("policy_kwargs"))
     except ValueError as exc:
@@ -267,7 +269,7 @@ def base_params(settings: dict) -> tuple[dict | None, str]:
     params = {}
     for key, entry in settings["space"].items():
         if key in TRAIN_CONFIG_KEYS:
-            value = getattr(TrainConfig, key)  # what crane-rl train trains with by default
+            value = train_fields.get(key, getattr(TrainConfig, key))  # default: what crane-rl train trains with
         elif key in POLICY_KWARGS_KEYS:
             value = policy.get(key)
         else:
