@@ -245,6 +245,24 @@ def test_a_candidate_campaign_config_changes_one_knob_of_its_entry():
 
 
 @pytest.mark.parametrize(
+    ("entry", "held", "repeat", "changed"),
+    [
+        ("campaign_tower_scratch_ppo_tuned", "campaign_tower_scratch_ppo_held4", 4, set()),
+        ("campaign_ship_scratch_ppo_gl099_ent", "campaign_ship_scratch_ppo_held4", 4, {"timesteps"}),
+    ],
+)
+def test_a_held_campaign_config_is_its_entrys_recipe_with_the_hold(entry, held, repeat, changed):
+    """Candidates 19 and 20 are entries 18 and 14 with each decision held for K env steps: nothing else
+    changes but their names, folders and seeds (the seed that chose K is left out), and for candidate 20 the
+    budget its probe chose."""
+    a, b = load_sweep_config(entry), load_sweep_config(held)
+    assert b.train_args == {**a.train_args, "action_repeat": repeat}
+    for field in {"algos", "envs", "residual", "timesteps", "algo_args", "suites", "episodes"} - changed:
+        assert getattr(b, field) == getattr(a, field), field
+    assert len(b.seeds) == 5 and 1 not in b.seeds and b.out != a.out
+
+
+@pytest.mark.parametrize(
     ("name", "knob"),
     [
         # rl-zoo3's linear decay from the packaged 3e-4 (configs/hyperparams/ppo.yaml), which entry 12 runs at
