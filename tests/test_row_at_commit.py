@@ -72,3 +72,16 @@ def test_a_checkout_with_uncommitted_code_counts_nothing_as_done(tool, tmp_path,
         False,
         "this checkout's commit is unknown or has uncommitted code",
     )
+
+
+def test_a_tally_counts_each_suites_rows_made_at_a_commit(tool, tmp_path, capsys):
+    _row(tmp_path)
+    _row(tmp_path, name="dpf", provenance={"git_commit": "b" * 40, "git_dirty": False})
+    _row(tmp_path, name="zero", suite="tower_v1_val")
+    (tmp_path / "tower_v1_val" / "broken.json").write_text("{")
+    assert tool.tally("aaaa", tmp_path) == {"tower_v1_test": (1, 2), "tower_v1_val": (1, 2)}
+    assert tool.main(["--tally", "aaaa", "--out", str(tmp_path)]) == 1  # not all of them yet
+    assert "all: 2 of 4 rows at aaaa" in capsys.readouterr().out
+    (tmp_path / "tower_v1_val" / "broken.json").unlink()
+    (tmp_path / "tower_v1_test" / "dpf.json").unlink()
+    assert tool.main(["--tally", "aaaa", "--out", str(tmp_path)]) == 0

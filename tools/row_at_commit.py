@@ -1,6 +1,7 @@
 """Is a leaderboard row already the current commit's? Exit 0 if so, 1 if it must be (re-)evaluated.
 
     python tools/row_at_commit.py POLICY SUITE [--out results/v1/eval]
+    python tools/row_at_commit.py --tally COMMIT [--out results/v1/eval]   # rows per suite made at COMMIT
 
 ``tools/evaluate_all.sh --resume`` asks this before each row, so that re-evaluating every published row
 on one commit (issue 15's "all rows on one commit", many CPU-hours) can be spread over sessions: a row
@@ -43,12 +44,38 @@ def row_is_current(policy: str, suite: str, out: Path) -> tuple[bool, str]:
     return True, f"{row}: at {commit[:8]}"
 
 
+def tally(commit: str, out: Path) -> dict[str, tuple[int, int]]:
+    """Per suite folder of ``out``: (complete rows whose provenance names a commit starting with ``commit``,
+    rows)."""
+    counts: dict[str, tuple[int, int]] = {}
+    for row in sorted(out.glob("*/*.json")):
+        try:
+            summary = json.loads(row.read_text())
+            made = str((summary.get("provenance") or {}).get("git_commit") or "")
+            done = summary.get("complete") is True and made.startswith(commit)
+        except (OSError, ValueError, AttributeError):
+            done = False
+        at, total = counts.get(row.parent.name, (0, 0))
+        counts[row.parent.name] = (at + done, total + 1)
+    return counts
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("policy")
-    parser.add_argument("suite")
+    parser.add_argument("policy", nargs="?")
+    parser.add_argument("suite", nargs="?")
+    parser.add_argument("--tally", metavar="COMMIT", help="count the rows made at COMMIT (a prefix), per suite")
     parser.add_argument("--out", type=Path, default=Path("results/v1/eval"))
     args = parser.parse_args(argv)
+    if args.tally:
+        counts = tally(args.tally, args.out)
+        for suite, (at, total) in counts.items():
+            print(f"{suite}: {at} of {total} rows at {args.tally}")
+        at, total = sum(a for a, _ in counts.values()), sum(t for _, t in counts.values())
+        print(f"all: {at} of {total} rows at {args.tally}")
+        return 0 if total and at == total else 1
+    if not (args.policy and args.suite):
+        parser.error("POLICY and SUITE are required (or --tally COMMIT)")
     current, why = row_is_current(args.policy, args.suite, args.out)
     print(why)
     return 0 if current else 1
