@@ -43,7 +43,7 @@ def test_a_snapshot_restores_a_resumable_seed_and_leaves_out_the_rest(tmp_path, 
         (run / "train.json").unlink()
     assert all((run / "checkpoints" / "model_64_steps.zip").is_file() for run in runs)  # older: left out
     assert tool.main([str(out), "--dest", str(dest)]) == 0
-    assert capsys.readouterr().out.count("saved at 128 steps") == 2
+    assert capsys.readouterr().out.count("saved model_128_steps.zip") == 2
     for label in ("ppo", "sac"):
         saved = dest / "entry" / label / "TowerCrane-v0" / "seed0"
         assert {p.name for p in saved.iterdir()} >= {"config.yaml", "job.json", "provenance.json", "checkpoints"}

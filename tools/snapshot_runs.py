@@ -66,7 +66,7 @@ def snapshot_seed(run: Path, dest: Path) -> str:
     staging.rename(dest)
     shutil.rmtree(old, ignore_errors=True)
     size_mb = sum(p.stat().st_size for p in dest.rglob("*") if p.is_file()) / 1e6
-    return f"saved at {step_tag.replace('_steps', '')} steps ({size_mb:.1f} MB)"
+    return f"saved {model_zip.name} ({size_mb:.1f} MB; SB3 counts decisions, not env steps, under a hold)"
 
 
 def main(argv: list[str] | None = None) -> int:
