@@ -1,6 +1,6 @@
 algo: ppo
 env_id: crane_rl/ShipCrane-v1
-seed: 3
+seed: 2
 residual: null
 env_kwargs:
   action_mode: target_offset
@@ -10,7 +10,7 @@ env_kwargs:
 noise_correlation_s: 0.0
 action_repeat: 4
 hyperparams:
-  n_timesteps: 10000000
+  n_timesteps: 20000000
   policy: MlpPolicy
   n_envs: 64
   normalize: '{''norm_obs'': True, ''norm_reward'': True}'
@@ -27,7 +27,7 @@ hyperparams:
   normalize_kwargs:
     clip_reward: 100000.0
 resolved:
-  n_timesteps: 10000000
+  n_timesteps: 20000000
   n_envs: 64
   policy: MlpPolicy
   vec_normalize:
@@ -123,19 +123,19 @@ checkpoint_every: 100000
 cli:
   algo: ppo
   env_id: crane_rl/ShipCrane-v1
-  seed: 3
+  seed: 2
   residual: false
   residual_base: dpf
   residual_scale: 0.5
   residual_filter_s: 0.0
   action_repeat: 4
-  timesteps: 10000000
+  timesteps: 20000000
   n_envs: 64
   vec_env: batched
   stagger_resets: false
   noise_correlation_s: 0.0
-  run_dir: /work/main/runs/campaign/ship_scratch_ppo_held4/ppo/ShipCrane-v1/seed3
-  resume: false
+  run_dir: /work/main/runs/campaign/ship_scratch_ppo_held4_2e7/ppo/ShipCrane-v1/seed2
+  resume: true
   hyperparams: null
   params:
     n_steps: 256
@@ -157,5 +157,5 @@ cli:
   eval_freq: 500000
   checkpoint_freq: 100000
   progress: false
-  export_weights: /work/main/runs/campaign/ship_scratch_ppo_held4/ppo/ShipCrane-v1/seed3/weights
+  export_weights: /work/main/runs/campaign/ship_scratch_ppo_held4_2e7/ppo/ShipCrane-v1/seed2/weights
   verbose: 0
