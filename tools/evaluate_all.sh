@@ -11,10 +11,10 @@
 # val suite where the leaderboard has its val row. Each `crane-rl evaluate` writes its CSV/JSON
 # atomically, so an interrupted run can simply be started again; with --resume it skips the rows
 # already evaluated on this commit (tools/row_at_commit.py), so the whole re-evaluation can be spread
-# over sessions from a checkout of one fixed commit (results/campaign/PLAN.md, "All rows on one
-# commit"). Many CPU-hours: on the 2-core dev machine of 2026-12-24 (third) a tower model's test, ood
-# and robust rows took 41 s and a 64-episode ship suite 80 s on one worker (on 2026-12-22's, 220 s);
-# results/models holds 37 ship and 54 tower models; the references took about 100 min alone on the
+# over sessions from a checkout of one fixed commit (results/campaign/PLAN.md, "What the next session
+# should do first"; results/v1/one_commit.md). Many CPU-hours: on the 2-core dev machine of
+# 2026-12-24 (third) a tower model's test, ood and robust rows took 41 s and a 64-episode ship
+# suite 80 s on one worker (on 2026-12-22's, 220 s); results/models holds 37 ship and 59 tower models; the references took about 100 min alone on the
 # older machine (the MPCs solve a QP every step). (The archived v0 rows: tools/check_v0_rows.sh.)
 set -euo pipefail
 workers="${1:-2}"
@@ -50,4 +50,4 @@ for crane in tower ship; do
   done
 done
 crane-rl leaderboard --results "$out" --out results/v1
-python tools/leaderboard_table.py results/v1/leaderboard.csv
+python "$here/leaderboard_table.py" results/v1/leaderboard.csv

@@ -136,8 +136,9 @@ def run_sweep(
 
     ``seeds`` runs only the jobs of those seeds (each must be one of the config's): a sweep split
     across machines or sessions, whose jobs keep the folders and fingerprints of the whole config, so
-    the whole config later skips them as done. Everything that can be checked (config, conflicting earlier runs, Ray address) is checked
-    before any job starts and raises :class:`SweepError`. Failed jobs do not stop the others.
+    the whole config later skips them as done. Everything that can be checked (config, conflicting
+    earlier runs, Ray address) is checked before any job starts and raises :class:`SweepError`.
+    Failed jobs do not stop the others.
     """
     stream = stream or sys.stdout
     t_start, since = time.perf_counter(), now()
