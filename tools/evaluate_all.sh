@@ -17,6 +17,7 @@
 # suite 80 s on one worker (on 2026-12-22's, 220 s); results/models holds 37 ship and 59 tower models; the references took about 100 min alone on the
 # older machine (the MPCs solve a QP every step). (The archived v0 rows: tools/check_v0_rows.sh.)
 set -euo pipefail
+shopt -s nullglob  # a crane without committed models has no model rows (not a row named by the pattern)
 workers="${1:-2}"
 resume="${2:-}"
 [[ -z "$resume" || "$resume" == --resume ]] || { echo "evaluate_all: unknown option $resume (--resume)" >&2; exit 2; }
