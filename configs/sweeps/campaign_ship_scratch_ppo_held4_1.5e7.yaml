@@ -1,9 +1,9 @@
 # Campaign candidate 20, continued (issue 15, results/campaign/PLAN.md, "Protocol": a seed that has not plateaued
 # at its budget is continued under a new config): candidate 20's recipe (configs/sweeps/campaign_ship_scratch_ppo_held4.yaml)
 # to 1.5e7 env steps, for the seeds whose val score was still rising at 1e7 (python tools/campaign_status.py
-# runs/campaign/ship_scratch_ppo_held4; seeds 2, 3, 4 and 5: gains of 0.049, 0.061, 0.059 and 0.067 over their last fifth). Start it from the 1e7-step
+# runs/campaign/ship_scratch_ppo_held4; seeds 2-6: gains of 0.049, 0.061, 0.059, 0.067 and 0.064 over their last fifth). Start it from the 1e7-step
 # runs, whose folders it resumes (without the old job's markers, which name the 1e7-step fingerprint):
-#   for d in ppo/ShipCrane-v1/seed{2,3,4,5}; do mkdir -p runs/campaign/ship_scratch_ppo_held4_1.5e7/$(dirname $d)
+#   for d in ppo/ShipCrane-v1/seed{2,3,4,5,6}; do mkdir -p runs/campaign/ship_scratch_ppo_held4_1.5e7/$(dirname $d)
 #   cp -r runs/campaign/ship_scratch_ppo_held4/$d runs/campaign/ship_scratch_ppo_held4_1.5e7/$d
 #   rm -rf runs/campaign/ship_scratch_ppo_held4_1.5e7/$d/{job.json,train.json,done.json,weights}; done
 #   nice -n 10 crane-rl sweep configs/sweeps/campaign_ship_scratch_ppo_held4_1.5e7.yaml --workers 1
@@ -12,7 +12,7 @@ name: campaign_ship_scratch_ppo_held4_1.5e7
 out: runs/campaign/ship_scratch_ppo_held4_1.5e7
 algos: [ppo]
 envs: [crane_rl/ShipCrane-v1]
-seeds: [2, 3, 4, 5]
+seeds: [2, 3, 4, 5, 6]
 residual: [false]
 timesteps: 15000000
 train_args:
