@@ -10,7 +10,7 @@ env_kwargs:
 noise_correlation_s: 0.0
 action_repeat: 4
 hyperparams:
-  n_timesteps: 15000000
+  n_timesteps: 20000000
   policy: MlpPolicy
   n_envs: 64
   normalize: '{''norm_obs'': True, ''norm_reward'': True}'
@@ -27,7 +27,7 @@ hyperparams:
   normalize_kwargs:
     clip_reward: 100000.0
 resolved:
-  n_timesteps: 15000000
+  n_timesteps: 20000000
   n_envs: 64
   policy: MlpPolicy
   vec_normalize:
@@ -129,12 +129,12 @@ cli:
   residual_scale: 0.5
   residual_filter_s: 0.0
   action_repeat: 4
-  timesteps: 15000000
+  timesteps: 20000000
   n_envs: 64
   vec_env: batched
   stagger_resets: false
   noise_correlation_s: 0.0
-  run_dir: /work/main/runs/campaign/ship_scratch_ppo_held4_1.5e7/ppo/ShipCrane-v1/seed6
+  run_dir: /work/main/runs/campaign/ship_scratch_ppo_held4_2e7/ppo/ShipCrane-v1/seed6
   resume: true
   hyperparams: null
   params:
@@ -157,5 +157,5 @@ cli:
   eval_freq: 500000
   checkpoint_freq: 100000
   progress: false
-  export_weights: /work/main/runs/campaign/ship_scratch_ppo_held4_1.5e7/ppo/ShipCrane-v1/seed6/weights
+  export_weights: /work/main/runs/campaign/ship_scratch_ppo_held4_2e7/ppo/ShipCrane-v1/seed6/weights
   verbose: 0
