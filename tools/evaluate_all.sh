@@ -14,8 +14,9 @@
 # over sessions from a checkout of one fixed commit (results/campaign/PLAN.md, "What the next session
 # should do first"; results/v1/one_commit.md). Many CPU-hours: on the 2-core dev machine of
 # 2026-12-24 (third) a tower model's test, ood and robust rows took 41 s and a 64-episode ship
-# suite 80 s on one worker (on 2026-12-22's, 220 s); results/models holds 37 ship and 59 tower
-# models; the references took about 100 min alone on the older machine (the MPCs solve a QP every step). (The archived v0 rows: tools/check_v0_rows.sh.)
+# suite 80 s on one worker (on 2026-12-22's, 220 s), for each of the models in results/models; the
+# references took about 100 min alone on the older machine (the MPCs solve a QP every step).
+# (The archived v0 rows: tools/check_v0_rows.sh.)
 set -euo pipefail
 shopt -s nullglob  # a crane without committed models has no model rows (not a row named by the pattern)
 workers="${1:-2}"
